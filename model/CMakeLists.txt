@@ -1,0 +1,33 @@
+# The model library: network, kinematics, checkpoints, generation. No gRPC.
+# Split into component libraries so each can be built and tested on its own.
+function(mugl_component name)
+  set(srcs)
+  foreach(pattern ${ARGN})
+    file(GLOB found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${pattern})
+    list(APPEND srcs ${found})
+  endforeach()
+  list(FILTER srcs EXCLUDE REGEX "_main\\.cc$")
+  add_library(${name} STATIC ${srcs})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  target_link_libraries(${name} PUBLIC
+    ${TORCH_LIBRARIES}
+    absl::status absl::statusor absl::strings absl::str_format absl::span
+    absl::synchronization absl::flat_hash_map
+    nlohmann_json::nlohmann_json OpenSSL::Crypto Threads::Threads)
+endfunction()
+
+# Readers of PyTorch's files (legacy and zip torch.save) and numpy's .npy.
+mugl_component(mugl_formats torch_file_reader*.cc pickle*.cc npy*.cc)
+# The native checkpoint: manifest, weights, checksums.
+mugl_component(mugl_checkpoint checkpoint*.cc manifest*.cc sha256*.cc)
+target_link_libraries(mugl_checkpoint PUBLIC mugl_formats)
+# Rotations, forward kinematics, frames and temporal upsampling.
+mugl_component(mugl_kinematics rotation*.cc kinematics*.cc upsample*.cc frame*.cc)
+# The network, the generator, the importer.
+mugl_component(mugl_model mugl_net*.cc fast_*.cc generator*.cc importer*.cc
+               counter_rng*.cc latent*.cc)
+target_link_libraries(mugl_model PUBLIC mugl_checkpoint mugl_kinematics
+                      ${MUGL_OPENBLAS})
+
+add_subdirectory(tools)

@@ -1,0 +1,8 @@
+file(GLOB MUGL_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_main.cc)
+foreach(src ${MUGL_TOOL_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  string(REPLACE "_main" "" name ${name})
+  string(REPLACE "_" "-" exe ${name})
+  add_executable(${exe} ${src})
+  target_link_libraries(${exe} PRIVATE mugl_model)
+endforeach()
