@@ -35,3 +35,18 @@ target_link_libraries(mugl_model PUBLIC mugl_checkpoint mugl_kinematics
                       ${MUGL_OPENBLAS})
 
 add_subdirectory(tools)
+
+# The fast path's element-wise kernels are written to auto-vectorise; build
+# them for AVX2/FMA when the build machine has it (MUGL_AVX2=OFF for a
+# portable binary).
+set(MUGL_HOST_AVX2 OFF)
+if(EXISTS /proc/cpuinfo)
+  file(READ /proc/cpuinfo MUGL_CPUINFO)
+  if(MUGL_CPUINFO MATCHES " avx2 " AND MUGL_CPUINFO MATCHES " fma ")
+    set(MUGL_HOST_AVX2 ON)
+  endif()
+endif()
+option(MUGL_AVX2 "Build the fast kernels for AVX2 + FMA" ${MUGL_HOST_AVX2})
+file(GLOB MUGL_FAST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fast_*.cc)
+set_source_files_properties(${MUGL_FAST_SOURCES} PROPERTIES COMPILE_OPTIONS
+  "$<$<BOOL:${MUGL_AVX2}>:-mavx2;-mfma>;-O3")

@@ -1,0 +1,314 @@
+#include "model/fast_decoder.h"
+
+#include <cblas.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "model/fast_math.h"
+#include "model/torch_guard.h"
+
+namespace mugl {
+namespace {
+
+constexpr int kLatent = NetDims::kLatent;  // 352
+constexpr int kFrames = NetDims::kFrames;  // 64
+constexpr int kPlane = 88;                 // 44 x 2
+constexpr int kPose = NetDims::kPoseDim;   // 288
+
+std::vector<float> ToVector(const torch::Tensor& t) {
+  torch::Tensor c = t.detach().to(torch::kFloat32).contiguous();
+  return std::vector<float>(c.data_ptr<float>(),
+                            c.data_ptr<float>() + c.numel());
+}
+
+// Folds BatchNorm (eval mode) into the preceding convolution, computing in
+// double: W' = s W, b' = s (b - mean) + beta, s = gamma / sqrt(var + eps).
+void FoldConvBn(const torch::nn::Conv2d& conv, const torch::nn::BatchNorm2d& bn,
+                float* w_out, float* b_out) {
+  torch::Tensor w = conv->weight.detach().to(torch::kFloat64).contiguous();
+  torch::Tensor b = conv->bias.detach().to(torch::kFloat64);
+  torch::Tensor scale =
+      bn->weight.detach().to(torch::kFloat64) /
+      torch::sqrt(bn->running_var.to(torch::kFloat64) + bn->options.eps());
+  torch::Tensor shift = bn->bias.detach().to(torch::kFloat64) -
+                        scale * bn->running_mean.to(torch::kFloat64);
+  const int64_t out = w.size(0);
+  torch::Tensor folded_w = (w.view({out, -1}) * scale.view({out, 1}))
+                               .to(torch::kFloat32)
+                               .contiguous();
+  torch::Tensor folded_b = (scale * b + shift).to(torch::kFloat32).contiguous();
+  std::memcpy(w_out, folded_w.data_ptr<float>(),
+              folded_w.numel() * sizeof(float));
+  std::memcpy(b_out, folded_b.data_ptr<float>(), out * sizeof(float));
+}
+
+// Row-major C (m x n) = A (m x k) . B (k x n).
+inline void Gemm(int m, int n, int k, const float* a, const float* b,
+                 float* c) {
+  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, m, n, k, 1.0f, a, k, b,
+              n, 0.0f, c, n);
+}
+
+// Row-major C (m x n) = A (m x k) . B^T with B (n x k).
+inline void GemmBt(int m, int n, int k, const float* a, const float* b,
+                   float* c) {
+  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, m, n, k, 1.0f, a, k, b,
+              k, 0.0f, c, n);
+}
+
+inline float Relu(float x) { return x > 0.0f ? x : 0.0f; }
+
+}  // namespace
+
+float* DecoderWorkspace::Get(int slot, size_t size) {
+  if (static_cast<int>(buffers_.size()) <= slot) buffers_.resize(slot + 1);
+  if (buffers_[slot].size() < size) buffers_[slot].resize(size);
+  return buffers_[slot].data();
+}
+
+absl::StatusOr<std::unique_ptr<FastDecoder>> FastDecoder::Create(
+    MuglNetImpl& net) {
+  return RunTorchGuarded(
+      "building the fast decoder",
+      [&]() -> absl::StatusOr<std::unique_ptr<FastDecoder>> {
+        torch::NoGradGuard no_grad;
+        std::unique_ptr<FastDecoder> d(new FastDecoder());
+
+        torch::Tensor w = net.latent2hidden->weight.detach().contiguous();
+        d->w_hidden_z_ = ToVector(w.slice(1, 0, kLatent));
+        d->w_hidden_class_ =
+            ToVector(w.slice(1, kLatent, kLatent + NetDims::kClasses).t());
+        d->w_hidden_view_ =
+            ToVector(w.slice(1, kLatent + NetDims::kClasses).t());
+        d->b_hidden_ = ToVector(net.latent2hidden->bias);
+
+        d->w_seq_[0] = ToVector(net.seq_decoder1->weight);
+        d->b_seq_[0] = ToVector(net.seq_decoder1->bias);
+        torch::nn::Conv1d seq_convs[4] = {net.seq_decoder2, net.seq_decoder3,
+                                          net.seq_decoder4, net.seq_decoder5};
+        for (int i = 0; i < 4; ++i) {
+          d->w_seq_[i + 1] = ToVector(seq_convs[i]->weight);
+          d->b_seq_[i + 1] = ToVector(seq_convs[i]->bias);
+        }
+
+        auto fold_block = [](BasicBlockImpl& b, Block* block) {
+          block->out = b.conv1->weight.size(0);
+          block->in = b.conv1->weight.size(1);
+          const int in = block->in, out = block->out;
+          block->w_first.resize(2 * out * in);
+          block->b_first.resize(2 * out);
+          block->w_second.resize(out * out);
+          block->b_second.resize(out);
+          FoldConvBn(b.conv1, b.bn1, block->w_first.data(),
+                     block->b_first.data());
+          FoldConvBn(b.shortcut->conv, b.shortcut->bn,
+                     block->w_first.data() + out * in,
+                     block->b_first.data() + out);
+          FoldConvBn(b.conv2, b.bn2, block->w_second.data(),
+                     block->b_second.data());
+        };
+        fold_block(*net.decode_t, &d->decode_t_);
+        fold_block(*net.decode_t1, &d->decode_t1_);
+        fold_block(*net.decode_t2, &d->decode_t2_);
+
+        float* s = d->scalar_block_;
+        FoldConvBn(net.conv1->conv1, net.conv1->bn1, &s[0], &s[1]);
+        FoldConvBn(net.conv1->conv2, net.conv1->bn2, &s[2], &s[3]);
+        FoldConvBn(net.conv1->shortcut->conv, net.conv1->shortcut->bn, &s[4],
+                   &s[5]);
+
+        d->w_pose_ = ToVector(net.decoder->weight);
+        d->b_pose_ = ToVector(net.decoder->bias);
+
+        torch::nn::Conv1d roots[4] = {net.root1, net.root2, net.root3,
+                                      net.root4};
+        for (int i = 0; i < 4; ++i) {
+          Conv1d& c = d->root_[i];
+          c.out = roots[i]->weight.size(0);
+          c.in = roots[i]->weight.size(1);
+          c.kernel = roots[i]->weight.size(2);
+          c.w = ToVector(roots[i]->weight);
+          c.b = ToVector(roots[i]->bias);
+        }
+        d->w_root5_ = ToVector(net.root5->weight);
+        d->b_root5_ = ToVector(net.root5->bias);
+        return d;
+      });
+}
+
+void FastDecoder::Decode(int n, const float* z, const int* class_ids,
+                         const float* views, float* hidden, float* seq,
+                         float* rot6d, float* root,
+                         DecoderWorkspace* workspace) const {
+  for (int start = 0; start < n; start += kMicroBatch) {
+    const int m = std::min(kMicroBatch, n - start);
+    DecodeMicroBatch(
+        m, z + static_cast<size_t>(start) * kLatent, class_ids + start,
+        views + static_cast<size_t>(start) * NetDims::kViewDim,
+        hidden ? hidden + static_cast<size_t>(start) * kLatent : nullptr,
+        seq ? seq + static_cast<size_t>(start) * kFrames : nullptr,
+        rot6d + static_cast<size_t>(start) * kFrames * kPose,
+        root + static_cast<size_t>(start) * kFrames * NetDims::kRootDim,
+        workspace);
+  }
+}
+
+void FastDecoder::RunBlock(const Block& block, const float* x, int cols,
+                           float* scratch, float* result) const {
+  const int in = block.in, out = block.out;
+  // scratch = [conv1; shortcut] . x, (2 out) x cols.
+  Gemm(2 * out, cols, in, block.w_first.data(), x, scratch);
+  for (int o = 0; o < out; ++o) {
+    BiasSwish(scratch + static_cast<size_t>(o) * cols, cols, block.b_first[o]);
+  }
+  Gemm(out, cols, out, block.w_second.data(), scratch, result);
+  for (int o = 0; o < out; ++o) {
+    ResidualSwish(result + static_cast<size_t>(o) * cols,
+                  scratch + static_cast<size_t>(out + o) * cols, cols,
+                  block.b_second[o], block.b_first[out + o]);
+  }
+}
+
+void FastDecoder::RunConv1dSwish(const Conv1d& conv, const float* x, int m,
+                                 int length_in, float* col,
+                                 float* result) const {
+  const int length_out = length_in - conv.kernel + 1;
+  const int cols = m * length_out;
+  // im2col: col[(c k)][(n l)] = x[c][n][l + k].
+  for (int c = 0; c < conv.in; ++c) {
+    for (int k = 0; k < conv.kernel; ++k) {
+      float* row = col + static_cast<size_t>(c * conv.kernel + k) * cols;
+      for (int i = 0; i < m; ++i) {
+        std::memcpy(row + i * length_out,
+                    x + (static_cast<size_t>(c) * m + i) * length_in + k,
+                    length_out * sizeof(float));
+      }
+    }
+  }
+  Gemm(conv.out, cols, conv.in * conv.kernel, conv.w.data(), col, result);
+  for (int o = 0; o < conv.out; ++o) {
+    BiasSwish(result + static_cast<size_t>(o) * cols, cols, conv.b[o]);
+  }
+}
+
+void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
+                                   const float* views, float* hidden,
+                                   float* seq, float* rot6d, float* root,
+                                   DecoderWorkspace* ws) const {
+  const int cols = m * kPlane;
+  float* h = hidden ? hidden : ws->Get(0, static_cast<size_t>(m) * kLatent);
+
+  // 1. hidden = latent2hidden(cat(z, onehot(y), v)).
+  GemmBt(m, kLatent, kLatent, z, w_hidden_z_.data(), h);
+  for (int i = 0; i < m; ++i) {
+    float* hi = h + static_cast<size_t>(i) * kLatent;
+    const float* wc =
+        w_hidden_class_.data() + static_cast<size_t>(class_ids[i]) * kLatent;
+    const float* v = views + i * NetDims::kViewDim;
+    for (int o = 0; o < kLatent; ++o) hi[o] += b_hidden_[o] + wc[o];
+    for (int k = 0; k < NetDims::kViewDim; ++k) {
+      const float* wv = w_hidden_view_.data() + k * kLatent;
+      const float vk = v[k];
+      for (int o = 0; o < kLatent; ++o) hi[o] += vk * wv[o];
+    }
+  }
+
+  // 2. Length curve.
+  if (seq) {
+    for (int i = 0; i < m; ++i) {
+      const float* hi = h + static_cast<size_t>(i) * kLatent;
+      float a[64], b[64];
+      for (int o = 0; o < 4; ++o) {
+        float acc = b_seq_[0][o];
+        const float* w = w_seq_[0].data() + o * kLatent;
+        for (int k = 0; k < kLatent; ++k) acc += w[k] * hi[k];
+        a[o] = Relu(acc);
+      }
+      int width = 4;
+      for (int layer = 1; layer < 5; ++layer) {
+        const int out = static_cast<int>(b_seq_[layer].size());
+        for (int o = 0; o < out; ++o) {
+          float acc = b_seq_[layer][o];
+          const float* w = w_seq_[layer].data() + o * width;
+          for (int k = 0; k < width; ++k) acc += w[k] * a[k];
+          b[o] = layer < 4 ? Relu(acc) : acc;
+        }
+        std::memcpy(a, b, out * sizeof(float));
+        width = out;
+      }
+      float* si = seq + static_cast<size_t>(i) * kFrames;
+      float running = 0;
+      for (int t = 0; t < kFrames; ++t) {
+        running += a[t];
+        si[t] = running;
+      }
+      SigmoidArray(si, si, kFrames);
+    }
+  }
+
+  // 3. Channel-major input plane x0[c][i][p] = h[i][c * 88 + p].
+  float* x0 = ws->Get(1, static_cast<size_t>(4) * cols);
+  for (int c = 0; c < 4; ++c) {
+    for (int i = 0; i < m; ++i) {
+      std::memcpy(x0 + (static_cast<size_t>(c) * m + i) * kPlane,
+                  h + static_cast<size_t>(i) * kLatent + c * kPlane,
+                  kPlane * sizeof(float));
+    }
+  }
+
+  // 4. Local pose: three residual blocks over the (44 x 2) plane, the 64
+  // output channels being the time steps.
+  float* scratch = ws->Get(5, static_cast<size_t>(2 * 64) * cols);
+  float* x1 = ws->Get(2, static_cast<size_t>(decode_t_.out) * cols);
+  float* x2 = ws->Get(3, static_cast<size_t>(decode_t1_.out) * cols);
+  float* x3 = ws->Get(4, static_cast<size_t>(decode_t2_.out) * cols);
+  RunBlock(decode_t_, x0, cols, scratch, x1);
+  RunBlock(decode_t1_, x1, cols, scratch, x2);
+  RunBlock(decode_t2_, x2, cols, scratch, x3);
+
+  // 5. The one-channel block on each time step's plane, written motion-major
+  // a[i][t][p] so the pose layer is one matrix product.
+  float* a = ws->Get(6, static_cast<size_t>(m) * kFrames * kPlane);
+  const float* s = scalar_block_;
+  for (int t = 0; t < kFrames; ++t) {
+    for (int i = 0; i < m; ++i) {
+      ScalarResidualBlock(x3 + (static_cast<size_t>(t) * m + i) * kPlane,
+                          a + (static_cast<size_t>(i) * kFrames + t) * kPlane,
+                          kPlane, s[0], s[1], s[2], s[3], s[4], s[5]);
+    }
+  }
+  GemmBt(m * kFrames, kPose, kPlane, a, w_pose_.data(), rot6d);
+  for (int r = 0; r < m * kFrames; ++r) {
+    float* row = rot6d + static_cast<size_t>(r) * kPose;
+    for (int o = 0; o < kPose; ++o) row[o] += b_pose_[o];
+  }
+
+  // 6. Trajectory: four kernel-5 convolutions over the 88-long rows of x0.
+  float* col = ws->Get(7, static_cast<size_t>(5 * 32) * m * 76);
+  float* ping = ws->Get(8, static_cast<size_t>(64) * m * 84);
+  float* pong = ws->Get(9, static_cast<size_t>(64) * m * 84);
+  const float* input = x0;
+  int length = kPlane;
+  for (int layer = 0; layer < 4; ++layer) {
+    float* output = (layer % 2 == 0) ? ping : pong;
+    RunConv1dSwish(root_[layer], input, m, length, col, output);
+    length -= root_[layer].kernel - 1;
+    input = output;
+  }
+  // input: [64 = t][m][72]; root5 over the last axis, rows (t, i).
+  float* r5 = ws->Get(10, static_cast<size_t>(kFrames) * m * NetDims::kRootDim);
+  GemmBt(kFrames * m, NetDims::kRootDim, length, input, w_root5_.data(), r5);
+  for (int t = 0; t < kFrames; ++t) {
+    for (int i = 0; i < m; ++i) {
+      const float* src =
+          r5 + (static_cast<size_t>(t) * m + i) * NetDims::kRootDim;
+      float* dst =
+          root + (static_cast<size_t>(i) * kFrames + t) * NetDims::kRootDim;
+      for (int k = 0; k < NetDims::kRootDim; ++k) dst[k] = src[k] + b_root5_[k];
+    }
+  }
+}
+
+}  // namespace mugl

@@ -1,0 +1,129 @@
+#include "model/fast_decoder.h"
+
+#include <cmath>
+#include <vector>
+
+#include "gtest/gtest.h"
+#include "model/fast_math.h"
+
+namespace mugl {
+namespace {
+
+// A network with LibTorch's default initialisation and random BatchNorm
+// affine parameters and statistics, so that every folding is exercised.
+MuglNet RandomNet(int seed) {
+  torch::manual_seed(seed);
+  MuglNet net;
+  torch::NoGradGuard no_grad;
+  for (auto& p : net->named_parameters()) {
+    if (p.key().find("bn") == std::string::npos) continue;
+    if (p.key().find("weight") != std::string::npos) {
+      p.value().uniform_(0.5, 1.5);
+    } else {
+      p.value().normal_(0.0, 0.2);
+    }
+  }
+  for (auto& b : net->named_buffers()) {
+    if (b.key().find("running_var") != std::string::npos) {
+      b.value().uniform_(0.5, 2.0);
+    } else if (b.key().find("running_mean") != std::string::npos) {
+      b.value().normal_(0.0, 0.2);
+    }
+  }
+  net->eval();
+  return net;
+}
+
+float MaxAbsDiff(const float* a, const torch::Tensor& b) {
+  torch::Tensor c = b.contiguous();
+  const float* p = c.data_ptr<float>();
+  float worst = 0;
+  for (int64_t i = 0; i < c.numel(); ++i) {
+    worst = std::max(worst, std::fabs(a[i] - p[i]));
+  }
+  return worst;
+}
+
+TEST(FastMathTest, ExpMatchesStdExp) {
+  for (float x = -87.0f; x <= 88.0f; x += 0.013f) {
+    const float expected = std::exp(x);
+    EXPECT_NEAR(FastExp(x), expected, 4e-7f * expected) << x;
+  }
+}
+
+TEST(FastMathTest, SigmoidSaturatesCleanly) {
+  EXPECT_EQ(FastSigmoid(200.0f), 1.0f);
+  EXPECT_NEAR(FastSigmoid(-200.0f), 0.0f, 1e-30f);
+  EXPECT_NEAR(FastSigmoid(0.0f), 0.5f, 1e-7f);
+}
+
+class FastDecoderTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(FastDecoderTest, MatchesThePlainPath) {
+  const int n = GetParam();
+  MuglNet net = RandomNet(n);
+  auto fast = FastDecoder::Create(*net);
+  ASSERT_TRUE(fast.ok()) << fast.status();
+
+  torch::manual_seed(100 + n);
+  torch::Tensor z = torch::randn({n, 352});
+  torch::Tensor cls = torch::randint(0, 120, {n}, torch::kInt64);
+  torch::Tensor v = torch::randn({n, 6});
+  torch::Tensor y = torch::one_hot(cls, 120).to(torch::kFloat32);
+  DecoderOutput plain;
+  {
+    torch::NoGradGuard no_grad;
+    plain = net->Decode(z, y, v);
+  }
+
+  std::vector<int> class_ids(n);
+  for (int i = 0; i < n; ++i) class_ids[i] = cls[i].item<int64_t>();
+  std::vector<float> hidden(n * 352), seq(n * 64), rot6d(n * 64 * 288),
+      root(n * 64 * 6);
+  DecoderWorkspace ws;
+  (*fast)->Decode(n, z.data_ptr<float>(), class_ids.data(), v.data_ptr<float>(),
+                  hidden.data(), seq.data(), rot6d.data(), root.data(), &ws);
+
+  // Relative to the outputs' scale: float32 sums in another order.
+  auto tolerance = [](const torch::Tensor& t) {
+    return 1e-5f * std::max(1.0f, t.abs().max().item<float>());
+  };
+  EXPECT_LE(MaxAbsDiff(hidden.data(), plain.hidden), tolerance(plain.hidden));
+  EXPECT_LE(MaxAbsDiff(seq.data(), plain.seq), 1e-5f);
+  EXPECT_LE(MaxAbsDiff(rot6d.data(), plain.rot6d), tolerance(plain.rot6d));
+  EXPECT_LE(MaxAbsDiff(root.data(), plain.root), tolerance(plain.root));
+}
+
+INSTANTIATE_TEST_SUITE_P(BatchSizes, FastDecoderTest,
+                         ::testing::Values(1, 3, 8, 17));
+
+TEST(FastDecoderBatchTest, AMotionDoesNotDependOnItsBatch) {
+  MuglNet net = RandomNet(7);
+  auto fast = FastDecoder::Create(*net);
+  ASSERT_TRUE(fast.ok());
+  const int n = 21;
+  torch::manual_seed(3);
+  torch::Tensor z = torch::randn({n, 352});
+  torch::Tensor v = torch::randn({n, 6});
+  std::vector<int> cls(n);
+  for (int i = 0; i < n; ++i) cls[i] = (i * 37) % 120;
+  std::vector<float> rot_all(n * 64 * 288), root_all(n * 64 * 6);
+  DecoderWorkspace ws;
+  (*fast)->Decode(n, z.data_ptr<float>(), cls.data(), v.data_ptr<float>(),
+                  nullptr, nullptr, rot_all.data(), root_all.data(), &ws);
+  for (int i : {0, 9, 20}) {
+    std::vector<float> rot(64 * 288), root(64 * 6);
+    (*fast)->Decode(1, z.data_ptr<float>() + i * 352, &cls[i],
+                    v.data_ptr<float>() + i * 6, nullptr, nullptr, rot.data(),
+                    root.data(), &ws);
+    for (int k = 0; k < 64 * 288; ++k) {
+      ASSERT_NEAR(rot[k], rot_all[i * 64 * 288 + k], 1e-5f) << i;
+    }
+    for (int k = 0; k < 64 * 6; ++k) {
+      ASSERT_NEAR(root[k], root_all[i * 64 * 6 + k], 1e-5f) << i;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mugl
