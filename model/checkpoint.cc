@@ -395,16 +395,18 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path,
 
 // Contiguous CPU copies of the weights, for writing.
 absl::StatusOr<std::vector<torch::Tensor>> CpuTensors(const StateDict& w) {
-  return RunTorchGuarded(
-      "preparing checkpoint tensors",
-      [&]() -> absl::StatusOr<std::vector<torch::Tensor>> {
-        std::vector<torch::Tensor> out;
-        out.reserve(w.size());
-        for (const auto& entry : w) {
-          out.push_back(entry.second.to(torch::kCPU).contiguous());
-        }
-        return out;
-      });
+  return RunTorchGuarded("preparing checkpoint tensors",
+                         [&]() -> absl::StatusOr<std::vector<torch::Tensor>> {
+                           std::vector<torch::Tensor> out;
+                           out.reserve(w.size());
+                           for (const auto& entry : w) {
+                             out.push_back(entry.second.to(torch::kCPU)
+                                               .resolve_conj()
+                                               .resolve_neg()
+                                               .contiguous());
+                           }
+                           return out;
+                         });
 }
 
 absl::StatusOr<std::string> SerializeValidated(const Checkpoint& checkpoint) {
@@ -468,7 +470,8 @@ absl::StatusOr<std::string> SerializeValidated(const Checkpoint& checkpoint) {
 
 absl::StatusOr<std::string> SerializeOrError(const Checkpoint& checkpoint) {
   MUGL_RETURN_IF_ERROR(ValidateCheckpoint(checkpoint));
-  return SerializeValidated(checkpoint);
+  return RunTorchGuarded("serializing checkpoint",
+                         [&] { return SerializeValidated(checkpoint); });
 }
 
 absl::Status WriteAll(int fd, absl::string_view bytes) {
@@ -560,7 +563,7 @@ absl::Status ValidateCheckpoint(const Checkpoint& checkpoint) {
           absl::StrCat("weights[", i, "] (", name, "): rank ", t.dim(),
                        " exceeds ", kWriteLimits.max_rank));
     }
-    if (t.is_sparse() || t.is_quantized()) {
+    if (t.layout() != torch::kStrided) {
       return absl::InvalidArgumentError(absl::StrCat(
           "weights[", i, "] (", name, "): only dense tensors are supported"));
     }

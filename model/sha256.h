@@ -19,8 +19,8 @@ namespace mugl {
 std::string Sha256Hex(absl::string_view bytes);
 
 // Lowercase hex SHA-256 of the file at `path`, read in chunks (constant
-// memory). NotFound if the file does not exist; other I/O failures map from
-// errno.
+// memory). NotFound if the file does not exist, InvalidArgument if it is not
+// a regular file; other I/O failures map from errno.
 absl::StatusOr<std::string> Sha256FileHex(const std::string& path);
 
 // Lowercase hex of raw bytes (two characters per byte).

@@ -239,6 +239,8 @@ TEST(Sha256Test, File) {
   EXPECT_EQ(*hex, Sha256Hex(text));
   std::remove(path.c_str());
   EXPECT_EQ(Sha256FileHex(path).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(Sha256FileHex(testing::TempDir()).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST(Sha256Test, PublishedWeightsMatchSha256Sums) {
