@@ -49,4 +49,4 @@ endif()
 option(MUGL_AVX2 "Build the fast kernels for AVX2 + FMA" ${MUGL_HOST_AVX2})
 file(GLOB MUGL_FAST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fast_*.cc)
 set_source_files_properties(${MUGL_FAST_SOURCES} PROPERTIES COMPILE_OPTIONS
-  "$<$<BOOL:${MUGL_AVX2}>:-mavx2;-mfma>;-O3")
+  "$<$<BOOL:${MUGL_AVX2}>:-mavx2;-mfma>;-O3;-fno-math-errno;-fno-trapping-math")

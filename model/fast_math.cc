@@ -4,6 +4,11 @@
 #include <cstdint>
 #include <cstring>
 
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+#define MUGL_FAST_MATH_AVX2 1
+#endif
+
 namespace mugl {
 namespace {
 
@@ -13,7 +18,8 @@ namespace {
 inline float ExpKernel(float x) {
   x = x < -87.0f ? -87.0f : x;
   x = x > 88.0f ? 88.0f : x;
-  const float n = std::floor(x * 1.44269504088896341f + 0.5f);
+  // Round to nearest by the 1.5 * 2^23 trick (|x log2 e| < 2^22 here).
+  const float n = (x * 1.44269504088896341f + 12582912.0f) - 12582912.0f;
   float r = x - n * 0.693359375f;
   r = r - n * -2.12194440e-4f;
   float p = 1.0f / 720.0f;
@@ -31,6 +37,44 @@ inline float ExpKernel(float x) {
 
 inline float SwishKernel(float x) { return x / (1.0f + ExpKernel(-x)); }
 
+#ifdef MUGL_FAST_MATH_AVX2
+// Eight lanes of ExpKernel, the same polynomial with FMA.
+inline __m256 Exp8(__m256 x) {
+  x = _mm256_min_ps(_mm256_max_ps(x, _mm256_set1_ps(-87.0f)),
+                    _mm256_set1_ps(88.0f));
+  const __m256 n =
+      _mm256_round_ps(_mm256_mul_ps(x, _mm256_set1_ps(1.44269504088896341f)),
+                      _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m256 r = _mm256_fnmadd_ps(n, _mm256_set1_ps(0.693359375f), x);
+  r = _mm256_fnmadd_ps(n, _mm256_set1_ps(-2.12194440e-4f), r);
+  __m256 p = _mm256_set1_ps(1.0f / 720.0f);
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f / 120.0f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f / 24.0f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f / 6.0f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(0.5f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f));
+  p = _mm256_fmadd_ps(p, r, _mm256_set1_ps(1.0f));
+  const __m256i bits = _mm256_slli_epi32(
+      _mm256_add_epi32(_mm256_cvtps_epi32(n), _mm256_set1_epi32(127)), 23);
+  return _mm256_mul_ps(p, _mm256_castsi256_ps(bits));
+}
+
+// 1 / d by the hardware estimate and one Newton step (relative error about
+// 1e-7, like a division's rounding), d >= 1.
+inline __m256 Reciprocal8(__m256 d) {
+  const __m256 estimate = _mm256_rcp_ps(d);
+  return _mm256_mul_ps(estimate,
+                       _mm256_fnmadd_ps(d, estimate, _mm256_set1_ps(2.0f)));
+}
+
+inline __m256 Sigmoid8(__m256 x) {
+  const __m256 e = Exp8(_mm256_sub_ps(_mm256_setzero_ps(), x));
+  return Reciprocal8(_mm256_add_ps(_mm256_set1_ps(1.0f), e));
+}
+
+inline __m256 Swish8(__m256 x) { return _mm256_mul_ps(x, Sigmoid8(x)); }
+#endif
+
 }  // namespace
 
 float FastExp(float x) { return ExpKernel(x); }
@@ -38,19 +82,49 @@ float FastExp(float x) { return ExpKernel(x); }
 float FastSigmoid(float x) { return 1.0f / (1.0f + ExpKernel(-x)); }
 
 void BiasSwish(float* x, size_t n, float bias) {
-  for (size_t i = 0; i < n; ++i) x[i] = SwishKernel(x[i] + bias);
+  size_t i = 0;
+#ifdef MUGL_FAST_MATH_AVX2
+  const __m256 b = _mm256_set1_ps(bias);
+  for (; i + 8 <= n; i += 8) {
+    _mm256_storeu_ps(x + i, Swish8(_mm256_add_ps(_mm256_loadu_ps(x + i), b)));
+  }
+#endif
+  for (; i < n; ++i) x[i] = SwishKernel(x[i] + bias);
 }
 
 void ResidualSwish(float* y, const float* s, size_t n, float bias_y,
                    float bias_s) {
-  for (size_t i = 0; i < n; ++i) {
+  size_t i = 0;
+#ifdef MUGL_FAST_MATH_AVX2
+  const __m256 by = _mm256_set1_ps(bias_y), bs = _mm256_set1_ps(bias_s);
+  for (; i + 8 <= n; i += 8) {
+    const __m256 inner = Swish8(_mm256_add_ps(_mm256_loadu_ps(y + i), by));
+    const __m256 sum =
+        _mm256_add_ps(_mm256_add_ps(inner, _mm256_loadu_ps(s + i)), bs);
+    _mm256_storeu_ps(y + i, Swish8(sum));
+  }
+#endif
+  for (; i < n; ++i) {
     y[i] = SwishKernel(SwishKernel(y[i] + bias_y) + s[i] + bias_s);
   }
 }
 
 void ScalarResidualBlock(const float* x, float* out, size_t n, float a1,
                          float c1, float a2, float c2, float a3, float c3) {
-  for (size_t i = 0; i < n; ++i) {
+  size_t i = 0;
+#ifdef MUGL_FAST_MATH_AVX2
+  const __m256 va1 = _mm256_set1_ps(a1), vc1 = _mm256_set1_ps(c1),
+               va2 = _mm256_set1_ps(a2), vc2 = _mm256_set1_ps(c2),
+               va3 = _mm256_set1_ps(a3), vc3 = _mm256_set1_ps(c3);
+  for (; i + 8 <= n; i += 8) {
+    const __m256 v = _mm256_loadu_ps(x + i);
+    __m256 y = Swish8(_mm256_fmadd_ps(va1, v, vc1));
+    y = Swish8(_mm256_fmadd_ps(va2, y, vc2));
+    const __m256 shortcut = _mm256_fmadd_ps(va3, v, vc3);
+    _mm256_storeu_ps(out + i, Swish8(_mm256_add_ps(y, shortcut)));
+  }
+#endif
+  for (; i < n; ++i) {
     const float v = x[i];
     float y = SwishKernel(a1 * v + c1);
     y = SwishKernel(a2 * y + c2);
