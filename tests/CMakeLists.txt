@@ -10,6 +10,7 @@ function(mugl_add_test path)
   endif()
   get_filename_component(name ${path} NAME)
   add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main
                         GTest::gmock)
   target_compile_definitions(${name} PRIVATE

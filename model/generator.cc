@@ -1,0 +1,338 @@
+#include "model/generator.h"
+
+#include <ATen/Parallel.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "model/counter_rng.h"
+#include "model/fast_decoder.h"
+#include "model/frame.h"
+#include "model/mugl_net.h"
+#include "model/rotation.h"
+#include "model/status_macros.h"
+#include "model/torch_guard.h"
+#include "model/upsample.h"
+
+extern "C" void openblas_set_num_threads(int num_threads);
+
+namespace mugl {
+namespace {
+
+constexpr int kLatent = NetDims::kLatent;
+constexpr int kFrames = NetDims::kFrames;
+constexpr int kJoints = NetDims::kJoints;
+constexpr int kPose = NetDims::kPoseDim;
+constexpr int kRoot = NetDims::kRootDim;
+constexpr int kUpsampleFactor = 4;
+
+absl::Status CheckSizesArePublished(const ArchitectureSizes& s) {
+  if (s.num_classes != NetDims::kClasses || s.num_people != NetDims::kPeople ||
+      s.num_joints != NetDims::kJoints || s.num_frames != NetDims::kFrames ||
+      s.latent_dim != NetDims::kLatent ||
+      s.num_components != NetDims::kComponents) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "checkpoint sizes (classes ", s.num_classes, ", people ", s.num_people,
+        ", joints ", s.num_joints, ", frames ", s.num_frames, ", latent ",
+        s.latent_dim, ", components ", s.num_components,
+        ") differ from the MUGL architecture this build serves (120, 2, 24, "
+        "64, 352, 120)"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+struct Generator::Impl {
+  GeneratorOptions options;
+  MuglNet net;
+  std::unique_ptr<FastDecoder> fast;
+  std::vector<float> prior_mean;    // K x 352
+  std::vector<float> prior_stddev;  // K x 352
+};
+
+Generator::Generator(std::unique_ptr<Impl> impl, Manifest manifest,
+                     Skeleton skeleton, std::string checksum)
+    : impl_(std::move(impl)),
+      manifest_(std::move(manifest)),
+      skeleton_(std::move(skeleton)),
+      content_checksum_(std::move(checksum)) {}
+
+Generator::~Generator() = default;
+
+absl::StatusOr<std::unique_ptr<Generator>> Generator::Create(
+    const Checkpoint& checkpoint, const GeneratorOptions& options) {
+  const Manifest& manifest = checkpoint.manifest;
+  MUGL_RETURN_IF_ERROR(ValidateManifest(manifest));
+  MUGL_RETURN_IF_ERROR(CheckSizesArePublished(manifest.sizes));
+  MUGL_ASSIGN_OR_RETURN(Skeleton skeleton,
+                        MakeSkeleton(manifest.rest_pose, manifest.parents));
+
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  MUGL_RETURN_IF_ERROR(impl->net->LoadStateDict(checkpoint.weights));
+  MUGL_RETURN_IF_ERROR(RunTorchGuarded("preparing the prior", [&]() {
+    torch::NoGradGuard no_grad;
+    impl->net->eval();
+    torch::Tensor mean = impl->net->PriorMeans().contiguous();
+    torch::Tensor stddev =
+        torch::sqrt(impl->net->PriorVariances()).contiguous();
+    impl->prior_mean.assign(mean.data_ptr<float>(),
+                            mean.data_ptr<float>() + mean.numel());
+    impl->prior_stddev.assign(stddev.data_ptr<float>(),
+                              stddev.data_ptr<float>() + stddev.numel());
+    return absl::OkStatus();
+  }));
+  if (options.path == DecodePath::kFast) {
+    // The fast path runs single-threaded BLAS calls on each of LibTorch's
+    // intra-op threads; OpenBLAS's own threads would only contend.
+    openblas_set_num_threads(1);
+    MUGL_ASSIGN_OR_RETURN(impl->fast, FastDecoder::Create(*impl->net));
+  }
+  return std::unique_ptr<Generator>(new Generator(std::move(impl), manifest,
+                                                  std::move(skeleton),
+                                                  ContentChecksum(checkpoint)));
+}
+
+absl::Status Generator::Validate(const MotionSpec& spec) const {
+  if (spec.class_id < 0 || spec.class_id >= num_classes()) {
+    return absl::InvalidArgumentError(absl::StrCat("class_id ", spec.class_id,
+                                                   " is out of range [0, ",
+                                                   num_classes() - 1, "]"));
+  }
+  if (spec.viewpoint < 0 || spec.viewpoint >= num_viewpoints()) {
+    return absl::InvalidArgumentError(absl::StrCat("viewpoint ", spec.viewpoint,
+                                                   " is out of range [0, ",
+                                                   num_viewpoints() - 1, "]"));
+  }
+  if (spec.index < 0) {
+    return absl::InvalidArgumentError("index must not be negative");
+  }
+  return absl::OkStatus();
+}
+
+void Generator::SampleLatent(uint64_t seed, int64_t index, float* latent,
+                             int* component) const {
+  CounterRng rng(seed, static_cast<uint64_t>(index));
+  const int k =
+      static_cast<int>(rng.UniformInt(manifest_.sizes.num_components));
+  const float* mean =
+      impl_->prior_mean.data() + static_cast<size_t>(k) * kLatent;
+  const float* stddev =
+      impl_->prior_stddev.data() + static_cast<size_t>(k) * kLatent;
+  for (int j = 0; j < kLatent; ++j) {
+    latent[j] = mean[j] + stddev[j] * static_cast<float>(rng.Normal());
+  }
+  if (component) *component = k;
+}
+
+absl::Status Generator::DecodeInto(int count, const float* latents,
+                                   const int* class_ids, const float* views,
+                                   RawDecode* out) const {
+  out->count = count;
+  out->hidden.resize(static_cast<size_t>(count) * kLatent);
+  out->seq.resize(static_cast<size_t>(count) * kFrames);
+  out->rot6d.resize(static_cast<size_t>(count) * kFrames * kPose);
+  out->root.resize(static_cast<size_t>(count) * kFrames * kRoot);
+  out->lengths.resize(count);
+  if (count == 0) return absl::OkStatus();
+
+  if (impl_->fast) {
+    const FastDecoder& fast = *impl_->fast;
+    MUGL_RETURN_IF_ERROR(RunTorchGuarded("fast decode", [&]() {
+      const int threads = std::max(1, at::get_num_threads());
+      const int64_t grain = (count + threads - 1) / threads;
+      at::parallel_for(0, count, grain, [&](int64_t begin, int64_t end) {
+        thread_local DecoderWorkspace workspace;
+        const size_t b = static_cast<size_t>(begin);
+        fast.Decode(static_cast<int>(end - begin), latents + b * kLatent,
+                    class_ids + b, views + b * NetDims::kViewDim,
+                    out->hidden.data() + b * kLatent,
+                    out->seq.data() + b * kFrames,
+                    out->rot6d.data() + b * kFrames * kPose,
+                    out->root.data() + b * kFrames * kRoot, &workspace);
+      });
+      return absl::OkStatus();
+    }));
+  } else {
+    MUGL_RETURN_IF_ERROR(RunTorchGuarded("plain decode", [&]() {
+      torch::NoGradGuard no_grad;
+      torch::Tensor z = torch::from_blob(const_cast<float*>(latents),
+                                         {count, kLatent}, torch::kFloat32);
+      torch::Tensor v =
+          torch::from_blob(const_cast<float*>(views),
+                           {count, NetDims::kViewDim}, torch::kFloat32);
+      torch::Tensor cls =
+          torch::from_blob(const_cast<int*>(class_ids), {count}, torch::kInt32)
+              .to(torch::kInt64);
+      torch::Tensor y =
+          torch::one_hot(cls, NetDims::kClasses).to(torch::kFloat32);
+      DecoderOutput d = impl_->net->Decode(z, y, v);
+      auto copy = [](const torch::Tensor& t, std::vector<float>* dst) {
+        torch::Tensor c = t.contiguous();
+        std::copy(c.data_ptr<float>(), c.data_ptr<float>() + c.numel(),
+                  dst->begin());
+      };
+      copy(d.hidden, &out->hidden);
+      copy(d.seq, &out->seq);
+      copy(d.rot6d, &out->rot6d);
+      copy(d.root, &out->root);
+      return absl::OkStatus();
+    }));
+  }
+  for (int i = 0; i < count; ++i) {
+    out->lengths[i] =
+        LengthFromCurve(out->seq.data() + static_cast<size_t>(i) * kFrames,
+                        kFrames, manifest_.length_threshold);
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<RawDecode> Generator::DecodeRaw(
+    absl::Span<const float> latents, absl::Span<const int> class_ids,
+    absl::Span<const float> views) const {
+  const size_t count = class_ids.size();
+  if (latents.size() != count * kLatent ||
+      views.size() != count * NetDims::kViewDim) {
+    return absl::InvalidArgumentError(
+        "DecodeRaw: want count x 352 latents and count x 6 views");
+  }
+  for (int c : class_ids) {
+    if (c < 0 || c >= num_classes()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("class_id ", c, " is out of range"));
+    }
+  }
+  RawDecode raw;
+  MUGL_RETURN_IF_ERROR(DecodeInto(static_cast<int>(count), latents.data(),
+                                  class_ids.data(), views.data(), &raw));
+  return raw;
+}
+
+absl::Status Generator::BuildMotions(const RawDecode& raw,
+                                     absl::Span<const MotionSpec> specs,
+                                     std::vector<Motion>* motions) const {
+  motions->resize(specs.size());
+  std::vector<absl::Status> failures(specs.size());
+  auto build_one = [&](size_t i) -> absl::Status {
+    const MotionSpec& spec = specs[i];
+    Motion& m = (*motions)[i];
+    m.index = spec.index;
+    m.seed = spec.seed;
+    m.class_id = spec.class_id;
+    m.num_people = manifest_.class_num_people[spec.class_id];
+    m.num_frames = raw.lengths[i];
+    m.fps = manifest_.fps;
+    m.frame = CoordinateFrame::kCamera;
+    const int people = m.num_people;
+    const size_t frames = m.num_frames;
+    m.joints.resize(frames * people * kJoints * 3);
+    m.trajectory.resize(frames * people * 3);
+    m.rotations.resize(frames * people * kJoints * 4);
+    const float* rot6d = raw.rot6d.data() + i * kFrames * kPose;
+    const float* root = raw.root.data() + i * kFrames * kRoot;
+    float rotmats[kJoints * 9];
+    for (size_t t = 0; t < frames; ++t) {
+      for (int p = 0; p < people; ++p) {
+        const size_t slot = t * people + p;
+        Rot6dToRotmatBatch(rot6d + t * kPose + p * kJoints * 6, kJoints,
+                           rotmats);
+        float* joints = m.joints.data() + slot * kJoints * 3;
+        ForwardKinematics(skeleton_, rotmats, joints, nullptr);
+        // Person 1 follows root[0:3]; person 2 is displaced by root[3:6]
+        // from person 1.
+        float* translation = m.trajectory.data() + slot * 3;
+        for (int k = 0; k < 3; ++k) {
+          translation[k] =
+              root[t * kRoot + k] + (p == 1 ? root[t * kRoot + 3 + k] : 0.0f);
+        }
+        for (int j = 0; j < kJoints; ++j) {
+          for (int k = 0; k < 3; ++k) joints[j * 3 + k] += translation[k];
+          RotmatToQuaternion(rotmats + j * 9,
+                             m.rotations.data() + (slot * kJoints + j) * 4);
+        }
+      }
+    }
+    if (spec.options.upsample) {
+      MUGL_RETURN_IF_ERROR(UpsampleMotion(skeleton_, kUpsampleFactor, &m));
+    }
+    if (spec.options.frame == CoordinateFrame::kYUpCentered) {
+      MUGL_RETURN_IF_ERROR(ConvertMotionFrame(&m, skeleton_));
+    }
+    if (!spec.options.include_rotations) {
+      m.rotations.clear();
+      m.rotations.shrink_to_fit();
+    }
+    return absl::OkStatus();
+  };
+  const int threads = std::max(1, at::get_num_threads());
+  const int64_t grain = std::max<int64_t>(
+      1, (static_cast<int64_t>(specs.size()) + threads - 1) / threads);
+  at::parallel_for(0, specs.size(), grain, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) failures[i] = build_one(i);
+  });
+  for (const absl::Status& s : failures) MUGL_RETURN_IF_ERROR(s);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<Motion>> Generator::Generate(
+    absl::Span<const MotionSpec> specs) const {
+  const int count = static_cast<int>(specs.size());
+  std::vector<float> latents(static_cast<size_t>(count) * kLatent);
+  std::vector<int> classes(count);
+  std::vector<float> views(static_cast<size_t>(count) * NetDims::kViewDim);
+  for (int i = 0; i < count; ++i) {
+    MUGL_RETURN_IF_ERROR(Validate(specs[i]));
+    SampleLatent(specs[i].seed, specs[i].index,
+                 latents.data() + static_cast<size_t>(i) * kLatent, nullptr);
+    classes[i] = specs[i].class_id;
+    std::copy_n(manifest_.viewpoints.data() + specs[i].viewpoint * 6, 6,
+                views.data() + i * 6);
+  }
+  RawDecode raw;
+  MUGL_RETURN_IF_ERROR(
+      DecodeInto(count, latents.data(), classes.data(), views.data(), &raw));
+  std::vector<Motion> motions;
+  MUGL_RETURN_IF_ERROR(BuildMotions(raw, specs, &motions));
+  return motions;
+}
+
+absl::StatusOr<std::vector<Motion>> Generator::GenerateRequest(
+    int class_id, uint64_t seed, int count, int viewpoint,
+    const OutputOptions& options, int64_t first_index) const {
+  if (count < 0) return absl::InvalidArgumentError("count must be >= 0");
+  std::vector<MotionSpec> specs(count);
+  for (int i = 0; i < count; ++i) {
+    specs[i] = MotionSpec{class_id, viewpoint, seed, first_index + i, options};
+  }
+  return Generate(specs);
+}
+
+absl::StatusOr<std::vector<Motion>> Generator::DecodeLatents(
+    absl::Span<const float> latents, absl::Span<const int> class_ids,
+    int viewpoint, const OutputOptions& options) const {
+  const size_t count = class_ids.size();
+  if (latents.size() != count * kLatent) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("latents: want ", count, " x ", kLatent, " values, got ",
+                     latents.size()));
+  }
+  std::vector<MotionSpec> specs(count);
+  std::vector<float> views(count * NetDims::kViewDim);
+  for (size_t i = 0; i < count; ++i) {
+    specs[i] = MotionSpec{class_ids[i], viewpoint, 0, static_cast<int64_t>(i),
+                          options};
+    MUGL_RETURN_IF_ERROR(Validate(specs[i]));
+    std::copy_n(manifest_.viewpoints.data() + viewpoint * 6, 6,
+                views.data() + i * 6);
+  }
+  RawDecode raw;
+  MUGL_RETURN_IF_ERROR(DecodeInto(static_cast<int>(count), latents.data(),
+                                  class_ids.data(), views.data(), &raw));
+  std::vector<Motion> motions;
+  MUGL_RETURN_IF_ERROR(BuildMotions(raw, specs, &motions));
+  return motions;
+}
+
+}  // namespace mugl

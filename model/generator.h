@@ -1,0 +1,111 @@
+// Generation of motions from a loaded MUGL checkpoint: latents drawn from the
+// mixture prior by a counter-based generator keyed by (seed, index), decoded
+// by the fast or the plain path, lengths from the length curve, forward
+// kinematics, global trajectory, frames and upsampling (motion.h).
+//
+// Motion `index` of a request is a function of (checkpoint, class, viewpoint,
+// seed, index, options) alone: not of the batch it is decoded in, its size or
+// the thread count (differences within 1e-5 from float sums in another order).
+//
+// Who may call it: the tools, the server's scheduler, training's evaluation
+// and tests. A Generator is immutable after Create; every method is
+// thread-safe. Parallelism inside one call uses LibTorch's intra-op thread
+// pool (at::set_num_threads).
+#ifndef MUGL_MODEL_GENERATOR_H_
+#define MUGL_MODEL_GENERATOR_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/types/span.h"
+#include "model/checkpoint.h"
+#include "model/kinematics.h"
+#include "model/motion.h"
+
+namespace mugl {
+
+enum class DecodePath {
+  kFast,   // folded BatchNorm, BLAS over batches (fast_decoder.h)
+  kPlain,  // the LibTorch modules, layer by layer (mugl_net.h)
+};
+
+struct GeneratorOptions {
+  DecodePath path = DecodePath::kFast;
+};
+
+// The network's raw outputs for a batch, before kinematics. Row-major.
+struct RawDecode {
+  int count = 0;
+  std::vector<float> hidden;  // count x 352
+  std::vector<float> seq;     // count x 64
+  std::vector<float> rot6d;   // count x 64 x 288
+  std::vector<float> root;    // count x 64 x 6
+  std::vector<int> lengths;   // count
+};
+
+class Generator {
+ public:
+  static absl::StatusOr<std::unique_ptr<Generator>> Create(
+      const Checkpoint& checkpoint, const GeneratorOptions& options = {});
+  ~Generator();
+
+  const Manifest& manifest() const { return manifest_; }
+  const std::string& model_version() const { return manifest_.model_version; }
+  // Hex sha256 of the checkpoint's content (its trailer).
+  const std::string& content_checksum() const { return content_checksum_; }
+  const Skeleton& skeleton() const { return skeleton_; }
+  int num_classes() const { return manifest_.sizes.num_classes; }
+  int num_viewpoints() const { return manifest_.num_viewpoints(); }
+
+  // InvalidArgument naming the field if `spec` is out of range.
+  absl::Status Validate(const MotionSpec& spec) const;
+
+  // One motion per spec, in order. Specs may mix classes, seeds, viewpoints
+  // and options.
+  absl::StatusOr<std::vector<Motion>> Generate(
+      absl::Span<const MotionSpec> specs) const;
+
+  // Motions first_index .. first_index + count - 1 of a request.
+  absl::StatusOr<std::vector<Motion>> GenerateRequest(
+      int class_id, uint64_t seed, int count, int viewpoint,
+      const OutputOptions& options, int64_t first_index = 0) const;
+
+  // Decodes caller-given latents (count x 352): motion i uses latents row i,
+  // class_ids[i]; Motion::index = i and Motion::seed = 0.
+  absl::StatusOr<std::vector<Motion>> DecodeLatents(
+      absl::Span<const float> latents, absl::Span<const int> class_ids,
+      int viewpoint, const OutputOptions& options) const;
+
+  // The network's outputs for given latents and view vectors (count x 6).
+  absl::StatusOr<RawDecode> DecodeRaw(absl::Span<const float> latents,
+                                      absl::Span<const int> class_ids,
+                                      absl::Span<const float> views) const;
+
+  // The latent (352 floats) of motion `index` of a request with `seed`, and
+  // the mixture component it was drawn from.
+  void SampleLatent(uint64_t seed, int64_t index, float* latent,
+                    int* component) const;
+
+ private:
+  struct Impl;
+  explicit Generator(std::unique_ptr<Impl> impl, Manifest manifest,
+                     Skeleton skeleton, std::string checksum);
+
+  absl::Status DecodeInto(int count, const float* latents, const int* class_ids,
+                          const float* views, RawDecode* out) const;
+  absl::Status BuildMotions(const RawDecode& raw,
+                            absl::Span<const MotionSpec> specs,
+                            std::vector<Motion>* motions) const;
+
+  std::unique_ptr<Impl> impl_;
+  Manifest manifest_;
+  Skeleton skeleton_;
+  std::string content_checksum_;
+};
+
+}  // namespace mugl
+
+#endif  // MUGL_MODEL_GENERATOR_H_
