@@ -12,6 +12,7 @@
 #include <fstream>
 #include <limits>
 #include <new>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -739,6 +740,42 @@ TEST(CheckpointTest, StructuralCorruptionsAreRefused) {
   limits.max_file_bytes = 100;
   EXPECT_EQ(ParseCheckpoint(good, limits).status().code(),
             absl::StatusCode::kInvalidArgument);
+}
+
+// Random corruptions of the header and tensor table, resealed: whatever
+// happens, no crash, no large allocation, and a result that is either an
+// error or a checkpoint that can be serialized and read again.
+TEST(CheckpointTest, RandomResealedCorruptionsAreHandled) {
+  const std::string good = SerializeCheckpoint(SmallCheckpoint());
+  const std::vector<EntryPos> e = LocateEntries(good);
+  const size_t table_end = e.back().data_len + 8;
+  const size_t manifest_end = TensorCountPos(good);
+  std::mt19937_64 rng(20240501);
+  int accepted = 0;
+  for (int iter = 0; iter < 3000; ++iter) {
+    std::string b = good;
+    const int flips = 1 + static_cast<int>(rng() % 4);
+    for (int k = 0; k < flips; ++k) {
+      // Mostly the binary header and table, where structure lives.
+      const size_t pos = rng() % 4 != 0
+                             ? manifest_end + rng() % (table_end - manifest_end)
+                             : 16 + rng() % (table_end - 16);
+      b[pos] = static_cast<char>(rng());
+    }
+    Reseal(&b);
+    g_largest_allocation = 0;
+    g_track_allocations = true;
+    absl::StatusOr<Checkpoint> c = ParseCheckpoint(b);
+    g_track_allocations = false;
+    if (MUGL_TRACK_ALLOCATIONS) {
+      ASSERT_LT(g_largest_allocation.load(), size_t{1} << 20) << iter;
+    }
+    if (c.ok()) {
+      ++accepted;
+      EXPECT_EQ(ParseCheckpoint(SerializeCheckpoint(*c)).ok(), true);
+    }
+  }
+  EXPECT_LT(accepted, 3000);
 }
 
 TEST(CheckpointTest, CorruptManifestsAreRefused) {
