@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "model/checkpoint.h"
 #include "model/counter_rng.h"
 #include "model/fast_decoder.h"
 #include "model/frame.h"
@@ -93,6 +94,12 @@ absl::StatusOr<std::unique_ptr<Generator>> Generator::Create(
   return std::unique_ptr<Generator>(new Generator(std::move(impl), manifest,
                                                   std::move(skeleton),
                                                   ContentChecksum(checkpoint)));
+}
+
+absl::StatusOr<std::unique_ptr<Generator>> Generator::Load(
+    const std::string& path, const GeneratorOptions& options) {
+  MUGL_ASSIGN_OR_RETURN(Checkpoint checkpoint, ReadCheckpoint(path));
+  return Create(checkpoint, options);
 }
 
 absl::Status Generator::Validate(const MotionSpec& spec) const {

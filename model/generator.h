@@ -7,6 +7,8 @@
 // seed, index, options) alone: not of the batch it is decoded in, its size or
 // the thread count (differences within 1e-5 from float sums in another order).
 //
+// This header includes no LibTorch header, so the server may use it.
+//
 // Who may call it: the tools, the server's scheduler, training's evaluation
 // and tests. A Generator is immutable after Create; every method is
 // thread-safe. Parallelism inside one call uses LibTorch's intra-op thread
@@ -21,11 +23,13 @@
 
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
-#include "model/checkpoint.h"
 #include "model/kinematics.h"
+#include "model/manifest.h"
 #include "model/motion.h"
 
 namespace mugl {
+
+struct Checkpoint;  // model/checkpoint.h (includes LibTorch)
 
 enum class DecodePath {
   kFast,   // folded BatchNorm, BLAS over batches (fast_decoder.h)
@@ -50,6 +54,11 @@ class Generator {
  public:
   static absl::StatusOr<std::unique_ptr<Generator>> Create(
       const Checkpoint& checkpoint, const GeneratorOptions& options = {});
+  // Reads and verifies a native checkpoint file (checkpoint.h), then Create.
+  // Errors: NotFound, DataLoss (truncated or corrupt), InvalidArgument or
+  // FailedPrecondition (malformed or incompatible).
+  static absl::StatusOr<std::unique_ptr<Generator>> Load(
+      const std::string& path, const GeneratorOptions& options = {});
   ~Generator();
 
   const Manifest& manifest() const { return manifest_; }

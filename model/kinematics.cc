@@ -1,4 +1,5 @@
 #include "model/kinematics.h"
+#include "model/kinematics_torch.h"
 
 #include <ATen/ATen.h>
 

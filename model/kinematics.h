@@ -19,8 +19,6 @@
 #ifndef MUGL_MODEL_KINEMATICS_H_
 #define MUGL_MODEL_KINEMATICS_H_
 
-#include <ATen/core/Tensor.h>
-
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -64,16 +62,6 @@ void ForwardKinematics(const Skeleton& skeleton, const float* local_rotmats,
 // network emits them), converting with Rot6dToRotmat on the way.
 void ForwardKinematicsRot6d(const Skeleton& skeleton, const float* rot6d,
                             float* joints_out);
-
-// Batched, differentiable forward kinematics, equivalent to the published
-// batch_rigid_transform's joint output: rotmats (N, J, 3, 3) local rotations,
-// rest_pose (J, 3) or (N, J, 3), parents as for MakeSkeleton; returns the
-// (N, J, 3) joint positions. Differentiable in rotmats and rest_pose. Throws
-// c10::Error on mismatched shapes or invalid parents. (at::Tensor is
-// torch::Tensor.)
-at::Tensor ForwardKinematicsTorch(const at::Tensor& rotmats,
-                                  const at::Tensor& rest_pose,
-                                  const std::vector<int>& parents);
 
 }  // namespace mugl
 

@@ -1,4 +1,5 @@
 #include "model/rotation.h"
+#include "model/rotation_torch.h"
 
 #include <ATen/ATen.h>
 

@@ -13,8 +13,6 @@
 #ifndef MUGL_MODEL_ROTATION_H_
 #define MUGL_MODEL_ROTATION_H_
 
-#include <ATen/core/Tensor.h>
-
 #include <cstddef>
 
 namespace mugl {
@@ -57,11 +55,6 @@ void MatMul3(const float* a, const float* b, float* out);
 
 // out = m * v for a row-major 3x3 matrix and a 3-vector. `out` may alias `v`.
 void MatVec3(const float* m, const float* v, float* out);
-
-// Batched, differentiable Rot6dToRotmat: (..., 6) float tensor to (..., 3, 3).
-// Same formula and eps. Throws c10::Error if the last dimension is not 6.
-// (at::Tensor is torch::Tensor.)
-at::Tensor Rot6dToRotmatTorch(const at::Tensor& x);
 
 }  // namespace mugl
 

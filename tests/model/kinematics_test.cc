@@ -1,4 +1,6 @@
 #include "model/kinematics.h"
+#include "model/kinematics_torch.h"
+#include "model/rotation_torch.h"
 
 #include <torch/torch.h>
 
