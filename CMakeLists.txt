@@ -31,5 +31,6 @@ enable_testing()
 include(GoogleTest)
 
 add_subdirectory(model)
+add_subdirectory(tools)
 add_subdirectory(tests)
 add_subdirectory(bench)

@@ -30,11 +30,11 @@ target_link_libraries(mugl_checkpoint PUBLIC mugl_formats)
 mugl_component(mugl_kinematics rotation*.cc kinematics*.cc upsample*.cc frame*.cc)
 # The network, the generator, the importer.
 mugl_component(mugl_model mugl_net*.cc fast_*.cc generator*.cc importer*.cc
-               counter_rng*.cc latent*.cc)
+               counter_rng*.cc latent*.cc random_checkpoint*.cc)
 target_link_libraries(mugl_model PUBLIC mugl_checkpoint mugl_kinematics
                       ${MUGL_OPENBLAS})
 
-add_subdirectory(tools)
+
 
 # The fast path's element-wise kernels are written to auto-vectorise; build
 # them for AVX2/FMA when the build machine has it (MUGL_AVX2=OFF for a
