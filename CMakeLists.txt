@@ -30,7 +30,9 @@ find_library(MUGL_OPENBLAS openblas REQUIRED)
 enable_testing()
 include(GoogleTest)
 
-add_subdirectory(model)
-add_subdirectory(tools)
-add_subdirectory(tests)
-add_subdirectory(bench)
+# Folders are added once they have a CMakeLists.txt.
+foreach(folder model proto server client tools tests bench)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${folder}/CMakeLists.txt)
+    add_subdirectory(${folder})
+  endif()
+endforeach()

@@ -34,3 +34,10 @@ mugl_add_test(model/fast_decoder_test mugl_model)
 mugl_add_test(model/generator_test mugl_model)
 mugl_add_test(model/importer_test mugl_model)
 mugl_add_test(model/random_checkpoint_test mugl_model)
+
+# Tests of the other folders register themselves in their own files.
+foreach(part server integration client tools)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/tests.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/${part}/tests.cmake)
+  endif()
+endforeach()
