@@ -21,7 +21,7 @@ find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
-find_package(CLI11 CONFIG QUIET)
+find_package(CLI11 CONFIG REQUIRED)
 
 # The BLAS LibTorch already loads (OpenBLAS via the Debian alternative); the
 # fast path calls its CBLAS interface directly on our own buffers.

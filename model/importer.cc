@@ -1,6 +1,5 @@
 #include "model/importer.h"
 
-#include <ctime>
 #include <fstream>
 #include <sstream>
 
@@ -26,15 +25,6 @@ absl::StatusOr<std::string> ReadSmallTextFile(const std::string& path) {
     return absl::InvalidArgumentError(absl::StrCat(path, " is too large"));
   }
   return text.str();
-}
-
-std::string NowUtc() {
-  std::time_t now = std::time(nullptr);
-  std::tm tm;
-  gmtime_r(&now, &tm);
-  char buffer[32];
-  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buffer;
 }
 
 }  // namespace
@@ -121,13 +111,14 @@ absl::StatusOr<Checkpoint> ImportPublished(const ImportSources& sources) {
   MUGL_RETURN_IF_ERROR(net->LoadStateDict(checkpoint.weights));
 
   m.provenance.kind = "imported";
-  m.provenance.source_file = sources.weights_path;
+  // Only the file's name and content: importing the same release anywhere
+  // gives the same checkpoint, byte for byte.
+  m.provenance.source_file =
+      sources.weights_path.substr(sources.weights_path.rfind('/') + 1);
   MUGL_ASSIGN_OR_RETURN(m.provenance.source_sha256,
                         Sha256FileHex(sources.weights_path));
-  m.provenance.created_utc = NowUtc();
   m.provenance.details = {{"release", "skelemoa/mugl"},
-                          {"viewpoint_source", sources.viewpoint_path},
-                          {"skeleton_source", sources.skeleton_path}};
+                          {"length_threshold_source", "published inference"}};
   MUGL_RETURN_IF_ERROR(ValidateManifest(m));
   return checkpoint;
 }

@@ -1,8 +1,8 @@
-file(GLOB MUGL_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_main.cc)
-foreach(src ${MUGL_TOOL_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  string(REPLACE "_main" "" name ${name})
-  string(REPLACE "_" "-" exe ${name})
-  add_executable(${exe} ${src})
-  target_link_libraries(${exe} PRIVATE mugl_model)
-endforeach()
+# Command-line tools: thin mains over the libraries.
+add_executable(mugl-import mugl_import_main.cc)
+target_link_libraries(mugl-import PRIVATE mugl_model CLI11::CLI11)
+
+if(TARGET mugl_export)
+  add_executable(mugl-sample mugl_sample_main.cc)
+  target_link_libraries(mugl-sample PRIVATE mugl_model mugl_export CLI11::CLI11)
+endif()
