@@ -2,7 +2,7 @@
 add_executable(mugl-import mugl_import_main.cc)
 target_link_libraries(mugl-import PRIVATE mugl_model CLI11::CLI11)
 
-if(TARGET mugl_export)
+if(TARGET mugl_export AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mugl_sample_main.cc)
   add_executable(mugl-sample mugl_sample_main.cc)
   target_link_libraries(mugl-sample PRIVATE mugl_model mugl_export CLI11::CLI11)
 endif()
