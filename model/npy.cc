@@ -379,7 +379,7 @@ absl::StatusOr<std::string> SerializeChecked(absl::string_view dtype_name,
     out.push_back(static_cast<char>((len >> (8 * i)) & 0xff));
   }
   out += header;
-  out.append(static_cast<const char*>(data), num_bytes);
+  if (num_bytes > 0) out.append(static_cast<const char*>(data), num_bytes);
   return out;
 }
 
@@ -405,14 +405,6 @@ constexpr std::array<uint32_t, 256> MakeCrcTable() {
 }
 constexpr std::array<uint32_t, 256> kCrcTable = MakeCrcTable();
 
-uint32_t Crc32(absl::string_view bytes) {
-  uint32_t c = 0xffffffffu;
-  for (char b : bytes) {
-    c = kCrcTable[(c ^ static_cast<unsigned char>(b)) & 0xff] ^ (c >> 8);
-  }
-  return c ^ 0xffffffffu;
-}
-
 void PutLe(std::string* out, uint64_t value, int num_bytes) {
   for (int i = 0; i < num_bytes; ++i) {
     out->push_back(static_cast<char>((value >> (8 * i)) & 0xff));
@@ -420,6 +412,14 @@ void PutLe(std::string* out, uint64_t value, int num_bytes) {
 }
 
 }  // namespace
+
+uint32_t ZipCrc32(absl::string_view bytes) {
+  uint32_t c = 0xffffffffu;
+  for (char b : bytes) {
+    c = kCrcTable[(c ^ static_cast<unsigned char>(b)) & 0xff] ^ (c >> 8);
+  }
+  return c ^ 0xffffffffu;
+}
 
 absl::StatusOr<NpyArray> ParseNpy(absl::string_view bytes) {
   absl::StatusOr<ParsedHeader> parsed = ParseHeader(bytes);
@@ -528,7 +528,7 @@ absl::Status WriteNpz(
     PutLe(&common, 0, 2);  // method: stored
     PutLe(&common, 0, 2);  // time 00:00:00
     PutLe(&common, kDosDate, 2);
-    PutLe(&common, Crc32(bytes), 4);
+    PutLe(&common, ZipCrc32(bytes), 4);
     PutLe(&common, bytes.size(), 4);  // compressed size
     PutLe(&common, bytes.size(), 4);  // uncompressed size
     PutLe(&common, file_name.size(), 2);

@@ -69,6 +69,10 @@ absl::Status WriteNpz(
     const std::string& path,
     const std::vector<std::pair<std::string, std::string>>& named_npy_bytes);
 
+// The CRC-32 that zip archives use (ISO-HDLC: reflected polynomial
+// 0xEDB88320), as written by WriteNpz; also for other readers of zip files.
+uint32_t ZipCrc32(absl::string_view bytes);
+
 }  // namespace mugl
 
 #endif  // MUGL_MODEL_NPY_H_

@@ -1,8 +1,8 @@
 #include "model/torch_file_reader.h"
 
-#include <torch/serialize.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -12,7 +12,9 @@
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/status/status.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "model/npy.h"
 #include "model/pickle_reader.h"
 #include "model/status_macros.h"
 #include "model/torch_guard.h"
@@ -22,7 +24,7 @@ namespace {
 
 using Kind = PickleObject::Kind;
 
-// The storage classes a legacy file may name, and what they hold.
+// The storage classes a file may name, and what they hold.
 struct StorageType {
   const char* name;  // attribute of module torch
   c10::ScalarType dtype;
@@ -48,25 +50,29 @@ constexpr uint64_t kMaxOutputPerInputByte = 8;
 constexpr char kMagicLe[] = "\x6c\xfc\x9c\x46\xf9\x20\x6a\xa8\x50\x19";
 constexpr int64_t kProtocolVersion = 1001;
 
-struct Storage {
-  const StorageType* type = nullptr;
-  int64_t numel = 0;       // as declared in the persistent id
-  absl::string_view data;  // numel * itemsize bytes, once located
-  bool located = false;
-};
-
-struct TensorSpec {
-  std::string name;
-  size_t storage = 0;  // index into the storages
-  int64_t offset = 0;  // in elements
-  std::vector<int64_t> sizes;
-  std::vector<int64_t> strides;
-  int64_t numel = 0;
-  bool contiguous = true;
-};
+std::vector<std::pair<std::string, std::string>> AllowedGlobals() {
+  std::vector<std::pair<std::string, std::string>> out = {
+      {"collections", "OrderedDict"},
+      {"torch._utils", "_rebuild_tensor_v2"},
+  };
+  for (const StorageType& t : kStorageTypes) out.push_back({"torch", t.name});
+  return out;
+}
 
 absl::Status Bad(absl::string_view what) {
-  return absl::InvalidArgumentError(absl::StrCat("legacy torch file: ", what));
+  return absl::InvalidArgumentError(what);
+}
+
+absl::Status WithPrefix(absl::string_view prefix, const absl::Status& status) {
+  return absl::Status(status.code(), absl::StrCat(prefix, status.message()));
+}
+
+uint64_t Le(absl::string_view bytes, size_t pos, int n) {
+  uint64_t v = 0;
+  for (int i = 0; i < n; ++i) {
+    v |= uint64_t{static_cast<unsigned char>(bytes[pos + i])} << (8 * i);
+  }
+  return v;
 }
 
 absl::StatusOr<int64_t> AsInt(const PickleObject* obj, absl::string_view what) {
@@ -97,71 +103,68 @@ absl::StatusOr<std::vector<int64_t>> AsIntTuple(const PickleObject* obj,
   return out;
 }
 
-// Everything read from the pickles, before any tensor is made.
-class LegacyParser {
+struct Storage {
+  std::string key;
+  const StorageType* type = nullptr;
+  int64_t numel = 0;       // as declared in the persistent id
+  absl::string_view data;  // numel * itemsize bytes, once located
+  bool located = false;
+};
+
+struct TensorSpec {
+  std::string name;
+  size_t storage = 0;  // index into the storages
+  int64_t offset = 0;  // in elements
+  std::vector<int64_t> sizes;
+  std::vector<int64_t> strides;
+  int64_t numel = 0;
+  bool contiguous = true;
+};
+
+// Interprets an unpickled state dict (a dict or OrderedDict of str ->
+// torch._utils._rebuild_tensor_v2(...)) and, once the caller has located
+// every storage's bytes, makes the tensors. Shared by both formats, which
+// differ only in their persistent ids and in where the storages' bytes are.
+class StateDictBuilder {
  public:
-  explicit LegacyParser(absl::string_view bytes)
-      : bytes_(bytes), reader_(AllowedGlobals()) {}
+  // `legacy`: persistent ids are ('storage', class, key, location, numel,
+  // view_metadata); otherwise (zip) the same without view_metadata.
+  // `input_bytes` bounds the output (kMaxOutputPerInputByte).
+  StateDictBuilder(bool legacy, size_t input_bytes)
+      : legacy_(legacy), input_bytes_(input_bytes) {}
 
-  absl::StatusOr<StateDict> Parse();
+  absl::Status ReadStateDict(const PickleObject& dict);
 
- private:
-  static std::vector<std::pair<std::string, std::string>> AllowedGlobals() {
-    std::vector<std::pair<std::string, std::string>> out = {
-        {"collections", "OrderedDict"},
-        {"torch._utils", "_rebuild_tensor_v2"},
-    };
-    for (const StorageType& t : kStorageTypes) out.push_back({"torch", t.name});
-    return out;
+  std::vector<Storage>& storages() { return storages_; }
+  // Index into storages() of the storage with `key`, or -1.
+  int64_t FindStorage(const std::string& key) const {
+    auto it = storage_by_key_.find(key);
+    return it == storage_by_key_.end() ? -1 : static_cast<int64_t>(it->second);
   }
 
-  absl::Status CheckHeader();
-  absl::Status ReadStateDict(const PickleObject& dict);
+  // Requires every storage to be located.
+  absl::StatusOr<StateDict> MakeTensors() const;
+
+ private:
   absl::StatusOr<TensorSpec> ReadTensor(const std::string& name,
                                         const PickleObject& value);
   absl::StatusOr<size_t> ReadStorage(const std::string& name,
                                      const PickleObject& pid);
-  absl::Status LocateStorages(const PickleObject& keys);
-  absl::StatusOr<StateDict> MakeTensors();
 
-  absl::string_view bytes_;
-  size_t pos_ = 0;
-  PickleReader reader_;
+  const bool legacy_;
+  const size_t input_bytes_;
   std::vector<Storage> storages_;
   absl::flat_hash_map<std::string, size_t> storage_by_key_;
   std::vector<TensorSpec> tensors_;
   uint64_t output_bytes_ = 0;  // total size of tensors_
 };
 
-absl::Status LegacyParser::CheckHeader() {
-  MUGL_ASSIGN_OR_RETURN(const PickleObject* magic, reader_.Load(bytes_, &pos_));
-  if (magic->kind != Kind::kBigInt ||
-      magic->str != absl::string_view(kMagicLe, sizeof(kMagicLe) - 1)) {
-    return Bad("first pickle is not torch.save's magic number");
-  }
-  MUGL_ASSIGN_OR_RETURN(const PickleObject* version,
-                        reader_.Load(bytes_, &pos_));
-  if (version->kind != Kind::kInt || version->int_value != kProtocolVersion) {
-    return Bad(absl::StrCat("protocol version is not ", kProtocolVersion));
-  }
-  MUGL_ASSIGN_OR_RETURN(const PickleObject* sys_info,
-                        reader_.Load(bytes_, &pos_));
-  if (sys_info->kind != Kind::kDict) {
-    return Bad("system information is not a dict");
-  }
-  const PickleObject* little = FindPickleDictStr(*sys_info, "little_endian");
-  if (little != nullptr &&
-      !(little->kind == Kind::kBool && little->bool_value)) {
-    return Bad("the file was saved big-endian, which is unsupported");
-  }
-  return absl::OkStatus();
-}
-
-absl::StatusOr<size_t> LegacyParser::ReadStorage(const std::string& name,
-                                                 const PickleObject& pid) {
+absl::StatusOr<size_t> StateDictBuilder::ReadStorage(const std::string& name,
+                                                     const PickleObject& pid) {
   const std::string what = absl::StrCat("entry '", name, "': storage id");
-  if (pid.kind != Kind::kTuple || pid.items.size() != 6) {
-    return Bad(absl::StrCat(what, " is not a 6-tuple"));
+  const size_t arity = legacy_ ? 6 : 5;
+  if (pid.kind != Kind::kTuple || pid.items.size() != arity) {
+    return Bad(absl::StrCat(what, " is not a ", arity, "-tuple"));
   }
   const auto& f = pid.items;
   if (!f[0]->IsStr("storage")) {
@@ -180,16 +183,17 @@ absl::StatusOr<size_t> LegacyParser::ReadStorage(const std::string& name,
   }
   MUGL_ASSIGN_OR_RETURN(int64_t numel, AsInt(f[4], what + " numel"));
   if (numel < 0) return Bad(absl::StrCat(what, " has negative numel"));
-  if (f[5]->kind != Kind::kNone) {
+  if (legacy_ && f[5]->kind != Kind::kNone) {
     return Bad(absl::StrCat(what, " is a storage view, which is unsupported"));
   }
   const std::string& key = f[2]->str;
   auto [it, inserted] = storage_by_key_.try_emplace(key, storages_.size());
   if (inserted) {
     Storage storage;
+    storage.key = key;
     storage.type = type;
     storage.numel = numel;
-    storages_.push_back(storage);
+    storages_.push_back(std::move(storage));
   } else {
     const Storage& seen = storages_[it->second];
     if (seen.type != type || seen.numel != numel) {
@@ -201,16 +205,18 @@ absl::StatusOr<size_t> LegacyParser::ReadStorage(const std::string& name,
   return it->second;
 }
 
-absl::StatusOr<TensorSpec> LegacyParser::ReadTensor(const std::string& name,
-                                                    const PickleObject& value) {
+absl::StatusOr<TensorSpec> StateDictBuilder::ReadTensor(
+    const std::string& name, const PickleObject& value) {
   const std::string what = absl::StrCat("entry '", name, "'");
   if (value.kind != Kind::kReduce ||
       !value.items[0]->IsGlobal("torch._utils", "_rebuild_tensor_v2")) {
     return Bad(absl::StrCat(what, " is not a tensor (a ",
                             PickleKindName(value.kind), ")"));
   }
+  // (storage, offset, size, stride, requires_grad, backward_hooks[,
+  // metadata]); newer PyTorch adds metadata only when there is some.
   const PickleObject& args = *value.items[1];
-  if (args.items.size() != 6) {
+  if (args.items.size() != 6 && args.items.size() != 7) {
     return Bad(absl::StrCat(what, ": _rebuild_tensor_v2 has ",
                             args.items.size(), " arguments, expected 6"));
   }
@@ -233,6 +239,10 @@ absl::StatusOr<TensorSpec> LegacyParser::ReadTensor(const std::string& name,
   }
   if (a[5]->kind != Kind::kDict || !a[5]->entries.empty()) {
     return Bad(absl::StrCat(what, ": backward hooks are not an empty dict"));
+  }
+  if (a.size() == 7 && a[6]->kind != Kind::kNone &&
+      !(a[6]->kind == Kind::kDict && a[6]->entries.empty())) {
+    return Bad(absl::StrCat(what, ": tensor metadata is unsupported"));
   }
 
   // numel, the last element's index and contiguity, without overflow.
@@ -277,7 +287,7 @@ absl::StatusOr<TensorSpec> LegacyParser::ReadTensor(const std::string& name,
   return spec;
 }
 
-absl::Status LegacyParser::ReadStateDict(const PickleObject& dict) {
+absl::Status StateDictBuilder::ReadStateDict(const PickleObject& dict) {
   if (dict.kind != Kind::kDict) {
     return Bad(absl::StrCat("the saved object is a ", PickleKindName(dict.kind),
                             ", not a state dict"));
@@ -288,14 +298,13 @@ absl::Status LegacyParser::ReadStateDict(const PickleObject& dict) {
                               PickleKindName(key->kind)));
     }
     MUGL_ASSIGN_OR_RETURN(TensorSpec spec, ReadTensor(key->str, *value));
-    // Entries may share a storage; cap what they add up to, so a small file
-    // cannot make huge output. numel * itemsize <= storage bytes cannot
-    // overflow once the storage is known to fit in the file (checked later),
-    // but it is checked here first, so use saturating arithmetic.
+    // Entries may share a storage; cap what they add up to, so that a small
+    // file cannot make huge output. The storages are not yet known to fit in
+    // the file, so bound numel first to keep the product from overflowing.
     const size_t itemsize = storages_[spec.storage].type->itemsize;
     const uint64_t tensor_bytes = static_cast<uint64_t>(spec.numel) * itemsize;
-    if (spec.numel > static_cast<int64_t>(bytes_.size()) ||
-        tensor_bytes > kMaxOutputPerInputByte * bytes_.size() - output_bytes_) {
+    if (spec.numel > static_cast<int64_t>(input_bytes_) ||
+        tensor_bytes > kMaxOutputPerInputByte * input_bytes_ - output_bytes_) {
       return Bad(absl::StrCat("the tensors add up to more than ",
                               kMaxOutputPerInputByte,
                               " times the size of the file"));
@@ -306,29 +315,94 @@ absl::Status LegacyParser::ReadStateDict(const PickleObject& dict) {
   return absl::OkStatus();
 }
 
-absl::Status LegacyParser::LocateStorages(const PickleObject& keys) {
+absl::StatusOr<StateDict> StateDictBuilder::MakeTensors() const {
+  for (const Storage& storage : storages_) {
+    if (!storage.located) {
+      return Bad(absl::StrCat("storage '", storage.key, "' has no data"));
+    }
+  }
+  return RunTorchGuarded("making tensors", [&]() -> absl::StatusOr<StateDict> {
+    StateDict out;
+    out.reserve(tensors_.size());
+    // Whole storages, made only for tensors that are not contiguous.
+    absl::flat_hash_map<size_t, torch::Tensor> storage_tensors;
+    for (const TensorSpec& spec : tensors_) {
+      const Storage& storage = storages_[spec.storage];
+      const auto options =
+          torch::TensorOptions().dtype(storage.type->dtype).device(torch::kCPU);
+      torch::Tensor tensor;
+      if (spec.contiguous) {
+        tensor = torch::empty(spec.sizes, options);
+        if (spec.numel > 0) {
+          std::memcpy(
+              tensor.data_ptr(),
+              storage.data.data() + spec.offset * storage.type->itemsize,
+              spec.numel * storage.type->itemsize);
+        }
+      } else {
+        torch::Tensor& whole = storage_tensors[spec.storage];
+        if (!whole.defined()) {
+          whole = torch::empty({storage.numel}, options);
+          std::memcpy(whole.data_ptr(), storage.data.data(),
+                      storage.data.size());
+        }
+        tensor = whole.as_strided(spec.sizes, spec.strides, spec.offset)
+                     .clone(at::MemoryFormat::Contiguous);
+      }
+      out.emplace_back(spec.name, std::move(tensor));
+    }
+    return out;
+  });
+}
+
+// --- The legacy format. ---
+
+absl::Status CheckLegacyHeader(PickleReader& reader, absl::string_view bytes,
+                               size_t* pos) {
+  MUGL_ASSIGN_OR_RETURN(const PickleObject* magic, reader.Load(bytes, pos));
+  if (magic->kind != Kind::kBigInt ||
+      magic->str != absl::string_view(kMagicLe, sizeof(kMagicLe) - 1)) {
+    return Bad("first pickle is not torch.save's magic number");
+  }
+  MUGL_ASSIGN_OR_RETURN(const PickleObject* version, reader.Load(bytes, pos));
+  if (version->kind != Kind::kInt || version->int_value != kProtocolVersion) {
+    return Bad(absl::StrCat("protocol version is not ", kProtocolVersion));
+  }
+  MUGL_ASSIGN_OR_RETURN(const PickleObject* sys_info, reader.Load(bytes, pos));
+  if (sys_info->kind != Kind::kDict) {
+    return Bad("system information is not a dict");
+  }
+  const PickleObject* little = FindPickleDictStr(*sys_info, "little_endian");
+  if (little != nullptr &&
+      !(little->kind == Kind::kBool && little->bool_value)) {
+    return Bad("the file was saved big-endian, which is unsupported");
+  }
+  return absl::OkStatus();
+}
+
+// After the pickles: for each key of the list, an 8-byte element count and
+// the elements.
+absl::Status LocateLegacyStorages(const PickleObject& keys,
+                                  absl::string_view bytes, size_t pos,
+                                  StateDictBuilder& builder) {
   if (keys.kind != Kind::kList) return Bad("storage key list is not a list");
   for (const PickleObject* key : keys.items) {
     if (key->kind != Kind::kStr) return Bad("a storage key is not a str");
-    auto it = storage_by_key_.find(key->str);
-    if (it == storage_by_key_.end()) {
+    const int64_t index = builder.FindStorage(key->str);
+    if (index < 0) {
       return Bad(absl::StrCat("storage '", key->str, "' is not used"));
     }
-    Storage& storage = storages_[it->second];
+    Storage& storage = builder.storages()[index];
     if (storage.located) {
       return Bad(absl::StrCat("storage '", key->str, "' is listed twice"));
     }
-    const size_t left = bytes_.size() - pos_;
+    const size_t left = bytes.size() - pos;
     if (left < 8) {
       return Bad(absl::StrCat("truncated: storage '", key->str,
                               "' has no element count"));
     }
-    uint64_t count = 0;
-    for (int i = 0; i < 8; ++i) {
-      count |= uint64_t{static_cast<unsigned char>(bytes_[pos_ + i])}
-               << (8 * i);
-    }
-    pos_ += 8;
+    const uint64_t count = Le(bytes, pos, 8);
+    pos += 8;
     if (count != static_cast<uint64_t>(storage.numel)) {
       return Bad(absl::StrCat("storage '", key->str, "' holds ", count,
                               " elements but was declared with ",
@@ -340,110 +414,198 @@ absl::Status LegacyParser::LocateStorages(const PickleObject& keys) {
                               " bytes left"));
     }
     const size_t num_bytes = count * storage.type->itemsize;
-    storage.data = bytes_.substr(pos_, num_bytes);
+    storage.data = bytes.substr(pos, num_bytes);
     storage.located = true;
-    pos_ += num_bytes;
+    pos += num_bytes;
   }
-  for (const auto& [key, index] : storage_by_key_) {
-    if (!storages_[index].located) {
-      return Bad(absl::StrCat("storage '", key, "' has no data"));
-    }
-  }
-  if (pos_ != bytes_.size()) {
-    return Bad(absl::StrCat(bytes_.size() - pos_,
+  if (pos != bytes.size()) {
+    return Bad(absl::StrCat(bytes.size() - pos,
                             " unexpected bytes after the last storage"));
   }
   return absl::OkStatus();
 }
 
-absl::StatusOr<StateDict> LegacyParser::MakeTensors() {
-  return RunTorchGuarded(
-      "legacy torch file", [&]() -> absl::StatusOr<StateDict> {
-        StateDict out;
-        out.reserve(tensors_.size());
-        // Whole storages, made only for tensors that are not contiguous.
-        absl::flat_hash_map<size_t, torch::Tensor> storage_tensors;
-        for (const TensorSpec& spec : tensors_) {
-          const Storage& storage = storages_[spec.storage];
-          const auto options = torch::TensorOptions()
-                                   .dtype(storage.type->dtype)
-                                   .device(torch::kCPU);
-          torch::Tensor tensor;
-          if (spec.contiguous) {
-            tensor = torch::empty(spec.sizes, options);
-            if (spec.numel > 0) {
-              std::memcpy(
-                  tensor.data_ptr(),
-                  storage.data.data() + spec.offset * storage.type->itemsize,
-                  spec.numel * storage.type->itemsize);
-            }
-          } else {
-            torch::Tensor& whole = storage_tensors[spec.storage];
-            if (!whole.defined()) {
-              whole = torch::empty({storage.numel}, options);
-              std::memcpy(whole.data_ptr(), storage.data.data(),
-                          storage.data.size());
-            }
-            tensor = whole.as_strided(spec.sizes, spec.strides, spec.offset)
-                         .clone(at::MemoryFormat::Contiguous);
-          }
-          out.emplace_back(spec.name, std::move(tensor));
-        }
-        return out;
-      });
+absl::StatusOr<StateDict> ParseLegacy(absl::string_view bytes) {
+  PickleReader reader(AllowedGlobals());
+  size_t pos = 0;
+  MUGL_RETURN_IF_ERROR(CheckLegacyHeader(reader, bytes, &pos));
+  MUGL_ASSIGN_OR_RETURN(const PickleObject* dict, reader.Load(bytes, &pos));
+  StateDictBuilder builder(/*legacy=*/true, bytes.size());
+  MUGL_RETURN_IF_ERROR(builder.ReadStateDict(*dict));
+  MUGL_ASSIGN_OR_RETURN(const PickleObject* keys, reader.Load(bytes, &pos));
+  MUGL_RETURN_IF_ERROR(LocateLegacyStorages(*keys, bytes, pos, builder));
+  return builder.MakeTensors();
 }
 
-absl::StatusOr<StateDict> LegacyParser::Parse() {
-  MUGL_RETURN_IF_ERROR(CheckHeader());
-  MUGL_ASSIGN_OR_RETURN(const PickleObject* dict, reader_.Load(bytes_, &pos_));
-  MUGL_RETURN_IF_ERROR(ReadStateDict(*dict));
-  MUGL_ASSIGN_OR_RETURN(const PickleObject* keys, reader_.Load(bytes_, &pos_));
-  MUGL_RETURN_IF_ERROR(LocateStorages(*keys));
-  return MakeTensors();
+// --- The zip format: records "<archive>/data.pkl" and
+// "<archive>/data/<storage key>", stored uncompressed. ---
+
+struct ZipRecord {
+  absl::string_view name;
+  absl::string_view data;
+  uint32_t crc = 0;
+};
+
+// The records of a zip archive (not Zip64, stored only), all bounds-checked.
+absl::StatusOr<std::vector<ZipRecord>> ReadZipDirectory(
+    absl::string_view bytes) {
+  constexpr size_t kEndSize = 22;
+  if (bytes.size() < kEndSize) return Bad("too short for a zip archive");
+  // The end record is followed by its comment of at most 64 KiB.
+  size_t end = absl::string_view::npos;
+  const size_t lowest = bytes.size() - kEndSize -
+                        std::min<size_t>(bytes.size() - kEndSize, 0xffff);
+  for (size_t p = bytes.size() - kEndSize + 1; p-- > lowest;) {
+    if (Le(bytes, p, 4) == 0x06054b50 &&
+        p + kEndSize + Le(bytes, p + 20, 2) == bytes.size()) {
+      end = p;
+      break;
+    }
+  }
+  if (end == absl::string_view::npos) {
+    return Bad("no zip end-of-central-directory record (truncated?)");
+  }
+  const uint64_t count = Le(bytes, end + 10, 2);
+  const uint64_t dir_size = Le(bytes, end + 12, 4);
+  const uint64_t dir_offset = Le(bytes, end + 16, 4);
+  if (Le(bytes, end + 4, 2) != 0 || Le(bytes, end + 6, 2) != 0 ||
+      Le(bytes, end + 8, 2) != count) {
+    return Bad("multi-disk zip archives are unsupported");
+  }
+  if (count == 0xffff || dir_size == 0xffffffff || dir_offset == 0xffffffff) {
+    return Bad("Zip64 archives (4 GiB or more) are unsupported");
+  }
+  if (dir_offset > end || dir_size > end - dir_offset) {
+    return Bad("zip central directory is out of bounds");
+  }
+  std::vector<ZipRecord> records;
+  records.reserve(count);
+  size_t p = dir_offset;
+  const size_t dir_end = dir_offset + dir_size;
+  for (uint64_t i = 0; i < count; ++i) {
+    if (dir_end - p < 46 || Le(bytes, p, 4) != 0x02014b50) {
+      return Bad("zip central directory is truncated or corrupt");
+    }
+    const uint64_t flags = Le(bytes, p + 8, 2);
+    const uint64_t method = Le(bytes, p + 10, 2);
+    const uint64_t crc = Le(bytes, p + 16, 4);
+    const uint64_t size = Le(bytes, p + 20, 4);
+    const uint64_t name_len = Le(bytes, p + 28, 2);
+    const uint64_t extra_len = Le(bytes, p + 30, 2);
+    const uint64_t comment_len = Le(bytes, p + 32, 2);
+    const uint64_t local = Le(bytes, p + 42, 4);
+    if (dir_end - p - 46 < name_len + extra_len + comment_len) {
+      return Bad("zip central directory is truncated");
+    }
+    ZipRecord record;
+    record.name = bytes.substr(p + 46, name_len);
+    record.crc = static_cast<uint32_t>(crc);
+    const std::string shown(record.name.substr(0, 200));
+    if (flags & 1) {
+      return Bad(absl::StrCat("zip record '", shown, "' is encrypted"));
+    }
+    if (method != 0 || Le(bytes, p + 24, 4) != size) {
+      return Bad(absl::StrCat("zip record '", shown,
+                              "' is compressed; only stored records are "
+                              "supported"));
+    }
+    if (size == 0xffffffff || local == 0xffffffff) {
+      return Bad("Zip64 archives (4 GiB or more) are unsupported");
+    }
+    // The local header, its own name and extra field, then the data; all
+    // before the central directory.
+    if (local > dir_offset || dir_offset - local < 30 ||
+        Le(bytes, local, 4) != 0x04034b50) {
+      return Bad(absl::StrCat("zip record '", shown, "' has no local header"));
+    }
+    const uint64_t data_start =
+        local + 30 + Le(bytes, local + 26, 2) + Le(bytes, local + 28, 2);
+    if (data_start > dir_offset || size > dir_offset - data_start) {
+      return Bad(absl::StrCat("zip record '", shown, "' is out of bounds"));
+    }
+    record.data = bytes.substr(data_start, size);
+    records.push_back(record);
+    p += 46 + name_len + extra_len + comment_len;
+  }
+  return records;
 }
 
 absl::StatusOr<StateDict> ParseZip(absl::string_view bytes) {
-  return RunTorchGuarded("zip torch file", [&]() -> absl::StatusOr<StateDict> {
-    const std::vector<char> buffer(bytes.begin(), bytes.end());
-    const c10::IValue root = torch::pickle_load(buffer);
-    if (!root.isGenericDict()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("zip torch file: the saved object is a ", root.tagKind(),
-                       ", not a dict of tensors"));
+  MUGL_ASSIGN_OR_RETURN(std::vector<ZipRecord> records,
+                        ReadZipDirectory(bytes));
+  if (records.empty()) return Bad("the zip archive is empty");
+  // As LibTorch does: the archive's name is the first record's top folder.
+  const size_t slash = records[0].name.find('/');
+  if (slash == absl::string_view::npos) {
+    return Bad("the first zip record is not in a folder");
+  }
+  const std::string prefix(records[0].name.substr(0, slash + 1));
+  absl::flat_hash_map<absl::string_view, const ZipRecord*> by_name;
+  for (const ZipRecord& record : records) {
+    if (!by_name.try_emplace(record.name, &record).second) {
+      return Bad(absl::StrCat("zip record '", record.name.substr(0, 200),
+                              "' is repeated"));
     }
-    StateDict out;
-    for (const auto& entry : root.toGenericDict()) {
-      if (!entry.key().isString()) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("zip torch file: a key is a ", entry.key().tagKind(),
-                         ", not a str"));
-      }
-      const std::string name = entry.key().toStringRef();
-      if (!entry.value().isTensor() || !entry.value().toTensor().defined()) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("zip torch file: entry '", name, "' is a ",
-                         entry.value().tagKind(), ", not a tensor"));
-      }
-      out.emplace_back(name, entry.value()
-                                 .toTensor()
-                                 .detach()
-                                 .to(torch::kCPU)
-                                 .clone(at::MemoryFormat::Contiguous));
+  }
+  // The record `name` under the archive's folder, CRC-checked; or nullptr.
+  auto find = [&](const std::string& name,
+                  const ZipRecord** out) -> absl::Status {
+    auto it = by_name.find(prefix + name);
+    *out = it == by_name.end() ? nullptr : it->second;
+    if (*out != nullptr && ZipCrc32((*out)->data) != (*out)->crc) {
+      return Bad(absl::StrCat("zip record '", prefix, name,
+                              "' fails its CRC-32 check"));
     }
-    return out;
-  });
+    return absl::OkStatus();
+  };
+
+  const ZipRecord* byteorder;
+  MUGL_RETURN_IF_ERROR(find("byteorder", &byteorder));
+  if (byteorder != nullptr && byteorder->data != "little") {
+    return Bad("the file was saved big-endian, which is unsupported");
+  }
+  const ZipRecord* pickle;
+  MUGL_RETURN_IF_ERROR(find("data.pkl", &pickle));
+  if (pickle == nullptr) return Bad(absl::StrCat("no ", prefix, "data.pkl"));
+  PickleReader reader(AllowedGlobals());
+  size_t pos = 0;
+  absl::StatusOr<const PickleObject*> dict = reader.Load(pickle->data, &pos);
+  if (!dict.ok()) return WithPrefix("data.pkl: ", dict.status());
+  if (pos != pickle->data.size()) {
+    return Bad("data.pkl has bytes after its STOP opcode");
+  }
+  StateDictBuilder builder(/*legacy=*/false, bytes.size());
+  MUGL_RETURN_IF_ERROR(builder.ReadStateDict(**dict));
+  for (Storage& storage : builder.storages()) {
+    const ZipRecord* record;
+    MUGL_RETURN_IF_ERROR(find("data/" + storage.key, &record));
+    if (record == nullptr) continue;  // MakeTensors() reports it
+    const uint64_t itemsize = storage.type->itemsize;
+    if (record->data.size() % itemsize != 0 ||
+        record->data.size() / itemsize !=
+            static_cast<uint64_t>(storage.numel)) {
+      return Bad(absl::StrCat("storage '", storage.key, "' holds ",
+                              record->data.size(), " bytes, not ",
+                              storage.numel, " elements of ", itemsize));
+    }
+    storage.data = record->data;
+    storage.located = true;
+  }
+  return builder.MakeTensors();
 }
 
 }  // namespace
 
 absl::StatusOr<StateDict> ParseTorchStateDict(absl::string_view bytes) {
-  if (bytes.size() >= 4 &&
-      bytes.substr(0, 4) == absl::string_view("PK\3\4", 4)) {
-    return ParseZip(bytes);
+  if (absl::StartsWith(bytes, absl::string_view("PK\3\4", 4))) {
+    absl::StatusOr<StateDict> out = ParseZip(bytes);
+    if (!out.ok()) return WithPrefix("zip torch file: ", out.status());
+    return out;
   }
-  if (bytes.size() >= 2 && bytes[0] == '\x80' && bytes[1] == '\x02') {
-    LegacyParser parser(bytes);
-    return parser.Parse();
+  if (absl::StartsWith(bytes, "\x80\x02")) {
+    absl::StatusOr<StateDict> out = ParseLegacy(bytes);
+    if (!out.ok()) return WithPrefix("legacy torch file: ", out.status());
+    return out;
   }
   return absl::InvalidArgumentError(
       "not a PyTorch file (neither a zip archive nor a protocol-2 pickle)");
@@ -454,13 +616,12 @@ absl::StatusOr<StateDict> ReadTorchStateDict(const std::string& path) {
   if (!file) return absl::NotFoundError(absl::StrCat("cannot open ", path));
   std::string bytes((std::istreambuf_iterator<char>(file)),
                     std::istreambuf_iterator<char>());
-  if (file.bad())
+  if (file.bad()) {
     return absl::InternalError(absl::StrCat("cannot read ", path));
-  absl::StatusOr<StateDict> result = ParseTorchStateDict(bytes);
-  if (!result.ok()) {
-    return absl::Status(result.status().code(),
-                        absl::StrCat(path, ": ", result.status().message()));
   }
+  absl::StatusOr<StateDict> result = ParseTorchStateDict(bytes);
+  if (!result.ok())
+    return WithPrefix(absl::StrCat(path, ": "), result.status());
   return result;
 }
 

@@ -1,8 +1,9 @@
 // Reads a PyTorch state dict saved by Python's torch.save, in either format:
-// the legacy (pre-1.6) stream of pickles followed by raw storages, which this
-// file parses itself with the safe PickleReader, or the zip format (>= 1.6),
-// which it hands to LibTorch's torch::pickle_load. Any code may call these;
-// they are thread-safe (no shared state) and never throw.
+// the legacy (pre-1.6) stream of pickles followed by raw storages, or the zip
+// format (>= 1.6). Both are parsed here with the safe PickleReader, not with
+// LibTorch's torch::pickle_load, which 1.13 cannot use on untrusted input
+// (crafted zip files crash it) and which turns an OrderedDict into None. Any
+// code may call these; they are thread-safe (no shared state), never throw.
 #ifndef MUGL_MODEL_TORCH_FILE_READER_H_
 #define MUGL_MODEL_TORCH_FILE_READER_H_
 
@@ -20,17 +21,21 @@ namespace mugl {
 // the legacy format; anything else is InvalidArgument "not a PyTorch file".
 //
 // Every tensor comes back as a contiguous CPU tensor that owns its memory and
-// does not require grad, with the dtype of its storage (legacy: Float, Double,
-// Half, BFloat16, Long, Int, Short, Char, Byte storages; zip: whatever
-// LibTorch reads). Entries are in the file's order: the order the dict was
-// built in when saved (both dict and OrderedDict keep insertion order, and
-// LibTorch's GenericDict does too); names are unique.
+// does not require grad, with the dtype of its storage (Float, Double, Half,
+// BFloat16, Long, Int, Short, Char and Byte storages; others are refused).
+// Entries are in the file's order, which is the order the dict was built in
+// when it was saved (dict and OrderedDict both keep insertion order); names
+// are unique.
 //
-// Legacy input is treated as hostile: all reads are bounds-checked, resources
-// capped, tensor extents checked against their storages and storage sizes
-// against the bytes present before anything is allocated; errors are
-// InvalidArgument (malformed or unsupported) or ResourceExhausted (caps).
-// Zip input is parsed by LibTorch; its errors come back as Internal.
+// Input is treated as hostile: every read is bounds-checked, resources are
+// capped, tensor extents are checked against their storages, storages against
+// the bytes present, and the output may not exceed 8 times the input, all
+// before anything is allocated. Only the objects a state dict needs are
+// understood: GLOBAL may name collections.OrderedDict,
+// torch._utils._rebuild_tensor_v2 and the storage classes, nothing else.
+// Zip archives must be stored (uncompressed, as torch.save writes them) and
+// not need Zip64 (under 4 GiB). Errors are InvalidArgument (malformed or
+// unsupported) or ResourceExhausted (a cap was hit), and say which format.
 absl::StatusOr<StateDict> ParseTorchStateDict(absl::string_view bytes);
 
 // Reads the file at `path` and parses it as ParseTorchStateDict does.

@@ -92,8 +92,10 @@ void ExpectRoundTrip(const std::string& dtype,
   ASSERT_TRUE(array.ok()) << array.status();
   EXPECT_EQ(array->shape, shape);
   ASSERT_EQ(array->data.size(), values.size() * sizeof(T));
-  EXPECT_EQ(std::memcmp(array->data.data(), values.data(), array->data.size()),
-            0);
+  if (!values.empty()) {
+    EXPECT_EQ(
+        std::memcmp(array->data.data(), values.data(), array->data.size()), 0);
+  }
   absl::StatusOr<std::vector<double>> doubles = NpyAsDoubles(*array);
   ASSERT_TRUE(doubles.ok()) << doubles.status();
   ASSERT_EQ(doubles->size(), values.size());

@@ -1,5 +1,6 @@
 #include "model/torch_file_reader.h"
 
+#include <torch/serialize.h>
 #include <torch/torch.h>
 
 #include <cstdint>
@@ -111,18 +112,22 @@ std::string Header() {
   return magic.bytes() + version.bytes() + sys_info.bytes();
 }
 
-void AppendTensor(Pickler& p, const FakeTensor& t) {
+// Legacy persistent ids end with view_metadata None; zip ones do not.
+void AppendTensor(Pickler& p, const FakeTensor& t, bool legacy = true) {
   p.Str(t.name).Global("torch._utils", "_rebuild_tensor_v2").Op('(');
   p.Op('(').Str("storage").Global("torch", t.storage_class).Str(t.key);
-  p.Str("cpu").Int(t.storage_numel).Op('N').Op('t').Op('Q');
+  p.Str("cpu").Int(t.storage_numel);
+  if (legacy) p.Op('N');
+  p.Op('t').Op('Q');
   p.Int(t.offset).IntTuple(t.sizes).IntTuple(t.strides).Op('\x89');
   p.Global("collections", "OrderedDict").Op(')').Op('R').Op('t').Op('R');
 }
 
-std::string StateDictPickle(const std::vector<FakeTensor>& tensors) {
+std::string StateDictPickle(const std::vector<FakeTensor>& tensors,
+                            bool legacy = true) {
   Pickler p;
   p.Proto().Global("collections", "OrderedDict").Op(')').Op('R').Op('(');
-  for (const FakeTensor& t : tensors) AppendTensor(p, t);
+  for (const FakeTensor& t : tensors) AppendTensor(p, t, legacy);
   p.Op('u');
   // BUILD with a `_metadata` attribute, as torch.save writes.
   p.Op('}').Str("_metadata").Global("collections", "OrderedDict");
@@ -469,6 +474,180 @@ TEST(PickleReaderTest, LimitsAndCycles) {
   }
 }
 
+// --- Zip archives, made here (independently of the library's zip code). ---
+
+uint32_t BitwiseCrc32(absl::string_view bytes) {
+  uint32_t crc = 0xffffffffu;
+  for (char c : bytes) {
+    crc ^= static_cast<unsigned char>(c);
+    for (int k = 0; k < 8; ++k) {
+      crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+    }
+  }
+  return ~crc;
+}
+
+struct ZipOptions {
+  uint16_t method = 0;
+  bool bad_crc = false;
+};
+
+// A stored zip of `records`, laid out as torch.save does (a local extra
+// field, sizes in the central directory).
+std::string MakeZip(
+    const std::vector<std::pair<std::string, std::string>>& records,
+    ZipOptions options = {}) {
+  Pickler out, central;
+  for (const auto& [name, data] : records) {
+    const uint32_t crc = BitwiseCrc32(data) ^ (options.bad_crc ? 1u : 0u);
+    const uint64_t offset = out.bytes().size();
+    out.Le(0x04034b50, 4).Le(20, 2).Le(0, 2).Le(options.method, 2).Le(0, 4);
+    out.Le(crc, 4).Le(data.size(), 4).Le(data.size(), 4);
+    out.Le(name.size(), 2).Le(4, 2).Raw(name).Raw("FB\0\0"s).Raw(data);
+    central.Le(0x02014b50, 4).Le(20, 2).Le(20, 2).Le(0, 2);
+    central.Le(options.method, 2).Le(0, 4).Le(crc, 4).Le(data.size(), 4);
+    central.Le(data.size(), 4).Le(name.size(), 2).Le(0, 2).Le(0, 2);
+    central.Le(0, 2).Le(0, 2).Le(0, 4).Le(offset, 4).Raw(name);
+  }
+  Pickler end;
+  end.Le(0x06054b50, 4).Le(0, 2).Le(0, 2).Le(records.size(), 2);
+  end.Le(records.size(), 2).Le(central.bytes().size(), 4);
+  end.Le(out.bytes().size(), 4).Le(0, 2);
+  return out.bytes() + central.bytes() + end.bytes();
+}
+
+const std::vector<FakeTensor> kZipTensors = {
+    {"w", "FloatStorage", "0", 6, 0, {3, 2}, {1, 3}},
+    {"n", "LongStorage", "1", 1, 0, {}, {}},
+};
+
+std::vector<std::pair<std::string, std::string>> ZipRecords(
+    const std::string& pickle) {
+  return {{"archive/data.pkl", pickle},
+          {"archive/data/0", RawOf<float>({0, 1, 2, 3, 4, 5})},
+          {"archive/data/1", RawOf<int64_t>({9})},
+          {"archive/version", "3\n"}};
+}
+
+TEST(TorchZipTest, SyntheticArchive) {
+  absl::StatusOr<StateDict> sd = ParseTorchStateDict(
+      MakeZip(ZipRecords(StateDictPickle(kZipTensors, /*legacy=*/false))));
+  ASSERT_TRUE(sd.ok()) << sd.status();
+  ASSERT_EQ(sd->size(), 2u);
+  EXPECT_EQ((*sd)[0].first, "w");
+  EXPECT_TRUE((*sd)[0].second.is_contiguous());
+  EXPECT_FLOAT_EQ((*sd)[0].second[0][1].item<float>(), 3.0f);
+  EXPECT_EQ((*sd)[1].second.item<int64_t>(), 9);
+}
+
+TEST(TorchZipTest, PlainDictAndMetadataArgument) {
+  Pickler p;
+  p.Proto().Op('}').Op('(');
+  // _rebuild_tensor_v2 with newer PyTorch's seventh argument, None.
+  p.Str("x").Global("torch._utils", "_rebuild_tensor_v2").Op('(');
+  p.Op('(').Str("storage").Global("torch", "LongStorage").Str("1");
+  p.Str("cpu").Int(1).Op('t').Op('Q').Int(0).IntTuple({1}).IntTuple({1});
+  p.Op('\x88').Op('}').Op('N').Op('t').Op('R');
+  p.Op('u').Stop();
+  auto records = ZipRecords(p.bytes());
+  absl::StatusOr<StateDict> sd = ParseTorchStateDict(MakeZip(records));
+  ASSERT_TRUE(sd.ok()) << sd.status();
+  ASSERT_EQ(sd->size(), 1u);
+  EXPECT_EQ((*sd)[0].second[0].item<int64_t>(), 9);
+  EXPECT_FALSE((*sd)[0].second.requires_grad());
+}
+
+TEST(TorchZipTest, HostileArchivesRefused) {
+  const std::string good = StateDictPickle(kZipTensors, /*legacy=*/false);
+  struct Case {
+    const char* what;
+    std::string zip;
+    const char* message;
+  };
+  auto with = [&](const std::string& pickle) {
+    return MakeZip(ZipRecords(pickle));
+  };
+  auto records = ZipRecords(good);
+  auto missing = records;
+  missing.erase(missing.begin() + 2);
+  auto short_storage = records;
+  short_storage[1].second.pop_back();
+  auto duplicated = records;
+  duplicated.push_back(records[1]);
+  auto big_endian = records;
+  big_endian.push_back({"archive/byteorder", "big"});
+  auto no_folder = records;
+  no_folder.insert(no_folder.begin(), {"data.pkl", good});
+  ZipOptions deflated;
+  deflated.method = 8;
+  ZipOptions bad_crc;
+  bad_crc.bad_crc = true;
+  const std::string zip = MakeZip(records);
+  const Case cases[] = {
+      {"beyond storage",
+       with(StateDictPickle({{"w", "FloatStorage", "0", 6, 0, {16, 2}, {2, 1}}},
+                            false)),
+       "reaches"},
+      {"legacy pid in zip", with(StateDictPickle(kZipTensors, true)),
+       "5-tuple"},
+      {"reduce on empty stack", with("\x80\x02R."), "underflow"},
+      {"forbidden global",
+       with("\x80\x02"
+            "cos\nsystem\n."),
+       "not allowed"},
+      {"trailing bytes", with(good + "x"), "after its STOP"},
+      {"not a dict", with("\x80\x02K\x05."), "not a state dict"},
+      {"missing storage", MakeZip(missing), "'1' has no data"},
+      {"short storage", MakeZip(short_storage), "holds 23 bytes"},
+      {"duplicate record", MakeZip(duplicated), "repeated"},
+      {"big-endian", MakeZip(big_endian), "big-endian"},
+      {"no folder", MakeZip(no_folder), "not in a folder"},
+      {"compressed", MakeZip(records, deflated), "compressed"},
+      {"bad crc", MakeZip(records, bad_crc), "CRC-32"},
+      {"no end record", zip.substr(0, zip.size() - 1), "end-of-central"},
+  };
+  for (const Case& c : cases) {
+    const absl::Status s = ParseTorchStateDict(c.zip).status();
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << c.what << s;
+    EXPECT_THAT(s.message(), HasSubstr(c.message)) << c.what << ": " << s;
+    EXPECT_THAT(s.message(), HasSubstr("zip torch file")) << c.what;
+  }
+}
+
+TEST(TorchZipTest, MutatedArchivesNeverCrash) {
+  const std::string pickle = StateDictPickle(kZipTensors, /*legacy=*/false);
+  const std::string zip = MakeZip(ZipRecords(pickle));
+  int ok = 0;
+  // Every truncation, and every byte of the archive flipped.
+  for (size_t n = 0; n < zip.size(); ++n) {
+    EXPECT_FALSE(ParseTorchStateDict(absl::string_view(zip).substr(0, n)).ok());
+  }
+  std::string mutated = zip;
+  for (size_t pos = 0; pos < zip.size(); ++pos) {
+    for (unsigned char mask : {0x01, 0x80, 0xff}) {
+      mutated[pos] = static_cast<char>(zip[pos] ^ mask);
+      ok += ParseTorchStateDict(mutated).ok();
+      mutated[pos] = zip[pos];
+    }
+  }
+  // The pickle mutated with valid CRCs, so that its contents are parsed.
+  for (size_t pos = 0; pos < pickle.size(); ++pos) {
+    for (unsigned char mask : {0x01, 0x02, 0x10, 0x80, 0xff}) {
+      std::string p = pickle;
+      p[pos] = static_cast<char>(p[pos] ^ mask);
+      absl::StatusOr<StateDict> sd =
+          ParseTorchStateDict(MakeZip(ZipRecords(p)));
+      if (sd.ok()) {
+        ++ok;
+      } else {
+        EXPECT_NE(sd.status().code(), absl::StatusCode::kInternal)
+            << sd.status();
+      }
+    }
+  }
+  EXPECT_GT(ok, 0);
+}
+
 // --- The published files. ---
 
 class PublishedFilesTest : public ::testing::Test {
@@ -541,6 +720,21 @@ TEST_F(PublishedFilesTest, ZipGoldenFile) {
   EXPECT_EQ(find("cls")->dtype(), torch::kInt64);
   ASSERT_NE(find("rot6d"), nullptr);
   EXPECT_EQ(find("rot6d")->sizes(), torch::IntArrayRef({16, 64, 288}));
+
+  // The same tensors as LibTorch's own reader gives (fine on this trusted
+  // file; the library does not use it because it is unsafe on hostile ones).
+  const c10::IValue theirs =
+      torch::pickle_load(std::vector<char>(bytes.begin(), bytes.end()));
+  ASSERT_TRUE(theirs.isGenericDict());
+  const c10::Dict<c10::IValue, c10::IValue> dict = theirs.toGenericDict();
+  ASSERT_EQ(dict.size(), sd->size());
+  size_t i = 0;
+  for (const auto& entry : dict) {
+    EXPECT_EQ(entry.key().toStringRef(), (*sd)[i].first);
+    EXPECT_TRUE(torch::equal(entry.value().toTensor(), (*sd)[i].second))
+        << (*sd)[i].first;
+    ++i;
+  }
 }
 
 TEST_F(PublishedFilesTest, LegacyTruncationsFail) {
