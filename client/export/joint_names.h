@@ -1,0 +1,20 @@
+// The names of the MUGL skeleton's 24 joints (the first 24 joints of the
+// SMPL-X tree, in its order; parents in model/kinematics.h kMuglParents), as
+// the exporters write them into JSON, .npz, BVH and HTML files.
+//
+// Any code may call this; the list is built once and is immutable, so it is
+// thread-safe.
+#ifndef MUGL_CLIENT_EXPORT_JOINT_NAMES_H_
+#define MUGL_CLIENT_EXPORT_JOINT_NAMES_H_
+
+#include <string>
+#include <vector>
+
+namespace mugl {
+
+// pelvis, left_hip, right_hip, spine1, ..., jaw, left_eye (kMuglNumJoints).
+const std::vector<std::string>& MuglJointNames();
+
+}  // namespace mugl
+
+#endif  // MUGL_CLIENT_EXPORT_JOINT_NAMES_H_

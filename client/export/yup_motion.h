@@ -1,0 +1,21 @@
+// A motion and its skeleton in the y-up frame (CoordinateFrame::kYUpCentered),
+// for the exporters whose files are y-up whatever frame the motion was
+// generated in (BVH, HTML). Pure; thread-safe.
+#ifndef MUGL_CLIENT_EXPORT_YUP_MOTION_H_
+#define MUGL_CLIENT_EXPORT_YUP_MOTION_H_
+
+#include "absl/status/statusor.h"
+#include "client/export/export_context.h"
+#include "model/kinematics.h"
+#include "model/motion.h"
+
+namespace mugl {
+
+// A copy of `motion` in kYUpCentered (model/frame.h ConvertMotionFrame; a
+// motion already y-up is copied as it is). Errors as ConvertMotionFrame.
+absl::StatusOr<Motion> MotionInYUp(const Motion& motion,
+                                   const ExportContext& context);
+
+}  // namespace mugl
+
+#endif  // MUGL_CLIENT_EXPORT_YUP_MOTION_H_
