@@ -218,7 +218,7 @@ absl::StatusOr<TensorSpec> StateDictBuilder::ReadTensor(
   const PickleObject& args = *value.items[1];
   if (args.items.size() != 6 && args.items.size() != 7) {
     return Bad(absl::StrCat(what, ": _rebuild_tensor_v2 has ",
-                            args.items.size(), " arguments, expected 6"));
+                            args.items.size(), " arguments, expected 6 or 7"));
   }
   const auto& a = args.items;
   if (a[0]->kind != Kind::kPersistentId) {
