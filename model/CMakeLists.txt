@@ -30,7 +30,7 @@ target_link_libraries(mugl_checkpoint PUBLIC mugl_formats)
 mugl_component(mugl_kinematics rotation*.cc kinematics*.cc upsample*.cc frame*.cc)
 # The network, the generator, the importer.
 mugl_component(mugl_model mugl_net*.cc fast_*.cc generator*.cc importer*.cc
-               counter_rng*.cc latent*.cc random_checkpoint*.cc)
+               counter_rng*.cc latent*.cc random_checkpoint*.cc worker_pool*.cc)
 target_link_libraries(mugl_model PUBLIC mugl_checkpoint mugl_kinematics
                       ${MUGL_OPENBLAS})
 

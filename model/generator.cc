@@ -1,9 +1,8 @@
 #include "model/generator.h"
 
-#include <ATen/Parallel.h>
-
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "model/checkpoint.h"
@@ -15,6 +14,7 @@
 #include "model/status_macros.h"
 #include "model/torch_guard.h"
 #include "model/upsample.h"
+#include "model/worker_pool.h"
 
 extern "C" void openblas_set_num_threads(int num_threads);
 
@@ -51,6 +51,18 @@ struct Generator::Impl {
   std::unique_ptr<FastDecoder> fast;
   std::vector<float> prior_mean;    // K x 352
   std::vector<float> prior_stddev;  // K x 352
+  std::unique_ptr<WorkerPool> pool;
+
+  // Runs fn(begin, end) over `count` items split into one contiguous chunk
+  // per thread.
+  void ForChunks(int count, const std::function<void(int, int)>& fn) const {
+    const int chunks = std::max(1, std::min(count, pool->threads()));
+    pool->ParallelFor(chunks, [&](int chunk) {
+      const int begin = static_cast<int>(int64_t(count) * chunk / chunks);
+      const int end = static_cast<int>(int64_t(count) * (chunk + 1) / chunks);
+      if (begin < end) fn(begin, end);
+    });
+  }
 };
 
 Generator::Generator(std::unique_ptr<Impl> impl, Manifest manifest,
@@ -72,6 +84,11 @@ absl::StatusOr<std::unique_ptr<Generator>> Generator::Create(
 
   auto impl = std::make_unique<Impl>();
   impl->options = options;
+  const int threads =
+      options.num_threads > 0
+          ? options.num_threads
+          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  impl->pool = std::make_unique<WorkerPool>(threads);
   MUGL_RETURN_IF_ERROR(impl->net->LoadStateDict(checkpoint.weights));
   MUGL_RETURN_IF_ERROR(RunTorchGuarded("preparing the prior", [&]() {
     torch::NoGradGuard no_grad;
@@ -147,21 +164,16 @@ absl::Status Generator::DecodeInto(int count, const float* latents,
 
   if (impl_->fast) {
     const FastDecoder& fast = *impl_->fast;
-    MUGL_RETURN_IF_ERROR(RunTorchGuarded("fast decode", [&]() {
-      const int threads = std::max(1, at::get_num_threads());
-      const int64_t grain = (count + threads - 1) / threads;
-      at::parallel_for(0, count, grain, [&](int64_t begin, int64_t end) {
-        thread_local DecoderWorkspace workspace;
-        const size_t b = static_cast<size_t>(begin);
-        fast.Decode(static_cast<int>(end - begin), latents + b * kLatent,
-                    class_ids + b, views + b * NetDims::kViewDim,
-                    out->hidden.data() + b * kLatent,
-                    out->seq.data() + b * kFrames,
-                    out->rot6d.data() + b * kFrames * kPose,
-                    out->root.data() + b * kFrames * kRoot, &workspace);
-      });
-      return absl::OkStatus();
-    }));
+    impl_->ForChunks(count, [&](int begin, int end) {
+      thread_local DecoderWorkspace workspace;
+      const size_t b = static_cast<size_t>(begin);
+      fast.Decode(end - begin, latents + b * kLatent, class_ids + b,
+                  views + b * NetDims::kViewDim,
+                  out->hidden.data() + b * kLatent,
+                  out->seq.data() + b * kFrames,
+                  out->rot6d.data() + b * kFrames * kPose,
+                  out->root.data() + b * kFrames * kRoot, &workspace);
+    });
   } else {
     MUGL_RETURN_IF_ERROR(RunTorchGuarded("plain decode", [&]() {
       torch::NoGradGuard no_grad;

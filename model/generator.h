@@ -11,8 +11,8 @@
 //
 // Who may call it: the tools, the server's scheduler, training's evaluation
 // and tests. A Generator is immutable after Create; every method is
-// thread-safe. Parallelism inside one call uses LibTorch's intra-op thread
-// pool (at::set_num_threads).
+// thread-safe (calls from several threads share its worker pool and run one
+// after the other inside it).
 #ifndef MUGL_MODEL_GENERATOR_H_
 #define MUGL_MODEL_GENERATOR_H_
 
@@ -38,6 +38,10 @@ enum class DecodePath {
 
 struct GeneratorOptions {
   DecodePath path = DecodePath::kFast;
+  // Threads one call may use (the caller's included); 0 = one per core.
+  // The fast path splits each batch into contiguous chunks, one per thread;
+  // the plain path uses LibTorch's own intra-op threads (at::set_num_threads).
+  int num_threads = 0;
 };
 
 // The network's raw outputs for a batch, before kinematics. Row-major.

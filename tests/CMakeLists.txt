@@ -34,6 +34,7 @@ mugl_add_test(model/fast_decoder_test mugl_model)
 mugl_add_test(model/generator_test mugl_model)
 mugl_add_test(model/importer_test mugl_model)
 mugl_add_test(model/random_checkpoint_test mugl_model)
+mugl_add_test(model/worker_pool_test mugl_model)
 
 # Tests of the other folders register themselves in their own files.
 foreach(part server integration client tools)

@@ -1,7 +1,5 @@
 #include "model/generator.h"
 
-#include <ATen/Parallel.h>
-
 #include <cmath>
 
 #include "gtest/gtest.h"
@@ -81,13 +79,11 @@ TEST(GeneratorTest, AMotionDoesNotDependOnItsBatch) {
 }
 
 TEST(GeneratorTest, ThreadCountDoesNotChangeMotions) {
-  auto generator = MakeGenerator();
-  const int saved = at::get_num_threads();
-  at::set_num_threads(1);
-  auto one = generator->GenerateRequest(55, 9, 33, 1, {});
-  at::set_num_threads(2);
-  auto two = generator->GenerateRequest(55, 9, 33, 1, {});
-  at::set_num_threads(saved);
+  auto single = Generator::Create(TestCheckpoint(), {DecodePath::kFast, 1});
+  auto triple = Generator::Create(TestCheckpoint(), {DecodePath::kFast, 3});
+  ASSERT_TRUE(single.ok() && triple.ok());
+  auto one = (*single)->GenerateRequest(55, 9, 33, 1, {});
+  auto two = (*triple)->GenerateRequest(55, 9, 33, 1, {});
   ASSERT_TRUE(one.ok() && two.ok());
   for (int i = 0; i < 33; ++i)
     ExpectSameMotion((*one)[i], (*two)[i], kTolerance);
