@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
@@ -35,7 +36,41 @@ ImportSources SourcesInDirectory(const std::string& directory) {
   s.skeleton_path = directory + "/skeleton.npy";
   s.viewpoint_path = directory + "/viewpoint.npy";
   s.classes_path = directory + "/classes-ntu.tsv";
+  if (!std::ifstream(s.classes_path))
+    s.classes_path = directory + "/classes.txt";
   return s;
+}
+
+int PublishedClassPeople(int label) {
+  const bool two = label == 19 || (label >= 49 && label <= 55) ||
+                   (label >= 57 && label <= 59) ||
+                   (label >= 105 && label <= 119);
+  return two ? 2 : 1;
+}
+
+absl::Status ParseClassList(const std::string& text, Manifest* manifest) {
+  manifest->class_names.clear();
+  manifest->class_num_people.clear();
+  manifest->class_ntu_action.clear();
+  int line_number = 0;
+  for (absl::string_view line : absl::StrSplit(text, '\n')) {
+    ++line_number;
+    line = absl::StripTrailingAsciiWhitespace(line);
+    if (line.empty()) continue;
+    const size_t colon = line.find(':');
+    int label = 0;
+    if (colon == absl::string_view::npos ||
+        !absl::SimpleAtoi(line.substr(0, colon), &label) ||
+        label != static_cast<int>(manifest->class_names.size())) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "class list line ", line_number, ": want '",
+          manifest->class_names.size(), ": name', got '", line, "'"));
+    }
+    manifest->class_names.emplace_back(
+        absl::StripAsciiWhitespace(line.substr(colon + 1)));
+    manifest->class_num_people.push_back(PublishedClassPeople(label));
+  }
+  return absl::OkStatus();
 }
 
 absl::Status ParseClassTable(const std::string& text, Manifest* manifest) {
@@ -103,7 +138,9 @@ absl::StatusOr<Checkpoint> ImportPublished(const ImportSources& sources) {
 
   MUGL_ASSIGN_OR_RETURN(std::string classes,
                         ReadSmallTextFile(sources.classes_path));
-  MUGL_RETURN_IF_ERROR(ParseClassTable(classes, &m));
+  const bool is_table = absl::EndsWith(sources.classes_path, ".tsv");
+  MUGL_RETURN_IF_ERROR(is_table ? ParseClassTable(classes, &m)
+                                : ParseClassList(classes, &m));
 
   MUGL_ASSIGN_OR_RETURN(checkpoint.weights,
                         ReadTorchStateDict(sources.weights_path));

@@ -21,7 +21,8 @@ struct ImportSources {
   float fps = 7.5f;                 // a quarter of NTU RGB+D's 30 fps
 };
 
-// The file names of the release inside `directory`.
+// The file names of the release inside `directory` (classes-ntu.tsv when it
+// exists there, else classes.txt).
 ImportSources SourcesInDirectory(const std::string& directory);
 
 // Reads and checks every source; the state dict must load into the MUGL
@@ -31,6 +32,12 @@ absl::StatusOr<Checkpoint> ImportPublished(const ImportSources& sources);
 
 // Parses classes-ntu.tsv into the manifest's class fields.
 absl::Status ParseClassTable(const std::string& text, Manifest* manifest);
+// Parses "index: name" lines (classes.txt) into the manifest's class fields.
+absl::Status ParseClassList(const std::string& text, Manifest* manifest);
+
+// People in the published network's label `label`: 2 for the 26 two-person
+// labels 19, 49..55, 57..59 and 105..119, else 1 (ARCHITECTURE.md).
+int PublishedClassPeople(int label);
 
 }  // namespace mugl
 

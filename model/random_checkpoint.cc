@@ -6,6 +6,7 @@
 #include <map>
 
 #include "absl/strings/str_format.h"
+#include "model/importer.h"
 #include "model/mugl_net.h"
 #include "model/torch_guard.h"
 

@@ -85,6 +85,18 @@ TEST(ImporterTest, MissingOrBrokenSourcesAreClearErrors) {
   EXPECT_EQ(manifest.class_ntu_action[1], 50);
 }
 
+TEST(ImporterTest, TheReleasesOwnClassListAgreesWithTheTable) {
+  MUGL_SKIP_WITHOUT_SHARED("classes.txt");
+  ImportSources with_table = SourcesInDirectory(testing::SharedDir());
+  ImportSources with_list = with_table;
+  with_list.classes_path = testing::SharedFile("classes.txt");
+  auto a = ImportPublished(with_table);
+  auto b = ImportPublished(with_list);
+  ASSERT_TRUE(a.ok() && b.ok()) << b.status();
+  EXPECT_EQ(a->manifest.class_names, b->manifest.class_names);
+  EXPECT_EQ(a->manifest.class_num_people, b->manifest.class_num_people);
+}
+
 TEST(ImporterTest, RefusesWeightsThatAreNotMugl) {
   MUGL_SKIP_WITHOUT_SHARED("model_199.pt");
   ImportSources sources = SourcesInDirectory(testing::SharedDir());
