@@ -1,0 +1,205 @@
+#include "server/generate_reactor.h"
+
+#include <chrono>
+#include <utility>
+
+#include "absl/time/clock.h"
+#include "server/log.h"
+#include "server/proto_conversion.h"
+#include "server/status_util.h"
+
+namespace mugl::server {
+namespace {
+
+absl::Time DeadlineOf(const grpc::CallbackServerContext& context) {
+  const auto deadline = context.deadline();
+  if (deadline == std::chrono::system_clock::time_point::max()) {
+    return absl::InfiniteFuture();
+  }
+  return absl::FromChrono(deadline);
+}
+
+}  // namespace
+
+grpc::ServerWriteReactor<v1::Motion>* GenerateReactor::Start(
+    const GenerateDependencies& deps, grpc::CallbackServerContext* context,
+    const v1::GenerateRequest& request) {
+  auto reactor = std::make_shared<GenerateReactor>(deps, context);
+  reactor->self_ = reactor;
+  reactor->Begin(request);
+  return reactor.get();
+}
+
+GenerateReactor::GenerateReactor(const GenerateDependencies& deps,
+                                 grpc::CallbackServerContext* context)
+    : deps_(deps), context_(context), started_at_(absl::Now()) {}
+
+void GenerateReactor::Refuse(const absl::Status& status) {
+  {
+    absl::MutexLock lock(&mu_);
+    finished_ = true;
+    final_code_ = ToGrpcStatus(status).error_code();
+  }
+  Finish(ToGrpcStatus(status));
+}
+
+void GenerateReactor::Begin(const v1::GenerateRequest& request) {
+  if (!deps_.admission->TryAdmit()) {
+    Refuse(absl::UnavailableError("the server is draining; retry elsewhere"));
+    return;
+  }
+  admitted_ = true;
+  model_ = deps_.registry->Current();
+  if (model_ == nullptr) {
+    Refuse(absl::UnavailableError("no model is loaded yet"));
+    return;
+  }
+  absl::StatusOr<ValidatedGenerateRequest> validated =
+      ValidateGenerateRequest(request, *model_, deps_.limits, &PickRandomSeed);
+  if (!validated.ok()) {
+    Refuse(validated.status());
+    return;
+  }
+  request_ = *validated;
+
+  GenerationJobSpec job;
+  job.model = model_;
+  job.class_id = request_.class_id;
+  job.viewpoint = request_.viewpoint;
+  job.seed = request_.seed;
+  job.options = request_.options;
+  job.count = request_.count;
+  job.deadline = DeadlineOf(*context_);
+  job.sink = shared_from_this();
+  // Hold mu_ across Enqueue so that a delivery racing with it sees job_.
+  absl::ReleasableMutexLock lock(&mu_);
+  absl::StatusOr<JobId> id = deps_.scheduler->Enqueue(std::move(job));
+  if (!id.ok()) {
+    lock.Release();
+    Refuse(id.status());
+    return;
+  }
+  job_ = *id;
+}
+
+void GenerateReactor::OnMotions(std::vector<Motion> motions) {
+  {
+    absl::MutexLock lock(&mu_);
+    if (finished_ || cancelled_) return;
+    for (Motion& motion : motions) ready_.push_back(std::move(motion));
+  }
+  Pump();
+}
+
+void GenerateReactor::OnGenerationFailed(const absl::Status& status) {
+  {
+    absl::MutexLock lock(&mu_);
+    if (finished_ || cancelled_ || failure_.has_value()) return;
+    failure_ = status;
+    job_.reset();  // the scheduler has forgotten it
+  }
+  Pump();
+}
+
+void GenerateReactor::Pump() {
+  absl::ReleasableMutexLock lock(&mu_);
+  if (write_in_flight_ || finished_) return;
+  if (cancelled_) {
+    finished_ = true;
+    if (final_code_ == grpc::StatusCode::OK) {
+      final_code_ = grpc::StatusCode::CANCELLED;
+    }
+    const grpc::Status status(final_code_, "the call was cancelled");
+    lock.Release();
+    Finish(status);
+    return;
+  }
+  if (!ready_.empty()) {
+    Motion motion = std::move(ready_.front());
+    ready_.pop_front();
+    const bool first = sent_ == 0;
+    const bool last = ++sent_ == request_.count;
+    write_in_flight_ = true;
+    if (last) {
+      finished_ = true;
+      final_code_ = grpc::StatusCode::OK;
+      job_.reset();
+    }
+    lock.Release();
+    MotionToProto(motion, *model_, request_.viewpoint, request_.options,
+                  &message_);
+    if (first && deps_.metrics != nullptr) {
+      deps_.metrics->RecordTimeToFirstMotion(absl::Now() - started_at_);
+    }
+    if (last) {
+      StartWriteAndFinish(&message_, grpc::WriteOptions(), grpc::Status::OK);
+    } else {
+      StartWrite(&message_);
+    }
+    return;
+  }
+  if (failure_.has_value()) {
+    const grpc::Status status = ToGrpcStatus(*failure_);
+    finished_ = true;
+    final_code_ = status.error_code();
+    lock.Release();
+    Finish(status);
+  }
+}
+
+void GenerateReactor::OnWriteDone(bool ok) {
+  {
+    absl::MutexLock lock(&mu_);
+    write_in_flight_ = false;
+    // A failed write means the stream is gone (client cancelled or left).
+    if (!ok) cancelled_ = true;
+  }
+  if (!ok) CancelWork();
+  Pump();
+}
+
+void GenerateReactor::CancelWork() {
+  std::optional<JobId> job;
+  {
+    absl::MutexLock lock(&mu_);
+    job = job_;
+    job_.reset();
+  }
+  if (job.has_value()) deps_.scheduler->Cancel(*job);
+}
+
+void GenerateReactor::OnCancel() {
+  {
+    absl::MutexLock lock(&mu_);
+    cancelled_ = true;
+    if (!finished_) {
+      final_code_ = absl::Now() >= DeadlineOf(*context_)
+                        ? grpc::StatusCode::DEADLINE_EXCEEDED
+                        : grpc::StatusCode::CANCELLED;
+    }
+  }
+  CancelWork();
+  {
+    absl::MutexLock lock(&mu_);
+    ready_.clear();
+  }
+  Pump();
+}
+
+void GenerateReactor::OnDone() {
+  grpc::StatusCode code;
+  {
+    absl::MutexLock lock(&mu_);
+    code = final_code_;
+  }
+  if (deps_.metrics != nullptr) {
+    deps_.metrics->RecordRequest("mugl.v1.MotionGenerator", "Generate",
+                                 GrpcCodeName(code), absl::Now() - started_at_);
+  }
+  if (admitted_) deps_.admission->Release();
+  // The scheduler may still hold a reference until its running batch is
+  // delivered; the reactor is inert by now (finished_).
+  std::shared_ptr<GenerateReactor> self = std::move(self_);
+}
+
+}  // namespace mugl::server

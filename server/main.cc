@@ -1,0 +1,196 @@
+// mugl-server: flags and signals over MuglServer (server/server.h).
+//
+//   mugl-server --checkpoint=/models/mugl-official-199.mugl \
+//       --address=0.0.0.0:50051 --admin_address=127.0.0.1:50052 \
+//       --admin_token_file=/run/secrets/mugl-admin --metrics_port=9464
+//
+// SIGTERM or SIGINT starts a graceful shutdown (health NOT_SERVING, new calls
+// refused with UNAVAILABLE, admitted calls finished for up to
+// --drain_timeout_s); the process then exits 0.
+#include <signal.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/flags/usage_config.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/time/time.h"
+#include "server/bearer_token.h"
+#include "server/log.h"
+#include "server/server.h"
+
+ABSL_FLAG(std::string, address, "0.0.0.0:50051",
+          "host:port of the MotionGenerator service (and health, "
+          "reflection); port 0 picks a free port (logged at start)");
+ABSL_FLAG(std::string, admin_address, "127.0.0.1:50052",
+          "host:port of the ModelAdmin service; keep it on loopback or a "
+          "private network; port 0 picks a free port");
+ABSL_FLAG(std::string, metrics_host, "0.0.0.0",
+          "host the Prometheus /metrics HTTP endpoint listens on");
+ABSL_FLAG(int, metrics_port, 9464,
+          "port of the Prometheus /metrics HTTP endpoint; 0 picks a free "
+          "port; -1 disables it");
+ABSL_FLAG(std::string, checkpoint, "",
+          "native checkpoint (.mugl, written by mugl-import) to serve from "
+          "the start; empty: start NOT_SERVING until "
+          "ModelAdmin.LoadCheckpoint");
+ABSL_FLAG(std::string, checkpoint_dir, "",
+          "when set, ModelAdmin.LoadCheckpoint only loads files that resolve "
+          "(realpath) inside this directory (others: PERMISSION_DENIED); "
+          "relative request paths are taken relative to it");
+ABSL_FLAG(std::string, admin_token, "",
+          "bearer token ModelAdmin calls must present as metadata "
+          "\"authorization: Bearer <token>\"; prefer --admin_token_file "
+          "(command lines are visible to other users)");
+ABSL_FLAG(std::string, admin_token_file, "",
+          "file holding the admin bearer token (surrounding whitespace "
+          "ignored)");
+ABSL_FLAG(std::string, tls_cert, "",
+          "PEM certificate chain; with --tls_key, both ports speak TLS");
+ABSL_FLAG(std::string, tls_key, "", "PEM private key for --tls_cert");
+ABSL_FLAG(int, max_count, 256,
+          "largest GenerateRequest.count accepted (INVALID_ARGUMENT above)");
+ABSL_FLAG(int, max_batch_size, 64, "most motions in one batched model call");
+ABSL_FLAG(int, max_batch_delay_us, 2000,
+          "longest a queued motion waits for its batch to fill, microseconds");
+ABSL_FLAG(int, max_queued_motions, 4096,
+          "most motions queued and not yet batched; a request that does not "
+          "fit gets RESOURCE_EXHAUSTED at once");
+ABSL_FLAG(int, max_receive_message_bytes, 64 * 1024,
+          "largest request message accepted, bytes (RESOURCE_EXHAUSTED "
+          "above)");
+ABSL_FLAG(int, max_connection_age_s, 0,
+          "close client connections (GOAWAY) after this many seconds so "
+          "clients behind load balancers rebalance; 0 = never");
+ABSL_FLAG(int, max_connection_age_grace_s, 30,
+          "time calls on an aged connection get to finish, seconds");
+ABSL_FLAG(int, drain_timeout_s, 30,
+          "on SIGTERM/SIGINT, how long admitted calls get to finish before "
+          "they are cancelled, seconds");
+ABSL_FLAG(int, model_threads, 0,
+          "threads one model call uses (sets OMP_NUM_THREADS for LibTorch's "
+          "intra-op pool before the first model call); 0 = leave "
+          "OMP_NUM_THREADS as it is (LibTorch's default: one per core)");
+ABSL_FLAG(int, warmup_motions, 4,
+          "motions in the warm-up batch each checkpoint must generate before "
+          "it is swapped in");
+ABSL_FLAG(std::string, decode_path, "fast",
+          "decoder implementation: fast (folded BatchNorm, BLAS) or plain "
+          "(the LibTorch modules); both give the same motions within 1e-5");
+
+namespace {
+
+using mugl::server::LogEvent;
+using mugl::server::LogLevel;
+
+int Fail(const std::string& message) {
+  LogEvent(LogLevel::kError, "startup_failed", {{"error", message}});
+  std::fprintf(stderr, "mugl-server: %s\n", message.c_str());
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage(
+      "Serves MUGL human-motion generation over gRPC (mugl.v1.MotionGenerator,"
+      " mugl.v1.ModelAdmin, grpc.health.v1.Health, reflection) with dynamic "
+      "batching and Prometheus metrics.\nUsage: mugl-server "
+      "--checkpoint=model.mugl [flags]");
+  absl::FlagsUsageConfig usage_config;
+  // --help lists this file's flags (absl's default looks for a file named
+  // after the binary).
+  usage_config.contains_help_flags = [](absl::string_view file) {
+    return absl::EndsWith(file, "server/main.cc");
+  };
+  usage_config.contains_helpshort_flags = usage_config.contains_help_flags;
+  absl::SetFlagsUsageConfig(usage_config);
+  absl::ParseCommandLine(argc, argv);
+
+  // Before any thread exists, so every thread inherits the mask and the
+  // signals are taken only by sigwait below.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  if (const int threads = absl::GetFlag(FLAGS_model_threads); threads > 0) {
+    // LibTorch sizes its intra-op pool from OMP_NUM_THREADS on a thread's
+    // first parallel call; nothing has made one yet.
+    setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+  } else if (threads < 0) {
+    return Fail("model_threads: must be >= 0");
+  }
+
+  mugl::server::ServerOptions options;
+  options.address = absl::GetFlag(FLAGS_address);
+  options.admin_address = absl::GetFlag(FLAGS_admin_address);
+  const int metrics_port = absl::GetFlag(FLAGS_metrics_port);
+  options.metrics_address =
+      metrics_port < 0
+          ? std::string()
+          : absl::StrCat(absl::GetFlag(FLAGS_metrics_host), ":", metrics_port);
+  options.checkpoint_path = absl::GetFlag(FLAGS_checkpoint);
+  options.checkpoint_dir = absl::GetFlag(FLAGS_checkpoint_dir);
+  options.admin_token = absl::GetFlag(FLAGS_admin_token);
+  if (const std::string file = absl::GetFlag(FLAGS_admin_token_file);
+      !file.empty()) {
+    if (!options.admin_token.empty()) {
+      return Fail("give --admin_token or --admin_token_file, not both");
+    }
+    absl::StatusOr<std::string> token = mugl::server::ReadTokenFile(file);
+    if (!token.ok()) return Fail(std::string(token.status().message()));
+    options.admin_token = *token;
+  }
+  options.tls_cert_path = absl::GetFlag(FLAGS_tls_cert);
+  options.tls_key_path = absl::GetFlag(FLAGS_tls_key);
+  options.limits.max_count = absl::GetFlag(FLAGS_max_count);
+  options.scheduler.max_batch_size = absl::GetFlag(FLAGS_max_batch_size);
+  options.scheduler.max_batch_delay =
+      absl::Microseconds(absl::GetFlag(FLAGS_max_batch_delay_us));
+  options.scheduler.max_queued_motions =
+      absl::GetFlag(FLAGS_max_queued_motions);
+  options.max_receive_message_bytes =
+      absl::GetFlag(FLAGS_max_receive_message_bytes);
+  options.max_connection_age =
+      absl::Seconds(absl::GetFlag(FLAGS_max_connection_age_s));
+  options.max_connection_age_grace =
+      absl::Seconds(absl::GetFlag(FLAGS_max_connection_age_grace_s));
+  options.registry.warmup_motions = absl::GetFlag(FLAGS_warmup_motions);
+  const std::string decode_path = absl::GetFlag(FLAGS_decode_path);
+  if (decode_path == "fast") {
+    options.registry.generator_options.path = mugl::DecodePath::kFast;
+  } else if (decode_path == "plain") {
+    options.registry.generator_options.path = mugl::DecodePath::kPlain;
+  } else {
+    return Fail("decode_path: must be fast or plain");
+  }
+  const absl::Duration drain_timeout =
+      absl::Seconds(absl::GetFlag(FLAGS_drain_timeout_s));
+
+  absl::StatusOr<std::unique_ptr<mugl::server::MuglServer>> server =
+      mugl::server::MuglServer::Start(options);
+  if (!server.ok()) return Fail(server.status().ToString());
+  // A line for scripts and tests that start the server on port 0.
+  std::printf("mugl-server listening port=%d admin_port=%d metrics_port=%d\n",
+              (*server)->port(), (*server)->admin_port(),
+              (*server)->metrics_port());
+  std::fflush(stdout);
+
+  int received = 0;
+  while (sigwait(&signals, &received) != 0) {
+  }
+  LogEvent(LogLevel::kInfo, "signal_received",
+           {{"signal", received == SIGTERM ? "SIGTERM" : "SIGINT"}});
+  const bool drained = (*server)->Shutdown(drain_timeout);
+  server->reset();
+  LogEvent(LogLevel::kInfo, "exiting", {{"drained", drained}});
+  return 0;
+}

@@ -1,0 +1,78 @@
+// The server's Prometheus metrics (prometheus-cpp), all named mugl_*: one
+// object owning the registry and every metric family, with one method per
+// thing the server records. The HTTP /metrics endpoint that exposes the
+// registry lives in server.cc.
+//
+// Who may call it: every server component (each takes a ServerMetrics*, which
+// may be null in unit tests). Thread-safe: prometheus-cpp metrics are
+// internally synchronised, and the model-info gauge has its own lock.
+#ifndef MUGL_SERVER_METRICS_H_
+#define MUGL_SERVER_METRICS_H_
+
+#include <prometheus/counter.h>
+#include <prometheus/family.h>
+#include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
+#include <prometheus/registry.h>
+
+#include <memory>
+#include <string>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/strings/string_view.h"
+#include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
+
+namespace mugl::server {
+
+class ServerMetrics {
+ public:
+  // `max_batch_size` sets the top bucket of mugl_batch_size.
+  explicit ServerMetrics(int max_batch_size);
+  ServerMetrics(const ServerMetrics&) = delete;
+  ServerMetrics& operator=(const ServerMetrics&) = delete;
+
+  std::shared_ptr<prometheus::Registry> registry() const { return registry_; }
+
+  // A finished RPC: mugl_requests_total{service,method,code} and
+  // mugl_request_duration_seconds{method}. `code` is e.g. "OK".
+  void RecordRequest(absl::string_view service, absl::string_view method,
+                     absl::string_view code, absl::Duration duration);
+  // From a Generate call's start to its first motion being sent.
+  void RecordTimeToFirstMotion(absl::Duration latency);
+  // `motions` motions waited `wait` between being queued and their batch
+  // starting.
+  void RecordQueueWait(absl::Duration wait, int motions);
+  // One model call over `batch_size` motions.
+  void RecordModelCall(absl::Duration duration, int batch_size);
+  void AddMotionsGenerated(int motions);
+  void SetQueuedMotions(int motions);
+  void SetActiveGenerateCalls(int calls);
+  // A checkpoint load attempt (result "success" or "failure").
+  void RecordModelLoad(bool success, absl::Duration duration);
+  // mugl_model_info{version,checksum} = 1 for the current model only.
+  void SetCurrentModel(const std::string& version, const std::string& checksum);
+
+ private:
+  std::shared_ptr<prometheus::Registry> registry_;
+  prometheus::Family<prometheus::Counter>& requests_;
+  prometheus::Family<prometheus::Histogram>& request_duration_;
+  prometheus::Histogram& time_to_first_motion_;
+  prometheus::Histogram& queue_wait_;
+  prometheus::Histogram& model_call_duration_;
+  prometheus::Histogram& batch_size_;
+  prometheus::Counter& motions_generated_;
+  prometheus::Gauge& queued_motions_;
+  prometheus::Gauge& active_generate_calls_;
+  prometheus::Family<prometheus::Counter>& model_loads_;
+  prometheus::Histogram& model_load_duration_;
+  prometheus::Family<prometheus::Gauge>& model_info_;
+
+  absl::Mutex model_info_mu_;
+  prometheus::Gauge* current_model_info_ ABSL_GUARDED_BY(model_info_mu_) =
+      nullptr;
+};
+
+}  // namespace mugl::server
+
+#endif  // MUGL_SERVER_METRICS_H_

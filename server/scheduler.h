@@ -1,0 +1,138 @@
+// The dynamic batcher: one thread that collects per-motion work from every
+// Generate call, forms batches of at most max_batch_size motions of one model
+// (each call's pinned model), waits at most max_batch_delay for a batch to
+// fill, runs the model on it (Generator::Generate, one MotionSpec per motion
+// with the call's seed and the motion's index, so batching never changes a
+// motion), and hands each call its motions as soon as their batch is done.
+// Large calls are split across batches; calls are served first come, first
+// served.
+//
+// Who may call it: the motion service (Enqueue), the Generate reactors
+// (Cancel) and the server (Stop). Thread-safe. MotionSink methods are called
+// on the batcher thread, never with the scheduler's lock held; calls for one
+// job never overlap.
+#ifndef MUGL_SERVER_SCHEDULER_H_
+#define MUGL_SERVER_SCHEDULER_H_
+
+#include <cstdint>
+#include <list>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/container/flat_hash_map.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
+#include "model/motion.h"
+#include "server/loaded_model.h"
+#include "server/metrics.h"
+
+namespace mugl::server {
+
+struct SchedulerOptions {
+  int max_batch_size = 64;  // motions per model call, >= 1
+  absl::Duration max_batch_delay = absl::Microseconds(2000);  // >= 0
+  int max_queued_motions = 4096;  // queued, not yet batched; >= 1
+};
+
+// Where a job's motions go.
+class MotionSink {
+ public:
+  virtual ~MotionSink() = default;
+  // The job's next motions, consecutive indices in increasing order (those
+  // of one batch). The last call carries motion count - 1.
+  virtual void OnMotions(std::vector<Motion> motions) = 0;
+  // The job ended before all its motions were delivered: the model failed
+  // (INTERNAL), its deadline passed while queued (DEADLINE_EXCEEDED) or the
+  // scheduler stopped (UNAVAILABLE). Nothing is delivered after it.
+  virtual void OnGenerationFailed(const absl::Status& status) = 0;
+};
+
+// Everything that determines a job's motions, and where they go.
+struct GenerationJobSpec {
+  std::shared_ptr<const LoadedModel> model;  // pinned; not null
+  int class_id = 0;
+  int viewpoint = 0;
+  uint64_t seed = 0;
+  OutputOptions options;
+  int count = 0;  // motions 0 .. count - 1, count >= 1
+  // Work still queued at the deadline is dropped (OnGenerationFailed).
+  absl::Time deadline = absl::InfiniteFuture();
+  std::shared_ptr<MotionSink> sink;  // not null
+};
+
+using JobId = uint64_t;
+
+class BatchScheduler {
+ public:
+  // Starts the batcher thread. `metrics` may be null; it must outlive this.
+  BatchScheduler(const SchedulerOptions& options, ServerMetrics* metrics);
+  // Stops (see Stop) and joins the batcher thread.
+  ~BatchScheduler();
+  BatchScheduler(const BatchScheduler&) = delete;
+  BatchScheduler& operator=(const BatchScheduler&) = delete;
+
+  // Queues a job. RESOURCE_EXHAUSTED at once if its motions do not fit under
+  // max_queued_motions, UNAVAILABLE after Stop, INVALID_ARGUMENT for a
+  // malformed spec: on error nothing is kept and the sink is never called.
+  // On success the sink receives every motion, or one OnGenerationFailed,
+  // unless the job is cancelled first.
+  absl::StatusOr<JobId> Enqueue(GenerationJobSpec spec);
+
+  // Drops the job's queued work and delivers nothing more to its sink (a
+  // batch already running finishes, but its motions for the job are
+  // discarded). No sink method is called for the cancellation itself.
+  // Returns false if the job is unknown or already finished. Never blocks on
+  // a model call.
+  bool Cancel(JobId id);
+
+  // Refuses new jobs; queued jobs get OnGenerationFailed(UNAVAILABLE); waits
+  // for a running batch to finish. Idempotent.
+  void Stop();
+
+  int queued_motions() const;
+  const SchedulerOptions& options() const { return options_; }
+
+ private:
+  struct Job;
+  struct Slice;  // motions [first, first + n) of one job in a batch
+
+  void BatcherLoop();
+  // How many motions of `model` are queued, counting up to `limit`.
+  int CountQueuedFor(const LoadedModel* model, int limit) const
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Takes up to max_batch_size motions of the head job's model, dropping
+  // jobs whose deadline has passed into `expired`.
+  void TakeBatch(absl::Time now, std::vector<Slice>* batch,
+                 std::vector<std::shared_ptr<Job>>* expired)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void RunBatch(std::vector<Slice> batch);
+  void RemoveLocked(JobId id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void PublishQueuedLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+
+  const SchedulerOptions options_;
+  ServerMetrics* const metrics_;
+
+  mutable absl::Mutex mu_;
+  absl::CondVar work_available_;
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+  JobId next_id_ ABSL_GUARDED_BY(mu_) = 1;
+  int queued_motions_ ABSL_GUARDED_BY(mu_) = 0;
+  // Jobs with queued work, oldest first.
+  std::list<std::shared_ptr<Job>> queue_ ABSL_GUARDED_BY(mu_);
+  absl::flat_hash_map<JobId, std::list<std::shared_ptr<Job>>::iterator>
+      queued_by_id_ ABSL_GUARDED_BY(mu_);
+  // Jobs with motions in the running batch (and no queued work left), so
+  // that Cancel can find them.
+  absl::flat_hash_map<JobId, std::shared_ptr<Job>> running_
+      ABSL_GUARDED_BY(mu_);
+
+  std::thread batcher_;
+};
+
+}  // namespace mugl::server
+
+#endif  // MUGL_SERVER_SCHEDULER_H_

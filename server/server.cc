@@ -1,0 +1,191 @@
+#include "server/server.h"
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <prometheus/exposer.h>
+
+#include <exception>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "server/admin_service.h"
+#include "server/call_admission.h"
+#include "server/health_state.h"
+#include "server/log.h"
+#include "server/metrics.h"
+#include "server/motion_service.h"
+#include "server/tls_credentials.h"
+
+namespace mugl::server {
+namespace {
+
+void ApplyCommonOptions(const ServerOptions& options,
+                        grpc::ServerBuilder* builder) {
+  builder->SetMaxReceiveMessageSize(options.max_receive_message_bytes);
+  if (options.max_connection_age > absl::ZeroDuration()) {
+    builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS,
+                                static_cast<int>(absl::ToInt64Milliseconds(
+                                    options.max_connection_age)));
+    builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+                                static_cast<int>(absl::ToInt64Milliseconds(
+                                    options.max_connection_age_grace)));
+  }
+}
+
+}  // namespace
+
+MuglServer::MuglServer(ServerOptions options) : options_(std::move(options)) {}
+
+absl::StatusOr<std::unique_ptr<MuglServer>> MuglServer::Start(
+    ServerOptions options) {
+  std::unique_ptr<MuglServer> server(new MuglServer(std::move(options)));
+  if (absl::Status status = server->Init(); !status.ok()) {
+    server->Shutdown(absl::ZeroDuration());
+    LogEvent(LogLevel::kError, "server_start_failed",
+             {{"error", status.ToString()}});
+    return status;
+  }
+  return server;
+}
+
+absl::Status MuglServer::Init() {
+  if (options_.scheduler.max_batch_size < 1 ||
+      options_.scheduler.max_queued_motions < 1 ||
+      options_.scheduler.max_batch_delay < absl::ZeroDuration() ||
+      options_.limits.max_count < 1 || options_.max_receive_message_bytes < 1) {
+    return absl::InvalidArgumentError(
+        "max_batch_size, max_queued_motions, max_count and "
+        "max_receive_message_bytes must be >= 1, max_batch_delay_us >= 0");
+  }
+  metrics_ = std::make_unique<ServerMetrics>(options_.scheduler.max_batch_size);
+  health_ = std::make_unique<HealthState>();
+  admission_ = std::make_unique<CallAdmission>(metrics_.get());
+  ModelRegistryOptions registry_options = options_.registry;
+  HealthState* health = health_.get();
+  auto user_on_swap = registry_options.on_swap;
+  registry_options.on_swap = [health, user_on_swap](const LoadedModel& model) {
+    health->SetModelLoaded();
+    if (user_on_swap) user_on_swap(model);
+  };
+  registry_ = std::make_unique<ModelRegistry>(std::move(registry_options),
+                                              metrics_.get());
+  scheduler_ =
+      std::make_unique<BatchScheduler>(options_.scheduler, metrics_.get());
+
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      MakeServerCredentials(options_.tls_cert_path, options_.tls_key_path);
+  if (!credentials.ok()) return credentials.status();
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+
+  GenerateDependencies generate_deps;
+  generate_deps.registry = registry_.get();
+  generate_deps.scheduler = scheduler_.get();
+  generate_deps.admission = admission_.get();
+  generate_deps.metrics = metrics_.get();
+  generate_deps.limits = options_.limits;
+  motion_service_ = std::make_unique<MotionService>(generate_deps);
+  {
+    grpc::ServerBuilder builder;
+    builder.AddListeningPort(options_.address, *credentials, &port_);
+    builder.RegisterService(motion_service_.get());
+    ApplyCommonOptions(options_, &builder);
+    server_ = builder.BuildAndStart();
+    if (server_ == nullptr || port_ == 0) {
+      return absl::UnavailableError(
+          absl::StrCat("address: cannot listen on \"", options_.address, "\""));
+    }
+  }
+  health_->Attach(server_->GetHealthCheckService());
+
+  AdminDependencies admin_deps;
+  admin_deps.registry = registry_.get();
+  admin_deps.admission = admission_.get();
+  admin_deps.metrics = metrics_.get();
+  admin_deps.admin_token = options_.admin_token;
+  admin_deps.checkpoint_dir = options_.checkpoint_dir;
+  admin_service_ = std::make_unique<AdminService>(std::move(admin_deps));
+  {
+    grpc::ServerBuilder builder;
+    builder.AddListeningPort(options_.admin_address, *credentials,
+                             &admin_port_);
+    builder.RegisterService(admin_service_.get());
+    ApplyCommonOptions(options_, &builder);
+    admin_server_ = builder.BuildAndStart();
+    if (admin_server_ == nullptr || admin_port_ == 0) {
+      return absl::UnavailableError(absl::StrCat(
+          "admin_address: cannot listen on \"", options_.admin_address, "\""));
+    }
+  }
+
+  if (!options_.metrics_address.empty()) {
+    try {
+      exposer_ =
+          std::make_unique<prometheus::Exposer>(options_.metrics_address);
+      exposer_->RegisterCollectable(metrics_->registry());
+      const std::vector<int> ports = exposer_->GetListeningPorts();
+      metrics_port_ = ports.empty() ? -1 : ports.front();
+    } catch (const std::exception& e) {
+      return absl::UnavailableError(absl::StrCat("metrics: cannot listen on \"",
+                                                 options_.metrics_address,
+                                                 "\": ", e.what()));
+    }
+  }
+
+  LogEvent(LogLevel::kInfo, "server_started",
+           {{"address", options_.address},
+            {"port", port_},
+            {"admin_address", options_.admin_address},
+            {"admin_port", admin_port_},
+            {"metrics_port", metrics_port_},
+            {"tls", !options_.tls_cert_path.empty()},
+            {"admin_token", !options_.admin_token.empty()},
+            {"checkpoint_dir", options_.checkpoint_dir},
+            {"max_batch_size", options_.scheduler.max_batch_size},
+            {"max_batch_delay_us",
+             absl::ToInt64Microseconds(options_.scheduler.max_batch_delay)},
+            {"max_queued_motions", options_.scheduler.max_queued_motions},
+            {"max_count", options_.limits.max_count}});
+
+  if (!options_.checkpoint_path.empty()) {
+    absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
+        registry_->Load(options_.checkpoint_path);
+    if (!model.ok()) return model.status();
+  }
+  return absl::OkStatus();
+}
+
+bool MuglServer::Shutdown(absl::Duration drain_timeout) {
+  absl::MutexLock lock(&shutdown_mu_);
+  if (shut_down_) return drained_;
+  shut_down_ = true;
+  const absl::Time start = absl::Now();
+  const int active_at_start = admission_ ? admission_->active() : 0;
+  LogEvent(LogLevel::kInfo, "shutdown_started",
+           {{"drain_timeout_s", absl::ToDoubleSeconds(drain_timeout)},
+            {"active_generate_calls", active_at_start}});
+  if (health_) health_->SetDraining();
+  if (admission_) {
+    admission_->StartDraining();
+    drained_ = admission_->WaitUntilIdle(start + drain_timeout);
+  }
+  // Whatever is still running is cancelled now; reactors finish on cancel.
+  const absl::Time cancel_at = absl::Now() + absl::Milliseconds(100);
+  if (server_) server_->Shutdown(absl::ToChronoTime(cancel_at));
+  if (admin_server_) admin_server_->Shutdown(absl::ToChronoTime(cancel_at));
+  if (scheduler_) scheduler_->Stop();
+  if (server_) server_->Wait();
+  if (admin_server_) admin_server_->Wait();
+  exposer_.reset();
+  LogEvent(LogLevel::kInfo, "shutdown_finished",
+           {{"drained", drained_},
+            {"active_generate_calls", admission_ ? admission_->active() : 0},
+            {"seconds", absl::ToDoubleSeconds(absl::Now() - start)}});
+  return drained_;
+}
+
+MuglServer::~MuglServer() { Shutdown(absl::ZeroDuration()); }
+
+}  // namespace mugl::server
