@@ -1,0 +1,198 @@
+// The NPY export: an archive read back with a zip reader written here (stored
+// entries, CRCs checked with zlib) and the project's .npy parser; every array
+// name, dtype, shape and value as documented.
+#include "client/export/npz_writer.h"
+
+#include <zlib.h>
+
+#include <cstdint>
+#include <cstring>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "client/export/export_context.h"
+#include "client/export/exporter.h"
+#include "gtest/gtest.h"
+#include "model/frame.h"
+#include "model/motion.h"
+#include "model/npy.h"
+#include "tests/client/export/test_motions.h"
+
+namespace mugl {
+namespace {
+
+uint32_t Le(const std::string& bytes, size_t at, int width) {
+  uint32_t v = 0;
+  for (int i = width - 1; i >= 0; --i) {
+    v = (v << 8) | static_cast<unsigned char>(bytes.at(at + i));
+  }
+  return v;
+}
+
+// name -> contents of every entry of a stored (uncompressed) zip archive, in
+// order; fails the test on anything unexpected.
+std::vector<std::pair<std::string, std::string>> ReadStoredZip(
+    const std::string& bytes) {
+  std::vector<std::pair<std::string, std::string>> entries;
+  size_t at = 0;
+  while (at + 4 <= bytes.size() && Le(bytes, at, 4) == 0x04034b50) {
+    const uint32_t method = Le(bytes, at + 8, 2);
+    const uint32_t crc = Le(bytes, at + 14, 4);
+    const uint32_t compressed = Le(bytes, at + 18, 4);
+    const uint32_t size = Le(bytes, at + 22, 4);
+    const uint32_t name_len = Le(bytes, at + 26, 2);
+    const uint32_t extra_len = Le(bytes, at + 28, 2);
+    EXPECT_EQ(method, 0u);
+    EXPECT_EQ(compressed, size);
+    const std::string name = bytes.substr(at + 30, name_len);
+    const size_t data = at + 30 + name_len + extra_len;
+    if (data + size > bytes.size()) {
+      ADD_FAILURE() << "entry " << name << " runs past the end";
+      return entries;
+    }
+    const std::string contents = bytes.substr(data, size);
+    EXPECT_EQ(crc32(0, reinterpret_cast<const Bytef*>(contents.data()),
+                    static_cast<uInt>(contents.size())),
+              crc)
+        << name;
+    entries.emplace_back(name, contents);
+    at = data + size;
+  }
+  // Then the central directory, whose end record counts the entries.
+  const size_t end = bytes.rfind(std::string("PK\x05\x06", 4));
+  EXPECT_NE(end, std::string::npos);
+  if (end != std::string::npos) {
+    EXPECT_EQ(Le(bytes, end + 10, 2), entries.size());
+  }
+  return entries;
+}
+
+template <typename T>
+std::vector<T> Values(const NpyArray& array) {
+  std::vector<T> out(array.data.size() / sizeof(T));
+  std::memcpy(out.data(), array.data.data(), out.size() * sizeof(T));
+  return out;
+}
+
+TEST(NpzWriterTest, ArraysAsDocumented) {
+  const Generator& generator = testing::RandomGenerator();
+  const ExportContext context = testing::ContextOf(generator);
+  const int two = testing::ClassWithPeople(generator, 2);
+  std::vector<Motion> motions = testing::Generate(generator, two, 7, 3, {}, 5);
+  // One without rotations: its _rotations array is left out.
+  motions[1].rotations.clear();
+
+  const std::string dir = testing::MakeTempDir();
+  absl::StatusOr<std::vector<std::string>> paths =
+      ExportMotions(motions, ExportFormat::kNpy, dir, context);
+  ASSERT_TRUE(paths.ok()) << paths.status();
+  ASSERT_EQ(paths->size(), 1u);
+  EXPECT_EQ((*paths)[0],
+            dir + "/class_0" + std::to_string(two) + "_seed7_0005-0007.npz");
+
+  const auto entries = ReadStoredZip(testing::ReadFileOrEmpty((*paths)[0]));
+  std::vector<std::string> names;
+  std::map<std::string, NpyArray> arrays;
+  for (const auto& [name, bytes] : entries) {
+    names.push_back(name);
+    absl::StatusOr<NpyArray> array = ParseNpy(bytes);
+    ASSERT_TRUE(array.ok()) << name << ": " << array.status();
+    arrays[name.substr(0, name.size() - 4)] = *array;
+  }
+  const std::vector<std::string> want_names = {"metadata.npy",
+                                               "parents.npy",
+                                               "rest_pose.npy",
+                                               "class_id.npy",
+                                               "seed.npy",
+                                               "index.npy",
+                                               "num_people.npy",
+                                               "num_frames.npy",
+                                               "fps.npy",
+                                               "motion_0000_joints.npy",
+                                               "motion_0000_trajectory.npy",
+                                               "motion_0000_rotations.npy",
+                                               "motion_0001_joints.npy",
+                                               "motion_0001_trajectory.npy",
+                                               "motion_0002_joints.npy",
+                                               "motion_0002_trajectory.npy",
+                                               "motion_0002_rotations.npy"};
+  EXPECT_EQ(names, want_names);
+
+  const NpyArray& meta_array = arrays["metadata"];
+  EXPECT_EQ(meta_array.dtype, "|u1");
+  const nlohmann::json meta = nlohmann::json::parse(
+      std::string(meta_array.data.begin(), meta_array.data.end()));
+  EXPECT_EQ(meta["schema"], "mugl.npz.v1");
+  EXPECT_EQ(meta["model_version"], "random-export-test");
+  EXPECT_EQ(meta["frame"], "camera");
+  EXPECT_EQ(meta["joint_names"].size(), 24u);
+  ASSERT_EQ(meta["motions"].size(), 3u);
+  EXPECT_EQ(meta["motions"][1]["key"], "motion_0001");
+  EXPECT_EQ(meta["motions"][1]["index"], 6);
+  EXPECT_EQ(meta["motions"][1]["has_rotations"], false);
+  EXPECT_EQ(meta["motions"][2]["class_name"], context.class_names[two]);
+
+  EXPECT_EQ(arrays["parents"].dtype, "<i4");
+  EXPECT_EQ(arrays["parents"].shape, (std::vector<int64_t>{24}));
+  EXPECT_EQ(Values<int32_t>(arrays["parents"]),
+            std::vector<int32_t>(context.skeleton.parents.begin(),
+                                 context.skeleton.parents.end()));
+  EXPECT_EQ(arrays["rest_pose"].shape, (std::vector<int64_t>{24, 3}));
+  EXPECT_EQ(Values<float>(arrays["rest_pose"]), context.skeleton.rest_pose);
+  EXPECT_EQ(arrays["seed"].dtype, "<u8");
+  EXPECT_EQ(Values<uint64_t>(arrays["seed"]), (std::vector<uint64_t>{7, 7, 7}));
+  EXPECT_EQ(arrays["index"].dtype, "<i8");
+  EXPECT_EQ(Values<int64_t>(arrays["index"]), (std::vector<int64_t>{5, 6, 7}));
+  EXPECT_EQ(Values<int32_t>(arrays["class_id"]),
+            (std::vector<int32_t>{two, two, two}));
+  EXPECT_EQ(Values<int32_t>(arrays["num_people"]),
+            (std::vector<int32_t>{2, 2, 2}));
+  EXPECT_EQ(Values<float>(arrays["fps"]),
+            (std::vector<float>{7.5f, 7.5f, 7.5f}));
+  for (int i = 0; i < 3; ++i) {
+    const Motion& m = motions[i];
+    const std::string key = "motion_000" + std::to_string(i);
+    EXPECT_EQ(Values<int32_t>(arrays["num_frames"])[i], m.num_frames);
+    const NpyArray& joints = arrays[key + "_joints"];
+    EXPECT_EQ(joints.dtype, "<f4");
+    EXPECT_EQ(joints.shape, (std::vector<int64_t>{m.num_frames, 2, 24, 3}));
+    EXPECT_EQ(Values<float>(joints), m.joints);
+    const NpyArray& trajectory = arrays[key + "_trajectory"];
+    EXPECT_EQ(trajectory.shape, (std::vector<int64_t>{m.num_frames, 2, 3}));
+    EXPECT_EQ(Values<float>(trajectory), m.trajectory);
+    if (i != 1) {
+      const NpyArray& rotations = arrays[key + "_rotations"];
+      EXPECT_EQ(rotations.shape,
+                (std::vector<int64_t>{m.num_frames, 2, 24, 4}));
+      EXPECT_EQ(Values<float>(rotations), m.rotations);
+    }
+  }
+}
+
+TEST(NpzWriterTest, YUpRestPoseAndMixedFramesRefused) {
+  const Generator& generator = testing::RandomGenerator();
+  const ExportContext context = testing::ContextOf(generator);
+  OutputOptions yup;
+  yup.frame = CoordinateFrame::kYUpCentered;
+  std::vector<Motion> motions = testing::Generate(generator, 0, 2, 2, yup);
+  auto entries = MotionsToNpzEntries(motions, context);
+  ASSERT_TRUE(entries.ok()) << entries.status();
+  ASSERT_EQ((*entries)[2].first, "rest_pose");
+  absl::StatusOr<NpyArray> rest = ParseNpy((*entries)[2].second);
+  ASSERT_TRUE(rest.ok());
+  EXPECT_EQ(Values<float>(*rest), FlipSkeletonYUp(context.skeleton).rest_pose);
+
+  motions[1].frame = CoordinateFrame::kCamera;
+  EXPECT_EQ(MotionsToNpzEntries(motions, context).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(ExportMotions(motions, ExportFormat::kNpy, testing::MakeTempDir(),
+                          context)
+                .status()
+                .code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace mugl
