@@ -31,7 +31,8 @@ mugl_component(mugl_kinematics rotation*.cc kinematics*.cc upsample*.cc frame*.c
 # The network, the generator, the importer.
 mugl_component(mugl_model mugl_net*.cc fast_*.cc generator*.cc importer*.cc
                counter_rng*.cc latent*.cc random_checkpoint*.cc worker_pool*.cc)
-target_link_libraries(mugl_model PUBLIC mugl_checkpoint mugl_kinematics
+mugl_component(mugl_names class_lookup*.cc)
+target_link_libraries(mugl_model PUBLIC mugl_checkpoint mugl_kinematics mugl_names
                       ${MUGL_OPENBLAS})
 
 

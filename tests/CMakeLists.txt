@@ -35,6 +35,7 @@ mugl_add_test(model/generator_test mugl_model)
 mugl_add_test(model/importer_test mugl_model)
 mugl_add_test(model/random_checkpoint_test mugl_model)
 mugl_add_test(model/worker_pool_test mugl_model)
+mugl_add_test(model/class_lookup_test mugl_names)
 
 # Tests of the other folders register themselves in their own files.
 foreach(part server integration client tools)
