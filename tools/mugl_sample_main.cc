@@ -1,0 +1,149 @@
+// mugl-sample: generates motions from a native checkpoint without a server,
+// or decodes latents given in a .npy file, and writes them with the same
+// exporters as mugl-client (JSON, NPY, BVH, HTML). For scripting and for
+// checking the port.
+//
+//   mugl-sample --checkpoint weights/mugl-official-199.mugl \
+//       --class hugging --count 4 --seed 7 --format json --out out/
+//   mugl-sample --checkpoint C --latents z.npy --class 3 --format npy --out o/
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "CLI/CLI.hpp"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
+#include "client/export/export_context.h"
+#include "client/export/export_format.h"
+#include "client/export/exporter.h"
+#include "model/checkpoint.h"
+#include "model/class_lookup.h"
+#include "model/generator.h"
+#include "model/npy.h"
+
+namespace {
+
+int Fail(const std::string& what, const absl::Status& status) {
+  std::cerr << "mugl-sample: " << (what.empty() ? "" : what + ": ")
+            << status.message() << "\n";
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Generates MUGL motions from a checkpoint, without a server, and writes "
+      "them as JSON, NPY, BVH or HTML files."};
+  std::string checkpoint_path, class_text, latents_path, format_name = "json",
+                                                         out_dir = ".";
+  std::string frame_name = "camera", path_name = "fast";
+  int count = 1, viewpoint = 0, threads = 0;
+  uint64_t seed = 1;
+  int64_t first_index = 0;
+  bool upsample = false, no_rotations = false;
+  app.add_option("--checkpoint,-c", checkpoint_path,
+                 "Native checkpoint (.mugl, from mugl-import or mugl-train)")
+      ->required();
+  app.add_option("--class", class_text,
+                 "Action class: id (0-119) or name, case-insensitive; with "
+                 "--latents, one class for all rows or a comma list");
+  app.add_option("--count,-n", count, "Motions to generate")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--seed", seed, "Seed: motion i is a function of (seed, i)")
+      ->capture_default_str();
+  app.add_option("--first-index", first_index,
+                 "Index of the first motion (to continue a request)")
+      ->capture_default_str();
+  app.add_option("--viewpoint", viewpoint, "Camera 0, 1 or 2")
+      ->capture_default_str();
+  app.add_option("--frame", frame_name,
+                 "camera (x right, y down, z away; metres) or y-up (y up, "
+                 "origin at person 1's first root position)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"camera", "y-up"}));
+  app.add_flag("--upsample", upsample,
+               "4x temporal upsampling (rotations slerped, bones exact)");
+  app.add_flag("--no-rotations", no_rotations,
+               "Leave the joint rotations out (not with --format bvh)");
+  app.add_option("--latents", latents_path,
+                 "Decode these latents instead of sampling: float32 .npy of "
+                 "shape (n, 352)");
+  app.add_option("--format,-f", format_name, "json, npy, bvh or html")
+      ->capture_default_str();
+  app.add_option("--out,-o", out_dir, "Output folder")->capture_default_str();
+  app.add_option("--threads", threads, "Threads (0 = one per core)")
+      ->capture_default_str();
+  app.add_option("--decode-path", path_name,
+                 "fast (folded, BLAS) or plain (LibTorch modules)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fast", "plain"}));
+  CLI11_PARSE(app, argc, argv);
+
+  absl::StatusOr<mugl::ExportFormat> format =
+      mugl::ParseExportFormat(format_name);
+  if (!format.ok()) return Fail("--format", format.status());
+
+  absl::StatusOr<mugl::Checkpoint> checkpoint =
+      mugl::ReadCheckpoint(checkpoint_path);
+  if (!checkpoint.ok()) return Fail(checkpoint_path, checkpoint.status());
+  mugl::GeneratorOptions generator_options;
+  generator_options.path =
+      path_name == "plain" ? mugl::DecodePath::kPlain : mugl::DecodePath::kFast;
+  generator_options.num_threads = threads;
+  auto generator = mugl::Generator::Create(*checkpoint, generator_options);
+  if (!generator.ok()) return Fail(checkpoint_path, generator.status());
+  const mugl::Manifest& manifest = (*generator)->manifest();
+  mugl::ClassLookup classes(manifest.class_names);
+
+  mugl::OutputOptions options;
+  options.frame = frame_name == "y-up" ? mugl::CoordinateFrame::kYUpCentered
+                                       : mugl::CoordinateFrame::kCamera;
+  options.upsample = upsample;
+  options.include_rotations = !no_rotations;
+
+  absl::StatusOr<std::vector<mugl::Motion>> motions;
+  if (!latents_path.empty()) {
+    absl::StatusOr<mugl::NpyArray> array = mugl::ReadNpy(latents_path);
+    if (!array.ok()) return Fail(latents_path, array.status());
+    if (array->shape.size() != 2 || array->shape[1] != 352) {
+      return Fail(latents_path,
+                  absl::InvalidArgumentError("want latents of shape (n, 352)"));
+    }
+    absl::StatusOr<std::vector<float>> latents = mugl::NpyAsFloats(*array);
+    if (!latents.ok()) return Fail(latents_path, latents.status());
+    const int rows = static_cast<int>(array->shape[0]);
+    std::vector<int> class_ids;
+    for (absl::string_view part : absl::StrSplit(class_text, ',')) {
+      absl::StatusOr<int> id = classes.Resolve(part, "--class");
+      if (!id.ok()) return Fail("", id.status());
+      class_ids.push_back(*id);
+    }
+    if (class_ids.size() == 1) class_ids.assign(rows, class_ids[0]);
+    if (static_cast<int>(class_ids.size()) != rows) {
+      return Fail("--class", absl::InvalidArgumentError(
+                                 "give one class, or one per latent row"));
+    }
+    motions =
+        (*generator)->DecodeLatents(*latents, class_ids, viewpoint, options);
+  } else {
+    if (class_text.empty()) {
+      return Fail("--class", absl::InvalidArgumentError("required"));
+    }
+    absl::StatusOr<int> id = classes.Resolve(class_text, "--class");
+    if (!id.ok()) return Fail("", id.status());
+    motions = (*generator)
+                  ->GenerateRequest(*id, seed, count, viewpoint, options,
+                                    first_index);
+  }
+  if (!motions.ok()) return Fail("generating", motions.status());
+
+  absl::StatusOr<mugl::ExportContext> context =
+      mugl::ExportContextFromManifest(manifest);
+  if (!context.ok()) return Fail("checkpoint manifest", context.status());
+  auto written = mugl::ExportMotions(*motions, *format, out_dir, *context);
+  if (!written.ok()) return Fail("writing", written.status());
+  for (const std::string& path : *written) std::cout << path << "\n";
+  return 0;
+}
