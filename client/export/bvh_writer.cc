@@ -98,7 +98,13 @@ absl::StatusOr<std::string> MotionToBvh(const Motion& motion,
   }
   absl::StatusOr<Motion> yup = MotionInYUp(motion, context);
   if (!yup.ok()) return yup.status();
-  const Skeleton skeleton = FlipSkeletonYUp(context.skeleton);
+  // The hierarchy keeps the rest pose's own orientation (for MUGL, SMPL-X's
+  // upright y-up T-pose), so the file's rest pose stands upright. With
+  // F = diag(1, -1, -1) and y-up offsets F o_j, FK of (offsets o_j, root
+  // rotation R_0 F, other rotations F R_j F) gives the same joints as FK of
+  // (F o_j, R_j) for the y-up local rotations R_j.
+  const Skeleton& skeleton = context.skeleton;
+  const Skeleton yup_skeleton = FlipSkeletonYUp(context.skeleton);
   const int joints = skeleton.num_joints();
   const int people = yup->num_people;
 
@@ -111,7 +117,7 @@ absl::StatusOr<std::string> MotionToBvh(const Motion& motion,
   for (int t = 0; t < yup->num_frames; ++t) {
     const size_t slot = static_cast<size_t>(t) * people + person;
     const float* trajectory = yup->trajectory.data() + slot * 3;
-    const float* rest_root = skeleton.rest_pose.data();
+    const float* rest_root = yup_skeleton.rest_pose.data();
     absl::StrAppendFormat(&out, "%.6f %.6f %.6f",
                           double{rest_root[0]} + trajectory[0],
                           double{rest_root[1]} + trajectory[1],
@@ -120,6 +126,19 @@ absl::StatusOr<std::string> MotionToBvh(const Motion& motion,
       double r9[9], zxy[3];
       QuaternionToRotmatF64(yup->rotations.data() + (slot * joints + j) * 4,
                             r9);
+      if (j == 0) {
+        // R F: negate the second and third columns.
+        for (int row = 0; row < 3; ++row) {
+          r9[row * 3 + 1] = -r9[row * 3 + 1];
+          r9[row * 3 + 2] = -r9[row * 3 + 2];
+        }
+      } else {
+        // F R F: negate the entries with exactly one index 0.
+        r9[1] = -r9[1];
+        r9[2] = -r9[2];
+        r9[3] = -r9[3];
+        r9[6] = -r9[6];
+      }
       RotmatToEulerZXY(r9, zxy);
       absl::StrAppendFormat(&out, " %.6f %.6f %.6f", zxy[0], zxy[1], zxy[2]);
     }

@@ -2,11 +2,16 @@
 // metres, at the motion's frame rate.
 //
 // Hierarchy: the context's joint tree (names from ExportContext::joint_names)
-// with offsets from the rest pose turned y-up (FlipSkeletonYUp). The root has
-// OFFSET 0 0 0 and channels "Xposition Yposition Zposition Zrotation
-// Xrotation Yrotation" holding its absolute position (rest root + trajectory,
-// y-up); every other joint has "Zrotation Xrotation Yrotation". Rotations
-// are the motion's local rotations as Euler angles R = Rz Rx Ry, in degrees.
+// with OFFSETs from the rest pose as it is given (for MUGL, SMPL-X's
+// canonical T-pose, which is y-up and faces +z), so that the file's rest pose
+// stands upright. The root has OFFSET 0 0 0 and channels "Xposition
+// Yposition Zposition Zrotation Xrotation Yrotation" holding its absolute
+// y-up position (rest root + trajectory); every other joint has "Zrotation
+// Xrotation Yrotation". Rotations are Euler angles R = Rz Rx Ry in degrees:
+// with F = diag(1, -1, -1) and R_j the y-up local rotations, the root's is
+// R_0 F and every other joint's F R_j F (the camera-frame local rotation), so
+// that forward kinematics of the file gives the motion's y-up joints
+// (docs/formats.md).
 // Leaf joints end in an End Site half their own bone's length further on.
 // Two-person motions give two files, "<stem>_p1.bvh" and "<stem>_p2.bvh",
 // both in the same world frame; one-person motions give "<stem>.bvh".

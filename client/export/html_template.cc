@@ -73,7 +73,7 @@ html, body { margin: 0; height: 100%; overflow: hidden; background: #15171c;
   var span = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1.0);
 
   // View state, optionally from "#frame=N&yaw=D&pitch=D" or "?frame=N".
-  var view = { yaw: 0.35, pitch: 0.3, distance: 1.6 * span + 1.5 };
+  var view = { yaw: 0.35, pitch: 0.3, distance: 1.3 * span + 1.2 };
   var frame = 0, playing = numFrames > 1, clock = 0, lastTime = null;
   function readParams() {
     var text = (location.hash || '').replace(/^#/, '') + '&' +

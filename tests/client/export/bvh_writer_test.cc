@@ -182,6 +182,36 @@ TEST(BvhWriterTest, PublishedWeights) {
   }
 }
 
+// The file's rest pose (all channels zero) is an upright T-pose: head above
+// pelvis above ankles, wrists out to the sides, in y-up.
+TEST(BvhWriterTest, PublishedRestPoseStandsUpright) {
+  MUGL_SKIP_WITHOUT_SHARED(testing::kPublishedWeightsFile);
+  const Generator& generator = *testing::PublishedGenerator();
+  const ExportContext context = testing::ContextOf(generator);
+  const Motion m = testing::Generate(generator, 0, 1, 1, {})[0];
+  absl::StatusOr<std::string> text = MotionToBvh(m, context, 0);
+  ASSERT_TRUE(text.ok()) << text.status();
+  BvhFile file;
+  std::string error;
+  ASSERT_TRUE(BvhTestReader::Parse(*text, &file, &error)) << error;
+  for (std::vector<double>& frame : file.frames) {
+    std::fill(frame.begin(), frame.end(), 0.0);
+  }
+  const std::vector<Vec3> rest = BvhTestReader::WorldPositions(file)[0];
+  auto at = [&](const std::string& name) {
+    for (size_t i = 0; i < file.joints.size(); ++i) {
+      if (file.joints[i].name == name) return rest[i];
+    }
+    ADD_FAILURE() << "no joint " << name;
+    return Vec3{};
+  };
+  EXPECT_GT(at("head")[1], at("pelvis")[1] + 0.4);
+  EXPECT_GT(at("pelvis")[1], at("left_ankle")[1] + 0.6);
+  EXPECT_GT(at("pelvis")[1], at("right_ankle")[1] + 0.6);
+  EXPECT_GT(at("left_wrist")[0], at("pelvis")[0] + 0.4);
+  EXPECT_LT(at("right_wrist")[0], at("pelvis")[0] - 0.4);
+}
+
 TEST(BvhWriterTest, FileNamesAndErrors) {
   const Generator& generator = testing::RandomGenerator();
   const ExportContext context = testing::ContextOf(generator);
