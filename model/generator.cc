@@ -151,9 +151,9 @@ void Generator::SampleLatent(uint64_t seed, int64_t index, float* latent,
   if (component) *component = k;
 }
 
-absl::Status Generator::DecodeInto(int count, const float* latents,
-                                   const int* class_ids, const float* views,
-                                   RawDecode* out) const {
+absl::Status Generator::DecodeChunk(int count, const float* latents,
+                                    const int* class_ids, const float* views,
+                                    RawDecode* out) const {
   out->count = count;
   out->hidden.resize(static_cast<size_t>(count) * kLatent);
   out->seq.resize(static_cast<size_t>(count) * kFrames);
@@ -163,17 +163,10 @@ absl::Status Generator::DecodeInto(int count, const float* latents,
   if (count == 0) return absl::OkStatus();
 
   if (impl_->fast) {
-    const FastDecoder& fast = *impl_->fast;
-    impl_->ForChunks(count, [&](int begin, int end) {
-      thread_local DecoderWorkspace workspace;
-      const size_t b = static_cast<size_t>(begin);
-      fast.Decode(end - begin, latents + b * kLatent, class_ids + b,
-                  views + b * NetDims::kViewDim,
-                  out->hidden.data() + b * kLatent,
-                  out->seq.data() + b * kFrames,
-                  out->rot6d.data() + b * kFrames * kPose,
-                  out->root.data() + b * kFrames * kRoot, &workspace);
-    });
+    thread_local DecoderWorkspace workspace;
+    impl_->fast->Decode(count, latents, class_ids, views, out->hidden.data(),
+                        out->seq.data(), out->rot6d.data(), out->root.data(),
+                        &workspace);
   } else {
     MUGL_RETURN_IF_ERROR(RunTorchGuarded("plain decode", [&]() {
       torch::NoGradGuard no_grad;
@@ -224,97 +217,119 @@ absl::StatusOr<RawDecode> Generator::DecodeRaw(
     }
   }
   RawDecode raw;
-  MUGL_RETURN_IF_ERROR(DecodeInto(static_cast<int>(count), latents.data(),
-                                  class_ids.data(), views.data(), &raw));
+  MUGL_RETURN_IF_ERROR(DecodeChunk(static_cast<int>(count), latents.data(),
+                                   class_ids.data(), views.data(), &raw));
   return raw;
 }
 
-absl::Status Generator::BuildMotions(const RawDecode& raw,
-                                     absl::Span<const MotionSpec> specs,
-                                     std::vector<Motion>* motions) const {
-  motions->resize(specs.size());
-  std::vector<absl::Status> failures(specs.size());
-  auto build_one = [&](size_t i) -> absl::Status {
-    const MotionSpec& spec = specs[i];
-    Motion& m = (*motions)[i];
-    m.index = spec.index;
-    m.seed = spec.seed;
-    m.class_id = spec.class_id;
-    m.num_people = manifest_.class_num_people[spec.class_id];
-    m.num_frames = raw.lengths[i];
-    m.fps = manifest_.fps;
-    m.frame = CoordinateFrame::kCamera;
-    const int people = m.num_people;
-    const size_t frames = m.num_frames;
-    m.joints.resize(frames * people * kJoints * 3);
-    m.trajectory.resize(frames * people * 3);
-    m.rotations.resize(frames * people * kJoints * 4);
-    const float* rot6d = raw.rot6d.data() + i * kFrames * kPose;
-    const float* root = raw.root.data() + i * kFrames * kRoot;
-    float rotmats[kJoints * 9];
-    for (size_t t = 0; t < frames; ++t) {
-      for (int p = 0; p < people; ++p) {
-        const size_t slot = t * people + p;
-        Rot6dToRotmatBatch(rot6d + t * kPose + p * kJoints * 6, kJoints,
-                           rotmats);
-        float* joints = m.joints.data() + slot * kJoints * 3;
-        ForwardKinematics(skeleton_, rotmats, joints, nullptr);
-        // Person 1 follows root[0:3]; person 2 is displaced by root[3:6]
-        // from person 1.
-        float* translation = m.trajectory.data() + slot * 3;
-        for (int k = 0; k < 3; ++k) {
-          translation[k] =
-              root[t * kRoot + k] + (p == 1 ? root[t * kRoot + 3 + k] : 0.0f);
-        }
-        for (int j = 0; j < kJoints; ++j) {
-          for (int k = 0; k < 3; ++k) joints[j * 3 + k] += translation[k];
-          RotmatToQuaternion(rotmats + j * 9,
-                             m.rotations.data() + (slot * kJoints + j) * 4);
-        }
+absl::Status Generator::BuildMotion(const MotionSpec& spec, int length,
+                                    const float* rot6d, const float* root,
+                                    Motion* motion) const {
+  Motion& m = *motion;
+  m.index = spec.index;
+  m.seed = spec.seed;
+  m.class_id = spec.class_id;
+  m.num_people = manifest_.class_num_people[spec.class_id];
+  m.num_frames = length;
+  m.fps = manifest_.fps;
+  m.frame = CoordinateFrame::kCamera;
+  const int people = m.num_people;
+  const size_t frames = m.num_frames;
+  m.joints.resize(frames * people * kJoints * 3);
+  m.trajectory.resize(frames * people * 3);
+  m.rotations.resize(frames * people * kJoints * 4);
+  float rotmats[kJoints * 9];
+  for (size_t t = 0; t < frames; ++t) {
+    for (int p = 0; p < people; ++p) {
+      const size_t slot = t * people + p;
+      Rot6dToRotmatBatch(rot6d + t * kPose + p * kJoints * 6, kJoints, rotmats);
+      float* joints = m.joints.data() + slot * kJoints * 3;
+      ForwardKinematics(skeleton_, rotmats, joints, nullptr);
+      // Person 1 follows root[0:3]; person 2 is displaced by root[3:6] from
+      // person 1.
+      float* translation = m.trajectory.data() + slot * 3;
+      for (int k = 0; k < 3; ++k) {
+        translation[k] =
+            root[t * kRoot + k] + (p == 1 ? root[t * kRoot + 3 + k] : 0.0f);
+      }
+      for (int j = 0; j < kJoints; ++j) {
+        for (int k = 0; k < 3; ++k) joints[j * 3 + k] += translation[k];
+        RotmatToQuaternion(rotmats + j * 9,
+                           m.rotations.data() + (slot * kJoints + j) * 4);
       }
     }
-    if (spec.options.upsample) {
-      MUGL_RETURN_IF_ERROR(UpsampleMotion(skeleton_, kUpsampleFactor, &m));
-    }
-    if (spec.options.frame == CoordinateFrame::kYUpCentered) {
-      MUGL_RETURN_IF_ERROR(ConvertMotionFrame(&m, skeleton_));
-    }
-    if (!spec.options.include_rotations) {
-      m.rotations.clear();
-      m.rotations.shrink_to_fit();
-    }
-    return absl::OkStatus();
-  };
-  const int threads = std::max(1, at::get_num_threads());
-  const int64_t grain = std::max<int64_t>(
-      1, (static_cast<int64_t>(specs.size()) + threads - 1) / threads);
-  at::parallel_for(0, specs.size(), grain, [&](int64_t begin, int64_t end) {
-    for (int64_t i = begin; i < end; ++i) failures[i] = build_one(i);
-  });
-  for (const absl::Status& s : failures) MUGL_RETURN_IF_ERROR(s);
+  }
+  if (spec.options.upsample) {
+    MUGL_RETURN_IF_ERROR(UpsampleMotion(skeleton_, kUpsampleFactor, &m));
+  }
+  if (spec.options.frame == CoordinateFrame::kYUpCentered) {
+    MUGL_RETURN_IF_ERROR(ConvertMotionFrame(&m, skeleton_));
+  }
+  if (!spec.options.include_rotations) {
+    m.rotations.clear();
+    m.rotations.shrink_to_fit();
+  }
   return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<Motion>> Generator::Produce(
+    absl::Span<const MotionSpec> specs, const float* given_latents) const {
+  const int count = static_cast<int>(specs.size());
+  for (const MotionSpec& spec : specs) MUGL_RETURN_IF_ERROR(Validate(spec));
+  std::vector<Motion> motions(count);
+  std::vector<absl::Status> failures(count);
+
+  // Each thread takes a contiguous chunk: latents, decode, kinematics, all in
+  // its own reused buffers, so the chunk stays in cache and nothing large is
+  // allocated per call.
+  auto run_chunk = [&](int begin, int end, ChunkBuffers* buffers) {
+    const int n = end - begin;
+    ChunkBuffers& b = *buffers;
+    b.latents.resize(static_cast<size_t>(n) * kLatent);
+    b.views.resize(static_cast<size_t>(n) * NetDims::kViewDim);
+    b.classes.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const MotionSpec& spec = specs[begin + i];
+      float* latent = b.latents.data() + static_cast<size_t>(i) * kLatent;
+      if (given_latents) {
+        std::copy_n(given_latents + static_cast<size_t>(begin + i) * kLatent,
+                    kLatent, latent);
+      } else {
+        SampleLatent(spec.seed, spec.index, latent, nullptr);
+      }
+      std::copy_n(manifest_.viewpoints.data() + spec.viewpoint * 6, 6,
+                  b.views.data() + i * 6);
+      b.classes[i] = spec.class_id;
+    }
+    absl::Status decoded = DecodeChunk(n, b.latents.data(), b.classes.data(),
+                                       b.views.data(), &b.raw);
+    for (int i = 0; i < n; ++i) {
+      failures[begin + i] =
+          decoded.ok()
+              ? BuildMotion(specs[begin + i], b.raw.lengths[i],
+                            b.raw.rot6d.data() + size_t(i) * kFrames * kPose,
+                            b.raw.root.data() + size_t(i) * kFrames * kRoot,
+                            &motions[begin + i])
+              : decoded;
+    }
+  };
+  if (impl_->fast) {
+    impl_->ForChunks(count, [&](int begin, int end) {
+      thread_local ChunkBuffers buffers;
+      run_chunk(begin, end, &buffers);
+    });
+  } else {
+    // The plain path parallelises inside LibTorch; one chunk.
+    ChunkBuffers buffers;
+    run_chunk(0, count, &buffers);
+  }
+  for (const absl::Status& s : failures) MUGL_RETURN_IF_ERROR(s);
+  return motions;
 }
 
 absl::StatusOr<std::vector<Motion>> Generator::Generate(
     absl::Span<const MotionSpec> specs) const {
-  const int count = static_cast<int>(specs.size());
-  std::vector<float> latents(static_cast<size_t>(count) * kLatent);
-  std::vector<int> classes(count);
-  std::vector<float> views(static_cast<size_t>(count) * NetDims::kViewDim);
-  for (int i = 0; i < count; ++i) {
-    MUGL_RETURN_IF_ERROR(Validate(specs[i]));
-    SampleLatent(specs[i].seed, specs[i].index,
-                 latents.data() + static_cast<size_t>(i) * kLatent, nullptr);
-    classes[i] = specs[i].class_id;
-    std::copy_n(manifest_.viewpoints.data() + specs[i].viewpoint * 6, 6,
-                views.data() + i * 6);
-  }
-  RawDecode raw;
-  MUGL_RETURN_IF_ERROR(
-      DecodeInto(count, latents.data(), classes.data(), views.data(), &raw));
-  std::vector<Motion> motions;
-  MUGL_RETURN_IF_ERROR(BuildMotions(raw, specs, &motions));
-  return motions;
+  return Produce(specs, nullptr);
 }
 
 absl::StatusOr<std::vector<Motion>> Generator::GenerateRequest(
@@ -338,20 +353,11 @@ absl::StatusOr<std::vector<Motion>> Generator::DecodeLatents(
                      latents.size()));
   }
   std::vector<MotionSpec> specs(count);
-  std::vector<float> views(count * NetDims::kViewDim);
   for (size_t i = 0; i < count; ++i) {
     specs[i] = MotionSpec{class_ids[i], viewpoint, 0, static_cast<int64_t>(i),
                           options};
-    MUGL_RETURN_IF_ERROR(Validate(specs[i]));
-    std::copy_n(manifest_.viewpoints.data() + viewpoint * 6, 6,
-                views.data() + i * 6);
   }
-  RawDecode raw;
-  MUGL_RETURN_IF_ERROR(DecodeInto(static_cast<int>(count), latents.data(),
-                                  class_ids.data(), views.data(), &raw));
-  std::vector<Motion> motions;
-  MUGL_RETURN_IF_ERROR(BuildMotions(raw, specs, &motions));
-  return motions;
+  return Produce(specs, latents.data());
 }
 
 }  // namespace mugl

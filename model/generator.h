@@ -107,11 +107,25 @@ class Generator {
   explicit Generator(std::unique_ptr<Impl> impl, Manifest manifest,
                      Skeleton skeleton, std::string checksum);
 
-  absl::Status DecodeInto(int count, const float* latents, const int* class_ids,
-                          const float* views, RawDecode* out) const;
-  absl::Status BuildMotions(const RawDecode& raw,
-                            absl::Span<const MotionSpec> specs,
-                            std::vector<Motion>* motions) const;
+  // Per-thread scratch of Produce.
+  struct ChunkBuffers {
+    std::vector<float> latents, views;
+    std::vector<int> classes;
+    RawDecode raw;
+  };
+
+  // Decodes `count` motions on the calling thread.
+  absl::Status DecodeChunk(int count, const float* latents,
+                           const int* class_ids, const float* views,
+                           RawDecode* out) const;
+  // Kinematics, trajectory, upsampling and frame of one decoded motion.
+  absl::Status BuildMotion(const MotionSpec& spec, int length,
+                           const float* rot6d, const float* root,
+                           Motion* motion) const;
+  // Generate and DecodeLatents: latents sampled from each spec's (seed,
+  // index), or taken from `given_latents` (count x 352) when not null.
+  absl::StatusOr<std::vector<Motion>> Produce(
+      absl::Span<const MotionSpec> specs, const float* given_latents) const;
 
   std::unique_ptr<Impl> impl_;
   Manifest manifest_;
