@@ -5,7 +5,10 @@
 
 #include <zlib.h>
 
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -192,6 +195,76 @@ TEST(NpzWriterTest, YUpRestPoseAndMixedFramesRefused) {
                 .status()
                 .code(),
             absl::StatusCode::kInvalidArgument);
+}
+
+// numpy.load itself, when a python3 with numpy is installed (Debian's
+// python3-numpy): every array's dtype, shape and sum as written.
+std::string PythonWithNumpy() {
+  for (const char* python : {"/usr/bin/python3", "python3"}) {
+    const std::string probe =
+        std::string(python) + " -c 'import numpy' > /dev/null 2>&1";
+    if (std::system(probe.c_str()) == 0) return python;
+  }
+  return "";
+}
+
+TEST(NpzWriterTest, NumpyLoadsIt) {
+  const std::string python = PythonWithNumpy();
+  if (python.empty()) {
+    GTEST_SKIP() << "no python3 with numpy (apt-get install python3-numpy)";
+  }
+  const Generator& generator = testing::RandomGenerator();
+  const ExportContext context = testing::ContextOf(generator);
+  const std::vector<Motion> motions = testing::Generate(
+      generator, testing::ClassWithPeople(generator, 2), 9, 2, {});
+  const std::string dir = testing::MakeTempDir();
+  auto paths = ExportMotions(motions, ExportFormat::kNpy, dir, context);
+  ASSERT_TRUE(paths.ok()) << paths.status();
+  const std::string script = dir + "/check.py";
+  const std::string out = dir + "/out.json";
+  {
+    std::FILE* f = std::fopen(script.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs(
+        "import json, sys\n"
+        "import numpy as np\n"
+        "z = np.load(sys.argv[1])\n"
+        "meta = json.loads(bytes(z['metadata']).decode('utf-8'))\n"
+        "res = {'schema': meta['schema'], 'arrays': {}}\n"
+        "for k in z.files:\n"
+        "    a = z[k]\n"
+        "    res['arrays'][k] = [a.dtype.str, list(a.shape),\n"
+        "                        float(a.astype(np.float64).sum())]\n"
+        "json.dump(res, open(sys.argv[2], 'w'))\n",
+        f);
+    std::fclose(f);
+  }
+  const std::string command =
+      python + " '" + script + "' '" + (*paths)[0] + "' '" + out + "' 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  const nlohmann::json res =
+      nlohmann::json::parse(testing::ReadFileOrEmpty(out), nullptr, false);
+  ASSERT_TRUE(res.is_object());
+  EXPECT_EQ(res["schema"], "mugl.npz.v1");
+  const nlohmann::json& arrays = res["arrays"];
+  EXPECT_EQ(arrays.size(), 9u + 3u * motions.size());
+  for (size_t i = 0; i < motions.size(); ++i) {
+    const Motion& m = motions[i];
+    const std::string key = "motion_000" + std::to_string(i);
+    const nlohmann::json& joints = arrays[key + "_joints"];
+    EXPECT_EQ(joints[0], "<f4");
+    EXPECT_EQ(joints[1], (std::vector<int64_t>{m.num_frames, 2, 24, 3}));
+    double sum = 0;
+    for (float v : m.joints) sum += v;
+    EXPECT_NEAR(joints[2].get<double>(), sum, 1e-6 * (1 + std::abs(sum)));
+    EXPECT_EQ(arrays[key + "_rotations"][1],
+              (std::vector<int64_t>{m.num_frames, 2, 24, 4}));
+    EXPECT_EQ(arrays[key + "_trajectory"][1],
+              (std::vector<int64_t>{m.num_frames, 2, 3}));
+  }
+  EXPECT_EQ(arrays["seed"][0], "<u8");
+  EXPECT_EQ(arrays["index"][0], "<i8");
+  EXPECT_EQ(arrays["parents"][1], (std::vector<int64_t>{24}));
 }
 
 }  // namespace
