@@ -8,7 +8,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(MUGL_SANITIZE "Sanitizers to build with: address,undefined or thread" "")
+option(MUGL_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
+set(MUGL_SANITIZE "" CACHE STRING
+    "Sanitizers to build with, e.g. address,undefined or thread (empty: none)")
 if(MUGL_SANITIZE)
   add_compile_options(-fsanitize=${MUGL_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${MUGL_SANITIZE})
@@ -31,7 +33,7 @@ enable_testing()
 include(GoogleTest)
 
 # Folders are added once they have a CMakeLists.txt.
-foreach(folder model proto server client tools tests bench)
+foreach(folder model proto server client tools tests bench fuzz)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${folder}/CMakeLists.txt)
     add_subdirectory(${folder})
   endif()

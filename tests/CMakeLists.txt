@@ -15,7 +15,8 @@ function(mugl_add_test path)
                         GTest::gmock)
   target_compile_definitions(${name} PRIVATE
     MUGL_SHARED_DIR="${MUGL_SHARED_DIR}"
-    MUGL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    MUGL_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    MUGL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120
     PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
 endfunction()
@@ -36,6 +37,7 @@ mugl_add_test(model/importer_test mugl_model)
 mugl_add_test(model/random_checkpoint_test mugl_model)
 mugl_add_test(model/worker_pool_test mugl_model)
 mugl_add_test(model/class_lookup_test mugl_names)
+mugl_add_test(fuzz/regression_test mugl_checkpoint)
 
 # Tests of the other folders register themselves in their own files.
 foreach(part server integration client tools)

@@ -1,0 +1,30 @@
+# libFuzzer targets for everything that parses untrusted bytes. Built only
+# with -DMUGL_FUZZ=ON and clang (scripts/fuzz does both, in build-fuzz/).
+if(NOT MUGL_FUZZ)
+  return()
+endif()
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "MUGL_FUZZ needs clang (CC=clang CXX=clang++)")
+endif()
+
+function(mugl_fuzzer name)
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE ${ARGN})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+endfunction()
+
+mugl_fuzzer(torch_file_fuzzer mugl_formats)
+mugl_fuzzer(npy_fuzzer mugl_formats)
+mugl_fuzzer(checkpoint_fuzzer mugl_checkpoint)
+mugl_fuzzer(manifest_fuzzer mugl_checkpoint)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/request_fuzzer.cc AND TARGET mugl_server)
+  mugl_fuzzer(request_fuzzer mugl_server)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dataset_fuzzer.cc AND TARGET mugl_training)
+  mugl_fuzzer(dataset_fuzzer mugl_training)
+endif()
+
+# Writes small valid inputs of every format as seed corpora (scripts/fuzz).
+add_executable(fuzz_seeds fuzz_seeds.cc)
+target_link_libraries(fuzz_seeds PRIVATE mugl_model)
