@@ -188,7 +188,8 @@ void ExpectScreenshotsShowTheMotion(const Motion& m,
     ASSERT_TRUE(ReadPng(png, &images[i])) << png;
     ASSERT_EQ(images[i].width, 800);
     ASSERT_EQ(images[i].height, 600);
-    std::printf("screenshot: %s\n", png.c_str());
+    std::printf("screenshot: %s (kept if MUGL_KEEP_TEST_FILES is set)\n",
+                png.c_str());
     for (int p = 0; p < m.num_people; ++p) {
       const ColourStats stats = CountColour(images[i], kHtmlPersonRgb[p]);
       EXPECT_GT(stats.count, 150)

@@ -2,10 +2,12 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "client/export/export_context.h"
@@ -77,11 +79,26 @@ int ClassWithPeople(const Generator& generator, int people) {
 }
 
 std::string MakeTempDir() {
+  // Removed when the test binary exits, unless MUGL_KEEP_TEST_FILES is set
+  // (e.g. to look at the HTML test's screenshots).
+  static std::vector<std::string>* const made = [] {
+    auto* dirs = new std::vector<std::string>;
+    std::atexit([] {
+      const char* keep = std::getenv("MUGL_KEEP_TEST_FILES");
+      if (keep != nullptr && *keep != '\0') return;
+      for (const std::string& dir : *made) {
+        std::error_code ignored;
+        std::filesystem::remove_all(dir, ignored);
+      }
+    });
+    return dirs;
+  }();
   const char* base = std::getenv("TMPDIR");
   std::string pattern =
       std::string(base != nullptr && *base != '\0' ? base : "/tmp") +
       "/mugl_export_test_XXXXXX";
   if (mkdtemp(pattern.data()) == nullptr) Die("mkdtemp failed");
+  made->push_back(pattern);
   return pattern;
 }
 

@@ -40,7 +40,8 @@ std::vector<Motion> Generate(const Generator& generator, int class_id,
 // The first class with `people` people.
 int ClassWithPeople(const Generator& generator, int people);
 
-// A new empty folder under $TMPDIR (or /tmp).
+// A new empty folder under $TMPDIR (or /tmp), removed at exit unless
+// MUGL_KEEP_TEST_FILES is set.
 std::string MakeTempDir();
 
 // The whole file as bytes; empty if it cannot be read.
