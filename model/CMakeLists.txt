@@ -1,5 +1,7 @@
 # The model library: network, kinematics, checkpoints, generation. No gRPC.
 # Split into component libraries so each can be built and tested on its own.
+# HDF5 (Debian's libhdf5-dev) for the training data files.
+find_package(HDF5 REQUIRED COMPONENTS C)
 function(mugl_component name)
   set(srcs)
   foreach(pattern ${ARGN})
@@ -34,6 +36,11 @@ mugl_component(mugl_model mugl_net*.cc fast_*.cc generator*.cc importer*.cc
 mugl_component(mugl_names class_lookup*.cc)
 target_link_libraries(mugl_model PUBLIC mugl_checkpoint mugl_kinematics mugl_names
                       ${MUGL_OPENBLAS})
+# Training data (HDF5), training, losses, MMD evaluation and plots.
+mugl_component(mugl_training dataset*.cc train*.cc loss*.cc mmd*.cc eval*.cc
+               svg_plot*.cc)
+target_include_directories(mugl_training PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(mugl_training PUBLIC mugl_model ${HDF5_C_LIBRARIES})
 
 
 

@@ -6,6 +6,8 @@
 //   mugl-sample --checkpoint weights/mugl-official-199.mugl \
 //       --class hugging --count 4 --seed 7 --format json --out out/
 //   mugl-sample --checkpoint C --latents z.npy --class 3 --format npy --out o/
+//   mugl-sample --checkpoint C --dataset data.h5 --per-class 50 --seed 1 \
+//       --held-out-fraction 0.2     # writes data.train.h5, data.heldout.h5
 #include <iostream>
 #include <string>
 #include <vector>
@@ -18,6 +20,8 @@
 #include "client/export/exporter.h"
 #include "model/checkpoint.h"
 #include "model/class_lookup.h"
+#include "model/dataset.h"
+#include "model/dataset_distill.h"
 #include "model/generator.h"
 #include "model/npy.h"
 
@@ -27,6 +31,46 @@ int Fail(const std::string& what, const absl::Status& status) {
   std::cerr << "mugl-sample: " << (what.empty() ? "" : what + ": ")
             << status.message() << "\n";
   return 1;
+}
+
+// OUT.h5 -> OUT.<part>.h5 (OUT.<part>.h5 for names without .h5 too).
+std::string PartPath(const std::string& path, const std::string& part) {
+  std::string stem = path;
+  if (stem.size() > 3 && stem.compare(stem.size() - 3, 3, ".h5") == 0) {
+    stem.resize(stem.size() - 3);
+  }
+  return stem + "." + part + ".h5";
+}
+
+// --dataset: a training file (and a held-out file) in the published layout.
+int WriteDatasetFiles(const mugl::Generator& generator,
+                      const mugl::ClassLookup& classes,
+                      const std::string& class_text,
+                      const std::string& dataset_path,
+                      mugl::DistillOptions options) {
+  if (!class_text.empty()) {
+    for (absl::string_view part : absl::StrSplit(class_text, ',')) {
+      absl::StatusOr<int> id = classes.Resolve(part, "--class");
+      if (!id.ok()) return Fail("", id.status());
+      options.classes.push_back(*id);
+    }
+  }
+  absl::StatusOr<mugl::DistilledData> data =
+      mugl::DistillDataset(generator, options);
+  if (!data.ok()) return Fail("making the dataset", data.status());
+  std::vector<std::pair<std::string, const mugl::MotionDataset*>> files;
+  if (options.held_out_fraction > 0) {
+    files.push_back({PartPath(dataset_path, "train"), &data->train});
+    files.push_back({PartPath(dataset_path, "heldout"), &data->held_out});
+  } else {
+    files.push_back({dataset_path, &data->train});
+  }
+  for (const auto& [path, part] : files) {
+    absl::Status written = mugl::WriteMotionDataset(path, *part);
+    if (!written.ok()) return Fail(path, written);
+    std::cout << path << " (" << part->size << " samples)\n";
+  }
+  return 0;
 }
 
 }  // namespace
@@ -79,6 +123,27 @@ int main(int argc, char** argv) {
                  "fast (folded, BLAS) or plain (LibTorch modules)")
       ->capture_default_str()
       ->check(CLI::IsMember({"fast", "plain"}));
+  std::string dataset_path, curve_name = "l-minus-1";
+  mugl::DistillOptions distill;
+  app.add_option("--dataset", dataset_path,
+                 "Write a training data file (HDF5, the published layout) "
+                 "instead of motions; with --held-out-fraction F > 0, writes "
+                 "OUT.train.h5 and OUT.heldout.h5 (OUT = the path without "
+                 ".h5). --class limits it to a comma list of classes");
+  app.add_option("--per-class", distill.per_class,
+                 "With --dataset: samples per class (train + held-out)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--held-out-fraction", distill.held_out_fraction,
+                 "With --dataset: fraction of each class held out, chosen by "
+                 "a shuffle keyed by (seed, class)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.99));
+  app.add_option("--seq-curve", curve_name,
+                 "With --dataset: target length curve, l-minus-1 (n/(L-1)) "
+                 "or l (n/L)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"l-minus-1", "l"}));
   CLI11_PARSE(app, argc, argv);
 
   absl::StatusOr<mugl::ExportFormat> format =
@@ -96,6 +161,14 @@ int main(int argc, char** argv) {
   if (!generator.ok()) return Fail(checkpoint_path, generator.status());
   const mugl::Manifest& manifest = (*generator)->manifest();
   mugl::ClassLookup classes(manifest.class_names);
+  if (!dataset_path.empty()) {
+    distill.seed = seed;
+    distill.viewpoint = viewpoint;
+    distill.curve = curve_name == "l" ? mugl::SeqCurve::kOverLength
+                                      : mugl::SeqCurve::kOverLengthMinusOne;
+    return WriteDatasetFiles(**generator, classes, class_text, dataset_path,
+                             distill);
+  }
 
   mugl::OutputOptions options;
   options.frame = frame_name == "y-up" ? mugl::CoordinateFrame::kYUpCentered
