@@ -7,3 +7,8 @@ add_subdirectory(export)
 # Further client parts (the gRPC command-line client, the viewer, the load
 # generator) are added below by their owners, e.g.:
 #   add_subdirectory(cli)
+
+# cli/: mugl-client, the gRPC command-line client. loadgen/: mugl-loadgen,
+# the load generator the service benchmark (bench/serve) runs.
+add_subdirectory(cli)
+add_subdirectory(loadgen)

@@ -37,3 +37,5 @@ if(TARGET npz_writer_test)
 endif()
 # ---------------------------------------------------------------------------
 # Further client tests (the CLI, the load generator) go below.
+
+include(${CMAKE_CURRENT_LIST_DIR}/tests_cli.cmake)

@@ -1,0 +1,173 @@
+#!/usr/bin/env python3
+"""The service benchmark of mugl-serve (issue 3, "Speed"), in one run.
+
+Starts two mugl-server processes on 127.0.0.1 with the published weights, one
+with dynamic batching (the defaults: --max_batch_size=64,
+--max_batch_delay_us=2000) and one with --max_batch_size=1, and drives them
+with mugl-loadgen over loopback:
+
+  1. single-motion requests from 64 concurrent clients (closed loop),
+  2. count=16 requests from 16 concurrent streams (closed loop),
+  3. single-motion requests in an open loop at half the rate scenario 1
+     saturated at with batching, for its p99.
+
+Each measurement is repeated (--repeat) with the two servers interleaved, and
+the table shows medians. Prints one table and the targets met or missed.
+
+  bench/serve/run_serve_bench.py                 # after scripts/build
+  bench/serve/run_serve_bench.py --build-dir build-client --repeat 5
+
+Needs: the built mugl-server and mugl-loadgen, and
+weights/mugl-official-199.mugl (scripts/fetch-weights). Standard library
+only. The servers are stopped (SIGTERM) when it ends.
+"""
+
+import argparse
+import json
+import os
+import signal
+import statistics
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def start_server(binary, checkpoint, extra):
+    args = [binary, "--checkpoint=" + checkpoint, "--address=127.0.0.1:0",
+            "--admin_address=127.0.0.1:0", "--metrics_port=-1"] + extra
+    process = subprocess.Popen(args, stdout=subprocess.PIPE,
+                               stderr=subprocess.DEVNULL, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        line = process.stdout.readline()
+        if not line:
+            break
+        if line.startswith("mugl-server listening port="):
+            port = int(line.split("port=")[1].split()[0])
+            return process, "127.0.0.1:%d" % port
+    process.kill()
+    sys.exit("mugl-server did not start: " + " ".join(args))
+
+
+def loadgen(binary, target, args):
+    command = [binary, "--target", target, "--json", "--quiet"] + args
+    result = subprocess.run(command, stdout=subprocess.PIPE, text=True)
+    if result.returncode not in (0, 1) or not result.stdout:
+        sys.exit("mugl-loadgen failed: " + " ".join(command))
+    report = json.loads(result.stdout)
+    if not report["clean"]:
+        print("warning: tally not clean: %s" % json.dumps(
+            {k: report[k] for k in ("requests", "motions", "errors_by_code")}),
+              file=sys.stderr)
+    return report
+
+
+def median(values):
+    return statistics.median(values) if values else float("nan")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--build-dir", default=os.path.join(ROOT, "build"))
+    parser.add_argument("--checkpoint", default=os.path.join(
+        ROOT, "weights", "mugl-official-199.mugl"))
+    parser.add_argument("--duration", type=float, default=8.0,
+                        help="seconds per measurement")
+    parser.add_argument("--warmup", type=float, default=1.5,
+                        help="seconds of unreported load before each")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--json-out", help="also write every report here")
+    options = parser.parse_args()
+
+    server_bin = os.path.join(options.build_dir, "server", "mugl-server")
+    loadgen_bin = os.path.join(options.build_dir, "client", "loadgen",
+                               "mugl-loadgen")
+    for path in (server_bin, loadgen_bin, options.checkpoint):
+        if not os.path.exists(path):
+            sys.exit("missing %s (scripts/build, scripts/fetch-weights)" % path)
+
+    load_before = os.getloadavg()
+    servers = {}
+    try:
+        servers["dynamic"] = start_server(server_bin, options.checkpoint, [])
+        servers["off"] = start_server(server_bin, options.checkpoint,
+                                      ["--max_batch_size=1"])
+        timing = ["--duration", str(options.duration),
+                  "--warmup", str(options.warmup)]
+        scenarios = {
+            "single": ["--concurrency", "64", "--count", "1"] + timing,
+            "stream16": ["--concurrency", "16", "--count", "16"] + timing,
+        }
+        reports = {}
+        for rep in range(options.repeat):
+            for scenario, args in scenarios.items():
+                for batching in ("dynamic", "off"):
+                    print("run %d/%d: %s, batching %s" % (
+                        rep + 1, options.repeat, scenario, batching),
+                          file=sys.stderr)
+                    reports.setdefault((scenario, batching), []).append(
+                        loadgen(loadgen_bin, servers[batching][1], args))
+
+        saturated = median([r["requests_per_second"]
+                            for r in reports[("single", "dynamic")]])
+        half = saturated / 2
+        for rep in range(options.repeat):
+            print("run %d/%d: open loop at %.0f requests/s" % (
+                rep + 1, options.repeat, half), file=sys.stderr)
+            reports.setdefault(("half", "dynamic"), []).append(loadgen(
+                loadgen_bin, servers["dynamic"][1],
+                ["--rate", "%.1f" % half, "--count", "1"] + timing))
+    finally:
+        for process, _ in servers.values():
+            process.send_signal(signal.SIGTERM)
+        for process, _ in servers.values():
+            try:
+                process.wait(timeout=60)
+            except subprocess.TimeoutExpired:
+                process.kill()
+    load_after = os.getloadavg()
+
+    def row(key):
+        runs = reports[key]
+        return (median([r["motions_per_second"] for r in runs]),
+                median([r["requests_per_second"] for r in runs]),
+                median([r["latency_ms"]["p50"] for r in runs]),
+                median([r["latency_ms"]["p99"] for r in runs]),
+                median([r["time_to_first_motion_ms"]["p50"] for r in runs]),
+                sum(r["requests"]["failed"] for r in runs))
+
+    labels = {
+        ("single", "dynamic"): "1 motion/request, 64 clients   dynamic",
+        ("single", "off"): "1 motion/request, 64 clients   max_batch_size=1",
+        ("stream16", "dynamic"): "count=16, 16 streams           dynamic",
+        ("stream16", "off"): "count=16, 16 streams           max_batch_size=1",
+        ("half", "dynamic"): "1 motion, open loop %6.0f/s   dynamic" % half,
+    }
+    print("mugl-serve service benchmark: %d x %.0f s per row (medians), "
+          "loopback, %d cores" % (options.repeat, options.duration,
+                                  os.cpu_count()))
+    print("%-48s %10s %9s %8s %8s %9s %6s" % (
+        "scenario", "motions/s", "req/s", "p50 ms", "p99 ms", "1st p50",
+        "errors"))
+    for key, label in labels.items():
+        print("%-48s %10.0f %9.0f %8.2f %8.2f %9.2f %6d" % ((label,) + row(key)))
+    stream = row(("stream16", "dynamic"))[0]
+    speedup = row(("single", "dynamic"))[0] / max(row(("single", "off"))[0], 1e-9)
+    p99_half = row(("half", "dynamic"))[3]
+    print("targets: count=16 streams %.0f motions/s (>= 5000: %s); batching "
+          "speed-up %.1fx (>= 5x: %s); p99 at half saturation %.2f ms "
+          "(< 20: %s)" % (stream, "met" if stream >= 5000 else "MISSED",
+                          speedup, "met" if speedup >= 5 else "MISSED",
+                          p99_half, "met" if p99_half < 20 else "MISSED"))
+    print("load average (1, 5, 15 min): before %.2f %.2f %.2f, after "
+          "%.2f %.2f %.2f" % (load_before + load_after))
+    if options.json_out:
+        with open(options.json_out, "w") as out:
+            json.dump({"%s/%s" % k: v for k, v in reports.items()}, out,
+                      indent=1)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,173 @@
+// mugl-client: the command-line client of mugl-server.
+//
+//   mugl-client generate --class "hugging other person" --count 4 --seed 7 \
+//       --format bvh --out out/
+//   mugl-client actions | info | health
+//   mugl-client load-checkpoint /models/new.mugl --token-file /run/secret
+//
+// docs/client.md describes every command, option and exit code.
+#include <iostream>
+#include <string>
+
+#include "CLI/CLI.hpp"
+#include "absl/strings/str_cat.h"
+#include "client/cli/admin_commands.h"
+#include "client/cli/client_options.h"
+#include "client/cli/exit_code.h"
+#include "client/cli/generate_command.h"
+#include "client/cli/info_commands.h"
+
+namespace {
+
+using mugl::client::ClientOptions;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "mugl-client: generates human motions on a mugl-server and writes them "
+      "as JSON, NPY, BVH or HTML files; lists the server's classes and "
+      "model; checks its health; swaps its checkpoint (admin)."};
+  app.footer(mugl::client::ExitCodeTable());
+  app.require_subcommand(1);
+  app.fallthrough();  // global options may also follow the subcommand
+
+  ClientOptions client;
+  std::string token, token_file;
+  bool tls = false;
+  std::string ca_cert, tls_server_name;
+  app.add_option("--target", client.main.target,
+                 "host:port of the generation service (MotionGenerator, "
+                 "health)")
+      ->capture_default_str();
+  app.add_option("--admin-target", client.admin.target,
+                 "host:port of the admin service (load-checkpoint)")
+      ->capture_default_str();
+  app.add_flag("--tls", tls,
+               "Speak TLS, trusting the system's root certificates (or "
+               "--ca-cert)");
+  app.add_option("--ca-cert", ca_cert,
+                 "PEM file of the root certificates to trust (implies --tls)");
+  app.add_option("--tls-server-name", tls_server_name,
+                 "Name the server's certificate must carry, when it is not "
+                 "the target's host");
+  app.add_option("--token", token,
+                 "Admin bearer token (visible to other users; prefer "
+                 "--token-file)");
+  app.add_option("--token-file", token_file,
+                 "File holding the admin bearer token");
+  app.add_option("--deadline", client.call.deadline_seconds,
+                 "Seconds each call may take; 0 = no deadline")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+
+  mugl::client::GenerateOptions generate;
+  bool no_progress = false;
+  CLI::App* generate_cmd = app.add_subcommand(
+      "generate",
+      "Generate motions and write one file per motion (one .npz archive for "
+      "npy), named <class>_seed<seed>_<index>; prints each path written");
+  generate_cmd
+      ->add_option("--class,-c", generate.class_text,
+                   "Action class: id (0-119) or name, case-insensitive")
+      ->required();
+  generate_cmd->add_option("--count,-n", generate.count, "Motions to generate")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 20));
+  generate_cmd
+      ->add_option("--seed", generate.seed,
+                   "Seed: motion i is a function of (seed, i); 0 = the server "
+                   "picks one (printed)")
+      ->capture_default_str();
+  generate_cmd
+      ->add_option("--viewpoint", generate.viewpoint, "Camera 0, 1 or 2")
+      ->capture_default_str();
+  generate_cmd
+      ->add_option("--frame", generate.frame,
+                   "camera (x right, y down, z away; metres) or y-up (y up, "
+                   "origin at person 1's first root position)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"camera", "y-up"}));
+  generate_cmd->add_flag("--upsample", generate.upsample,
+                         "4x temporal upsampling (rotations slerped, bones "
+                         "exact)");
+  generate_cmd->add_flag("--no-rotations", generate.no_rotations,
+                         "Leave the joint rotations out (not with --format "
+                         "bvh)");
+  generate_cmd
+      ->add_option("--format,-f", generate.format, "json, npy, bvh or html")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"json", "npy", "npz", "bvh", "html"},
+                            CLI::ignore_case));
+  generate_cmd
+      ->add_option("--out,-o", generate.out_dir,
+                   "Output folder (created if missing)")
+      ->capture_default_str();
+  generate_cmd->add_flag("--no-progress", no_progress,
+                         "No progress bar (it is drawn only on a terminal)");
+
+  bool json = false;
+  CLI::App* actions_cmd = app.add_subcommand(
+      "actions", "List the action classes (id, people, name)");
+  actions_cmd->add_flag("--json", json, "Print JSON");
+  CLI::App* info_cmd = app.add_subcommand(
+      "info", "Describe the model being served (version, checksum, sizes)");
+  info_cmd->add_flag("--json", json, "Print JSON");
+  std::string checkpoint_path;
+  CLI::App* load_cmd = app.add_subcommand(
+      "load-checkpoint",
+      "Admin: load a checkpoint from the server's disk and swap it in "
+      "(--admin-target, --token or --token-file)");
+  load_cmd
+      ->add_option("path", checkpoint_path,
+                   "Checkpoint path on the server's file system")
+      ->required();
+  load_cmd->add_flag("--json", json, "Print the new model's info as JSON");
+  std::string health_service;
+  CLI::App* health_cmd = app.add_subcommand(
+      "health",
+      "Check grpc.health.v1.Health: prints SERVING (exit 0) or NOT_SERVING "
+      "(exit 4)");
+  health_cmd->add_option("--service", health_service,
+                         "Service to check; empty = the whole server");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? mugl::client::kExitOk : mugl::client::kExitUsage;
+  }
+
+  absl::StatusOr<std::string> resolved =
+      mugl::client::ResolveToken(token, token_file);
+  if (!resolved.ok()) {
+    std::cerr << "mugl-client: " << resolved.status().message() << "\n";
+    return mugl::client::kExitUsage;
+  }
+  client.call.token = *resolved;
+  for (mugl::client::ChannelOptions* channel : {&client.main, &client.admin}) {
+    channel->tls = tls;
+    channel->ca_cert_path = ca_cert;
+    channel->tls_server_name = tls_server_name;
+  }
+  generate.progress = !no_progress;
+
+  if (generate_cmd->parsed()) {
+    return mugl::client::RunGenerate(client, generate, std::cout, std::cerr);
+  }
+  if (actions_cmd->parsed()) {
+    return mugl::client::RunActions(client, json, std::cout, std::cerr);
+  }
+  if (info_cmd->parsed()) {
+    return mugl::client::RunInfo(client, json, std::cout, std::cerr);
+  }
+  if (load_cmd->parsed()) {
+    return mugl::client::RunLoadCheckpoint(client, checkpoint_path, json,
+                                           std::cout, std::cerr);
+  }
+  if (health_cmd->parsed()) {
+    return mugl::client::RunHealth(client, health_service, std::cout,
+                                   std::cerr);
+  }
+  return mugl::client::kExitUsage;
+}

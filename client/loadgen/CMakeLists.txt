@@ -1,0 +1,17 @@
+# mugl-loadgen and mugl_loadgen, the library it is made of (options, request
+# plan, the callback-API call, the runner, the report), shared with tests.
+file(GLOB MUGL_LOADGEN_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+list(FILTER MUGL_LOADGEN_SOURCES EXCLUDE REGEX "_main\\.cc$")
+add_library(mugl_loadgen STATIC ${MUGL_LOADGEN_SOURCES})
+target_include_directories(mugl_loadgen PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(mugl_loadgen PRIVATE -Wall -Wextra
+                       -Wno-unused-parameter)
+target_link_libraries(mugl_loadgen PUBLIC
+  mugl_client_cli mugl_proto gRPC::grpc++
+  absl::status absl::strings absl::str_format absl::time
+  absl::synchronization absl::random_random nlohmann_json::nlohmann_json
+  Threads::Threads)
+
+add_executable(mugl-loadgen mugl_loadgen_main.cc)
+target_link_libraries(mugl-loadgen PRIVATE mugl_loadgen mugl_names CLI11::CLI11)

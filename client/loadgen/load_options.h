@@ -1,0 +1,74 @@
+// What one mugl-loadgen run does: where it sends Generate calls, how many
+// and how fast (closed or open loop, always bounded by a duration or a
+// request count), what each request asks for, and the retry policy.
+//
+// Plain value type filled by the command line (mugl_loadgen_main.cc) or by
+// tests; read by LoadRunner. Not synchronised.
+#ifndef MUGL_CLIENT_LOADGEN_LOAD_OPTIONS_H_
+#define MUGL_CLIENT_LOADGEN_LOAD_OPTIONS_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+
+namespace mugl::loadgen {
+
+struct LoadOptions {
+  // host:port of each replica; requests go round robin, retries to the
+  // next one.
+  std::vector<std::string> targets = {"localhost:50051"};
+  // Connections (channels) per target; calls are spread over them.
+  int connections_per_target = 1;
+
+  // Closed loop: `concurrency` calls always in flight, each started when
+  // another finishes. Open loop: `rate` calls started per second at fixed
+  // intervals whatever the responses do (latency is measured from each
+  // call's scheduled start). Exactly one of the two is positive.
+  int concurrency = 0;
+  double rate = 0;
+  // Open loop only: arrivals while this many requests are in flight are
+  // skipped (counted, not sent), so an overloaded server cannot make the
+  // client grow without bound.
+  int max_in_flight = 4096;
+
+  // Bounds: stop starting requests after `duration_seconds` or `requests`
+  // requests, whichever comes first (at least one must be positive); calls
+  // in flight then finish.
+  double duration_seconds = 0;
+  int64_t requests = 0;
+  // A first phase of this length with the same load whose results are
+  // dropped (connections, the server's first batches).
+  double warmup_seconds = 0;
+
+  // What each request asks for. class_id < 0: a random class per request.
+  int count = 1;
+  int class_id = -1;
+  int viewpoint = 0;
+  bool y_up = false;
+  bool upsample = false;
+  bool rotations = false;
+  // Seeds the request plan (each request's seed and random class); same
+  // plan seed, same requests. Non-zero.
+  uint64_t plan_seed = 1;
+
+  // Per attempt, seconds.
+  double deadline_seconds = 10;
+  // Retry policy: a call that ends with UNAVAILABLE (before or after some
+  // motions arrived) is sent again, whole, to the next target, up to
+  // `retries` more times, after a backoff of min(backoff_max,
+  // backoff_initial * 2^(attempt-1)) times a random factor in [0.5, 1).
+  // Other codes are not retried.
+  int retries = 3;
+  double backoff_initial_ms = 50;
+  double backoff_max_ms = 1000;
+};
+
+// InvalidArgument naming the option (as spelled on the command line) that
+// breaks a rule above.
+absl::Status ValidateLoadOptions(const LoadOptions& options);
+
+}  // namespace mugl::loadgen
+
+#endif  // MUGL_CLIENT_LOADGEN_LOAD_OPTIONS_H_

@@ -1,0 +1,92 @@
+// Drives one load run: starts Generate calls by the plan (closed loop: a
+// fixed number in flight; open loop: at a fixed rate), sends them round
+// robin over the targets' channels, retries UNAVAILABLE ones on the next
+// target after a backoff (LoadOptions), and keeps a RequestRecord per
+// request. Calls run on gRPC's callback API: gRPC's own few threads serve
+// every stream, so 64 or 1000 concurrent streams cost no thread each.
+//
+// Who may call it: mugl_loadgen_main.cc and tests. Run() blocks its caller
+// (which paces open-loop arrivals) until every request has finished; the
+// state gRPC's callback threads share is behind mu_.
+#ifndef MUGL_CLIENT_LOADGEN_LOAD_RUNNER_H_
+#define MUGL_CLIENT_LOADGEN_LOAD_RUNNER_H_
+
+#include <grpcpp/grpcpp.h>
+
+#include <atomic>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/random/random.h"
+#include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
+#include "client/loadgen/load_options.h"
+#include "client/loadgen/request_plan.h"
+#include "client/loadgen/request_record.h"
+#include "client/loadgen/timer_queue.h"
+#include "mugl/v1/motion.grpc.pb.h"
+
+namespace mugl::loadgen {
+
+// Everything a run observed.
+struct LoadResult {
+  absl::Time start;
+  absl::Time end;  // when the last request finished
+  // Every request started, in start order.
+  std::deque<std::unique_ptr<RequestRecord>> records;
+  // Open loop: arrivals not sent because max_in_flight were in flight.
+  int64_t skipped = 0;
+};
+
+class LoadRunner {
+ public:
+  // `channels[t]` serve `options.targets[t]`; each holds
+  // options.connections_per_target channels. Request numbers start at
+  // `first_number` (a warm-up phase uses other numbers than the run).
+  LoadRunner(const LoadOptions& options,
+             std::vector<std::vector<std::shared_ptr<grpc::Channel>>> channels,
+             const RequestPlan& plan, int64_t first_number = 0);
+  LoadRunner(const LoadRunner&) = delete;
+  LoadRunner& operator=(const LoadRunner&) = delete;
+
+  // Runs for options.duration_seconds (or `duration` when given) and/or
+  // options.requests, then waits for the calls in flight. Call once.
+  LoadResult Run(absl::Duration duration = absl::ZeroDuration());
+
+ private:
+  // A new request numbered `number`, scheduled at `scheduled`, started.
+  void StartRequest(int64_t number, absl::Time scheduled)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  void StartAttempt(RequestRecord* record, int target) ABSL_LOCKS_EXCLUDED(mu_);
+  void OnAttemptDone(RequestRecord* record, const grpc::Status& status)
+      ABSL_LOCKS_EXCLUDED(mu_);
+  // Closed loop: claims the next request number if the budget allows.
+  bool ClaimNextLocked(absl::Time now, int64_t* number)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  v1::GenerateRequest MakeRequest(const PlannedRequest& planned) const;
+
+  const LoadOptions options_;
+  const RequestPlan plan_;
+  const int64_t first_number_;
+  const int num_targets_;
+  // stubs_[target][connection]
+  std::vector<std::vector<std::unique_ptr<v1::MotionGenerator::Stub>>> stubs_;
+  std::atomic<uint64_t> round_robin_{0};
+  TimerQueue timers_;
+
+  absl::Mutex mu_;
+  absl::Time end_of_starts_ ABSL_GUARDED_BY(mu_);  // no request starts after
+  int64_t next_number_ ABSL_GUARDED_BY(mu_) = 0;   // requests started so far
+  int64_t in_flight_ ABSL_GUARDED_BY(mu_) = 0;
+  bool starting_done_ ABSL_GUARDED_BY(mu_) = false;
+  absl::Time last_finish_ ABSL_GUARDED_BY(mu_);
+  std::deque<std::unique_ptr<RequestRecord>> records_ ABSL_GUARDED_BY(mu_);
+  absl::BitGen jitter_ ABSL_GUARDED_BY(mu_);
+};
+
+}  // namespace mugl::loadgen
+
+#endif  // MUGL_CLIENT_LOADGEN_LOAD_RUNNER_H_

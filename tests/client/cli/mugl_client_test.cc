@@ -1,0 +1,314 @@
+// End-to-end tests of mugl-client: the built binary against an in-process
+// mugl-server on 127.0.0.1 (port 0) serving a small random checkpoint, with
+// files compared byte for byte with what mugl-sample writes for the same
+// request, and every documented exit code.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "server/server.h"
+#include "tests/client/cli/client_test_support.h"
+
+namespace mugl::testing {
+namespace {
+
+using ::mugl::server::MuglServer;
+using ::mugl::server::ServerOptions;
+
+constexpr char kToken[] = "s3cret-admin-token";
+
+ServerOptions LoopbackOptions(const std::string& checkpoint) {
+  ServerOptions options;
+  options.address = "127.0.0.1:0";
+  options.admin_address = "127.0.0.1:0";
+  options.metrics_address = "127.0.0.1:0";
+  options.checkpoint_path = checkpoint;
+  return options;
+}
+
+class MuglClientTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(NewTempDir("mugl-client-test-"));
+    checkpoint_ = new std::string(*dir_ + "/random-v1.mugl");
+    ASSERT_TRUE(WriteRandomCheckpoint(*checkpoint_, "v1", 1).ok());
+    ServerOptions options = LoopbackOptions(*checkpoint_);
+    options.admin_token = kToken;
+    auto server = MuglServer::Start(options);
+    ASSERT_TRUE(server.ok()) << server.status();
+    server_ = server->release();
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+
+  static std::string Target() {
+    return absl::StrCat("127.0.0.1:", server_->port());
+  }
+  static std::string AdminTarget() {
+    return absl::StrCat("127.0.0.1:", server_->admin_port());
+  }
+
+  // mugl-client with `args` after the target.
+  static CommandResult Client(std::vector<std::string> args,
+                              const std::string& target = Target()) {
+    std::vector<std::string> argv = {BuiltTool("client/cli/mugl-client"),
+                                     "--target", target};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return RunCommand(argv);
+  }
+
+  // Runs the same generate request through mugl-client and mugl-sample and
+  // checks that both wrote the same files, byte for byte.
+  static void ExpectSameFilesAsSample(const std::vector<std::string>& request,
+                                      const std::string& format,
+                                      int expected_files) {
+    static int run = 0;
+    const std::string client_dir = absl::StrCat(*dir_, "/client", run);
+    const std::string sample_dir = absl::StrCat(*dir_, "/sample", run);
+    ++run;
+    std::vector<std::string> client_args = {"generate", "--format", format,
+                                            "--out", client_dir};
+    client_args.insert(client_args.end(), request.begin(), request.end());
+    CommandResult client = Client(client_args);
+    ASSERT_EQ(client.exit_code, 0) << client.err;
+
+    std::vector<std::string> sample_argv = {BuiltTool("tools/mugl-sample"),
+                                            "--checkpoint",
+                                            *checkpoint_,
+                                            "--format",
+                                            format,
+                                            "--out",
+                                            sample_dir};
+    sample_argv.insert(sample_argv.end(), request.begin(), request.end());
+    CommandResult sample = RunCommand(sample_argv);
+    ASSERT_EQ(sample.exit_code, 0) << sample.err;
+
+    const std::vector<std::string> client_files = ListFiles(client_dir);
+    const std::vector<std::string> sample_files = ListFiles(sample_dir);
+    ASSERT_EQ(static_cast<int>(client_files.size()), expected_files)
+        << client.out;
+    ASSERT_EQ(client_files, sample_files);
+    for (const std::string& name : client_files) {
+      absl::StatusOr<std::string> a = ReadWholeFile(client_dir + "/" + name);
+      absl::StatusOr<std::string> b = ReadWholeFile(sample_dir + "/" + name);
+      ASSERT_TRUE(a.ok() && b.ok());
+      EXPECT_TRUE(*a == *b) << name << " differs (" << a->size() << " vs "
+                            << b->size() << " bytes)";
+      // It prints what it wrote.
+      EXPECT_NE(client.out.find(client_dir + "/" + name), std::string::npos);
+    }
+  }
+
+  static std::string* dir_;
+  static std::string* checkpoint_;
+  static MuglServer* server_;
+};
+
+std::string* MuglClientTest::dir_ = nullptr;
+std::string* MuglClientTest::checkpoint_ = nullptr;
+MuglServer* MuglClientTest::server_ = nullptr;
+
+TEST_F(MuglClientTest, JsonMatchesSample) {
+  ExpectSameFilesAsSample(
+      {"--class", "class_003", "--count", "3", "--seed", "7"}, "json", 3);
+}
+
+TEST_F(MuglClientTest, JsonYUpViewpointUpsampledMatchesSample) {
+  ExpectSameFilesAsSample({"--class", "19", "--count", "2", "--seed", "11",
+                           "--viewpoint", "1", "--frame", "y-up", "--upsample"},
+                          "json", 2);
+}
+
+TEST_F(MuglClientTest, NpyMatchesSample) {
+  ExpectSameFilesAsSample(
+      {"--class", "CLASS_042", "--count", "4", "--seed", "7"}, "npy", 1);
+}
+
+TEST_F(MuglClientTest, BvhMatchesSampleWithOneFilePerPerson) {
+  // Class 19 has two people: two files per motion.
+  ExpectSameFilesAsSample({"--class", "class_019", "--count", "2", "--seed",
+                           "5", "--frame", "y-up"},
+                          "bvh", 4);
+  ExpectSameFilesAsSample(
+      {"--class", "class_001", "--count", "2", "--seed", "5"}, "bvh", 2);
+}
+
+TEST_F(MuglClientTest, HtmlMatchesSample) {
+  ExpectSameFilesAsSample(
+      {"--class", "class_050", "--count", "1", "--seed", "3"}, "html", 1);
+}
+
+TEST_F(MuglClientTest, ServerPicksTheSeedWhenNoneIsGiven) {
+  const std::string out = *dir_ + "/picked";
+  CommandResult result = Client({"generate", "--class", "0", "--out", out});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.err.find("the server picked seed"), std::string::npos);
+  EXPECT_EQ(ListFiles(out).size(), 1u);
+}
+
+TEST_F(MuglClientTest, UnknownClassSuggestsTheClosestAndExits3) {
+  CommandResult result =
+      Client({"generate", "--class", "clas_003", "--out", *dir_ + "/none"});
+  EXPECT_EQ(result.exit_code, 3);
+  EXPECT_NE(result.err.find("did you mean \"class_003\""), std::string::npos)
+      << result.err;
+  EXPECT_NE(result.err.find("the server says: class_name"), std::string::npos)
+      << result.err;
+  EXPECT_TRUE(ListFiles(*dir_ + "/none").empty());
+}
+
+TEST_F(MuglClientTest, BadRequestsExit3) {
+  CommandResult id = Client({"generate", "--class", "120", "--out", *dir_});
+  EXPECT_EQ(id.exit_code, 3) << id.err;
+  EXPECT_NE(id.err.find("out of range"), std::string::npos) << id.err;
+  CommandResult count =
+      Client({"generate", "--class", "1", "--count", "300", "--out", *dir_});
+  EXPECT_EQ(count.exit_code, 3) << count.err;
+  EXPECT_NE(count.err.find("count"), std::string::npos) << count.err;
+  CommandResult viewpoint =
+      Client({"generate", "--class", "1", "--viewpoint", "9", "--out", *dir_});
+  EXPECT_EQ(viewpoint.exit_code, 3) << viewpoint.err;
+  EXPECT_NE(viewpoint.err.find("viewpoint"), std::string::npos)
+      << viewpoint.err;
+}
+
+TEST_F(MuglClientTest, UsageErrorsExit2) {
+  EXPECT_EQ(Client({"generate", "--class", "1", "--format", "fbx"}).exit_code,
+            2);
+  CommandResult bvh =
+      Client({"generate", "--class", "1", "--format", "bvh", "--no-rotations"});
+  EXPECT_EQ(bvh.exit_code, 2);
+  EXPECT_NE(bvh.err.find("BVH"), std::string::npos) << bvh.err;
+  EXPECT_EQ(Client({}).exit_code, 2);
+  EXPECT_EQ(Client({"frobnicate"}).exit_code, 2);
+  CommandResult help = Client({"--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("Exit codes"), std::string::npos);
+}
+
+TEST_F(MuglClientTest, ServerDownExits4) {
+  const std::string nowhere = absl::StrCat("127.0.0.1:", UnusedPort());
+  CommandResult generate =
+      Client({"generate", "--class", "1", "--out", *dir_}, nowhere);
+  EXPECT_EQ(generate.exit_code, 4);
+  EXPECT_NE(generate.err.find("cannot reach a server at " + nowhere),
+            std::string::npos)
+      << generate.err;
+  EXPECT_EQ(Client({"health"}, nowhere).exit_code, 4);
+  EXPECT_EQ(Client({"actions"}, nowhere).exit_code, 4);
+}
+
+TEST_F(MuglClientTest, TinyDeadlineExits6) {
+  CommandResult result =
+      Client({"--deadline", "0.0002", "generate", "--class", "1", "--count",
+              "256", "--upsample", "--out", *dir_ + "/late"});
+  EXPECT_EQ(result.exit_code, 6) << result.err;
+  EXPECT_NE(result.err.find("deadline"), std::string::npos) << result.err;
+}
+
+TEST_F(MuglClientTest, AdminTokenIsChecked) {
+  const std::vector<std::string> load = {"--admin-target", AdminTarget(),
+                                         "load-checkpoint", *checkpoint_};
+  std::vector<std::string> wrong = load;
+  wrong.insert(wrong.end(), {"--token", "wrong"});
+  CommandResult bad = Client(wrong);
+  EXPECT_EQ(bad.exit_code, 7);
+  EXPECT_NE(bad.err.find("token"), std::string::npos) << bad.err;
+  EXPECT_EQ(Client(load).exit_code, 7);  // no token at all
+
+  const std::string token_file = *dir_ + "/token";
+  {
+    FILE* f = fopen(token_file.c_str(), "w");
+    fprintf(f, "%s\n", kToken);
+    fclose(f);
+  }
+  std::vector<std::string> good = load;
+  good.insert(good.end(), {"--token-file", token_file});
+  CommandResult ok = Client(good);
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_NE(ok.out.find("loaded v1"), std::string::npos) << ok.out;
+
+  std::vector<std::string> missing = {"--admin-target",  AdminTarget(),
+                                      "load-checkpoint", *dir_ + "/none.mugl",
+                                      "--token",         kToken};
+  CommandResult absent = Client(missing);
+  EXPECT_EQ(absent.exit_code, 3) << absent.err;
+  EXPECT_NE(absent.err.find("keeps serving"), std::string::npos);
+
+  // The admin service is not on the main port.
+  std::vector<std::string> wrong_port = {"--admin-target",  Target(),
+                                         "load-checkpoint", *checkpoint_,
+                                         "--token",         kToken};
+  EXPECT_NE(Client(wrong_port).exit_code, 0);
+}
+
+TEST_F(MuglClientTest, ActionsInfoHealth) {
+  CommandResult actions = Client({"actions"});
+  ASSERT_EQ(actions.exit_code, 0) << actions.err;
+  EXPECT_NE(actions.out.find("class_000"), std::string::npos);
+  EXPECT_NE(actions.out.find("120 classes of model v1"), std::string::npos);
+
+  CommandResult json = Client({"actions", "--json"});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  nlohmann::json parsed = nlohmann::json::parse(json.out);
+  ASSERT_EQ(parsed["actions"].size(), 120u);
+  EXPECT_EQ(parsed["actions"][19]["num_people"], 2);
+  EXPECT_EQ(parsed["model_version"], "v1");
+
+  CommandResult info = Client({"info"});
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out.find("model_version      v1"), std::string::npos)
+      << info.out;
+  EXPECT_NE(info.out.find("random"), std::string::npos);
+  CommandResult info_json = Client({"info", "--json"});
+  ASSERT_EQ(info_json.exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(info_json.out)["joint_names"].size(), 24u);
+
+  CommandResult health = Client({"health"});
+  EXPECT_EQ(health.exit_code, 0) << health.err;
+  EXPECT_EQ(health.out, "SERVING\n");
+  CommandResult service =
+      Client({"health", "--service", "mugl.v1.NoSuchService"});
+  EXPECT_EQ(service.exit_code, 3) << service.out << service.err;
+}
+
+TEST(MuglClientOtherServersTest, NoModelMeansNotServingAndExit4) {
+  auto server = MuglServer::Start(LoopbackOptions(""));
+  ASSERT_TRUE(server.ok()) << server.status();
+  const std::string target = absl::StrCat("127.0.0.1:", (*server)->port());
+  CommandResult health = RunCommand(
+      {BuiltTool("client/cli/mugl-client"), "health", "--target", target});
+  EXPECT_EQ(health.exit_code, 4);
+  EXPECT_EQ(health.out, "NOT_SERVING\n");
+  CommandResult generate =
+      RunCommand({BuiltTool("client/cli/mugl-client"), "generate", "--target",
+                  target, "--class", "1", "--out", "/tmp"});
+  EXPECT_EQ(generate.exit_code, 4);
+  EXPECT_NE(generate.err.find("cannot serve now"), std::string::npos)
+      << generate.err;
+}
+
+TEST(MuglClientOtherServersTest, FullQueueExits5) {
+  const std::string dir = NewTempDir("mugl-client-queue-");
+  const std::string checkpoint = dir + "/random-v1.mugl";
+  ASSERT_TRUE(WriteRandomCheckpoint(checkpoint, "v1", 1).ok());
+  ServerOptions options = LoopbackOptions(checkpoint);
+  options.scheduler.max_queued_motions = 4;
+  auto server = MuglServer::Start(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  CommandResult result =
+      RunCommand({BuiltTool("client/cli/mugl-client"), "generate", "--target",
+                  absl::StrCat("127.0.0.1:", (*server)->port()), "--class", "1",
+                  "--count", "8", "--out", dir + "/out"});
+  EXPECT_EQ(result.exit_code, 5) << result.err;
+  EXPECT_NE(result.err.find("overloaded"), std::string::npos) << result.err;
+}
+
+}  // namespace
+}  // namespace mugl::testing

@@ -1,0 +1,251 @@
+// Runs the built mugl-loadgen briefly against an in-process mugl-server on
+// 127.0.0.1 and checks its counts against the server's own Prometheus
+// metrics, scraped over HTTP; then kills one of two mugl-server processes
+// mid-load and checks that the calls it cut were retried on the other, with
+// no motion lost or duplicated.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "absl/time/clock.h"
+#include "server/server.h"
+#include "tests/client/cli/client_test_support.h"
+
+namespace mugl::testing {
+namespace {
+
+using ::mugl::server::MuglServer;
+using ::mugl::server::ServerOptions;
+
+const std::map<std::string, std::string> kGenerateOk = {
+    {"service", "mugl.v1.MotionGenerator"},
+    {"method", "Generate"},
+    {"code", "OK"}};
+
+class LoadgenTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(NewTempDir("mugl-loadgen-test-"));
+    checkpoint_ = new std::string(*dir_ + "/random-v1.mugl");
+    ASSERT_TRUE(WriteRandomCheckpoint(*checkpoint_, "v1", 1).ok());
+    ServerOptions options;
+    options.address = "127.0.0.1:0";
+    options.admin_address = "127.0.0.1:0";
+    options.metrics_address = "127.0.0.1:0";
+    options.checkpoint_path = *checkpoint_;
+    auto server = MuglServer::Start(options);
+    ASSERT_TRUE(server.ok()) << server.status();
+    server_ = server->release();
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    server_ = nullptr;
+  }
+
+  static std::string Scrape() {
+    absl::StatusOr<std::string> body =
+        HttpGet(server_->metrics_port(), "/metrics");
+    EXPECT_TRUE(body.ok()) << body.status();
+    return body.ok() ? *body : "";
+  }
+
+  // Runs mugl-loadgen --json with `args`; returns its report.
+  static nlohmann::json Loadgen(std::vector<std::string> args,
+                                int want_exit = 0) {
+    std::vector<std::string> argv = {
+        BuiltTool("client/loadgen/mugl-loadgen"), "--target",
+        absl::StrCat("127.0.0.1:", server_->port()), "--json", "--quiet"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    CommandResult result = RunCommand(argv);
+    EXPECT_EQ(result.exit_code, want_exit) << result.err << result.out;
+    try {
+      return nlohmann::json::parse(result.out);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not JSON: " << result.out << result.err;
+      return nlohmann::json::object();
+    }
+  }
+
+  // Waits until the server has recorded `ok_calls` more OK Generate calls
+  // than in `before` (its metrics are updated as each call's OnDone runs,
+  // which may be just after the client has its status).
+  static std::string ScrapeAfter(const std::string& before, double ok_calls) {
+    const double base = MetricValue(before, "mugl_requests_total", kGenerateOk);
+    std::string after;
+    const absl::Time deadline = absl::Now() + absl::Seconds(10);
+    do {
+      after = Scrape();
+      if (MetricValue(after, "mugl_requests_total", kGenerateOk) - base >=
+          ok_calls) {
+        break;
+      }
+      absl::SleepFor(absl::Milliseconds(20));
+    } while (absl::Now() < deadline);
+    return after;
+  }
+
+  static void ExpectCountsMatchMetrics(const nlohmann::json& report,
+                                       const std::string& before,
+                                       const std::string& after) {
+    const double ok = report["requests"]["ok"].get<double>();
+    EXPECT_EQ(MetricValue(after, "mugl_requests_total", kGenerateOk) -
+                  MetricValue(before, "mugl_requests_total", kGenerateOk),
+              ok);
+    // No other Generate outcome happened.
+    EXPECT_EQ(
+        MetricValue(after, "mugl_requests_total", {{"method", "Generate"}}) -
+            MetricValue(before, "mugl_requests_total",
+                        {{"method", "Generate"}}),
+        ok);
+    EXPECT_EQ(MetricValue(after, "mugl_motions_generated_total") -
+                  MetricValue(before, "mugl_motions_generated_total"),
+              report["motions"]["received"].get<double>());
+  }
+
+  static std::string* dir_;
+  static std::string* checkpoint_;
+  static MuglServer* server_;
+};
+
+std::string* LoadgenTest::dir_ = nullptr;
+std::string* LoadgenTest::checkpoint_ = nullptr;
+MuglServer* LoadgenTest::server_ = nullptr;
+
+TEST_F(LoadgenTest, ClosedLoopCountsMatchTheServersMetrics) {
+  const std::string before = Scrape();
+  const std::string record = *dir_ + "/closed.jsonl";
+  nlohmann::json report = Loadgen({"--concurrency", "8", "--requests", "200",
+                                   "--count", "2", "--record", record});
+  const std::string after = ScrapeAfter(before, 200);
+  EXPECT_EQ(report["mode"], "closed");
+  EXPECT_EQ(report["requests"]["started"], 200);
+  EXPECT_EQ(report["requests"]["ok"], 200);
+  EXPECT_EQ(report["requests"]["failed"], 0);
+  EXPECT_EQ(report["motions"]["expected"], 400);
+  EXPECT_EQ(report["motions"]["received"], 400);
+  EXPECT_EQ(report["motions"]["missing"], 0);
+  EXPECT_EQ(report["motions"]["duplicated"], 0);
+  EXPECT_EQ(report["motions"]["invalid"], 0);
+  EXPECT_TRUE(report["clean"].get<bool>());
+  EXPECT_GT(report["requests_per_second"].get<double>(), 0);
+  EXPECT_GT(report["latency_ms"]["p50"].get<double>(), 0);
+  EXPECT_LE(report["latency_ms"]["p50"].get<double>(),
+            report["latency_ms"]["p99"].get<double>());
+  EXPECT_LE(report["time_to_first_motion_ms"]["p50"].get<double>(),
+            report["latency_ms"]["max"].get<double>());
+  EXPECT_EQ(report["requests_by_model_version"]["v1"], 200);
+  ExpectCountsMatchMetrics(report, before, after);
+
+  // One line per request, with explicit non-zero seeds.
+  absl::StatusOr<std::string> lines = ReadWholeFile(record);
+  ASSERT_TRUE(lines.ok());
+  int n = 0;
+  for (absl::string_view line :
+       absl::StrSplit(*lines, '\n', absl::SkipEmpty())) {
+    nlohmann::json request = nlohmann::json::parse(line);
+    EXPECT_NE(request["seed"].get<uint64_t>(), 0u);
+    EXPECT_EQ(request["code"], "OK");
+    EXPECT_EQ(request["received"], 2);
+    EXPECT_TRUE(request["missing_indices"].empty());
+    ++n;
+  }
+  EXPECT_EQ(n, 200);
+}
+
+TEST_F(LoadgenTest, OpenLoopCountsMatchTheServersMetrics) {
+  const std::string before = Scrape();
+  nlohmann::json report =
+      Loadgen({"--rate", "100", "--duration", "1.5", "--class", "class_019"});
+  const double ok = report["requests"]["ok"].get<double>();
+  const std::string after = ScrapeAfter(before, ok);
+  EXPECT_EQ(report["mode"], "open");
+  EXPECT_EQ(report["requests"]["started"], 150);
+  EXPECT_EQ(ok, 150);
+  EXPECT_EQ(report["motions"]["received"], 150);
+  EXPECT_TRUE(report["clean"].get<bool>());
+  ExpectCountsMatchMetrics(report, before, after);
+}
+
+TEST_F(LoadgenTest, BadOptionsAndUnknownClasses) {
+  // Unbounded runs are refused.
+  Loadgen({"--concurrency", "2"}, 2);
+  // Closed and open loop at once.
+  Loadgen({"--concurrency", "2", "--rate", "5", "--requests", "3"}, 2);
+  std::vector<std::string> argv = {BuiltTool("client/loadgen/mugl-loadgen"),
+                                   "--target",
+                                   absl::StrCat("127.0.0.1:", server_->port()),
+                                   "--concurrency",
+                                   "1",
+                                   "--requests",
+                                   "1",
+                                   "--class",
+                                   "clas_001"};
+  CommandResult unknown = RunCommand(argv);
+  EXPECT_EQ(unknown.exit_code, 3);
+  EXPECT_NE(unknown.err.find("class_001"), std::string::npos) << unknown.err;
+  CommandResult down =
+      RunCommand({BuiltTool("client/loadgen/mugl-loadgen"), "--target",
+                  absl::StrCat("127.0.0.1:", UnusedPort()), "--concurrency",
+                  "1", "--requests", "1", "--connect-timeout", "1"});
+  EXPECT_EQ(down.exit_code, 4) << down.err;
+}
+
+// Two mugl-server processes; one is killed (SIGKILL) while the load runs.
+TEST_F(LoadgenTest, CallsCutByAKilledReplicaAreRetriedElsewhere) {
+  std::vector<Subprocess> servers;
+  std::vector<std::string> targets;
+  for (int i = 0; i < 2; ++i) {
+    Subprocess server = StartSubprocess(
+        {BuiltTool("server/mugl-server"), "--checkpoint=" + *checkpoint_,
+         "--address=127.0.0.1:0", "--admin_address=127.0.0.1:0",
+         "--metrics_port=-1", "--max_batch_delay_us=20000"});
+    const std::string line =
+        ReadLineStartingWith(server, "mugl-server listening port=", 60);
+    ASSERT_FALSE(line.empty()) << "mugl-server " << i << " did not start";
+    int port = 0;
+    const std::string rest = line.substr(line.find("port=") + 5);
+    ASSERT_TRUE(absl::SimpleAtoi(rest.substr(0, rest.find(' ')), &port));
+    targets.push_back(absl::StrCat("127.0.0.1:", port));
+    servers.push_back(server);
+  }
+  Subprocess loadgen = StartSubprocess(
+      {BuiltTool("client/loadgen/mugl-loadgen"), "--target", targets[0],
+       "--target", targets[1], "--concurrency", "16", "--count", "8",
+       "--duration", "3", "--retries", "3", "--json", "--quiet"});
+  absl::SleepFor(absl::Milliseconds(1200));
+  kill(servers[0].pid, SIGKILL);
+  waitpid(servers[0].pid, nullptr, 0);
+
+  std::string out;
+  char buffer[4096];
+  ssize_t n;
+  while ((n = read(loadgen.stdout_fd, buffer, sizeof(buffer))) > 0) {
+    out.append(buffer, n);
+  }
+  int status = 0;
+  waitpid(loadgen.pid, &status, 0);
+  kill(servers[1].pid, SIGTERM);
+  waitpid(servers[1].pid, nullptr, 0);
+
+  nlohmann::json report = nlohmann::json::parse(out);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << out;
+  EXPECT_TRUE(report["clean"].get<bool>()) << out;
+  EXPECT_GT(report["requests"]["retried"].get<int>(), 0) << out;
+  EXPECT_GT(report["attempt_errors_by_code"]["UNAVAILABLE"].get<int>(), 0);
+  EXPECT_EQ(report["requests"]["failed"], 0);
+  EXPECT_EQ(report["motions"]["received"], report["motions"]["expected"]);
+  EXPECT_EQ(report["motions"]["duplicated"], 0);
+  EXPECT_EQ(report["motions"]["missing"], 0);
+}
+
+}  // namespace
+}  // namespace mugl::testing
