@@ -13,8 +13,8 @@
 #include <string>
 
 #include "absl/time/time.h"
+#include "model/class_lookup.h"
 #include "model/generator.h"
-#include "server/class_name_matcher.h"
 
 namespace mugl::server {
 
@@ -23,7 +23,7 @@ struct LoadedModel {
               std::string checkpoint_path_in, absl::Time loaded_at_in,
               uint64_t serial_in)
       : generator(std::move(generator_in)),
-        class_names(generator->manifest().class_names),
+        classes(generator->manifest().class_names),
         checkpoint_path(std::move(checkpoint_path_in)),
         loaded_at(loaded_at_in),
         serial(serial_in) {}
@@ -34,7 +34,7 @@ struct LoadedModel {
   const Manifest& manifest() const { return generator->manifest(); }
 
   const std::unique_ptr<const Generator> generator;  // never null
-  const ClassNameMatcher class_names;
+  const ClassLookup classes;          // by id or case-insensitive name
   const std::string checkpoint_path;  // the file it was loaded from
   const absl::Time loaded_at;
   // 1 for the first model a registry loads, then 2, 3...: tells loads of the

@@ -47,10 +47,10 @@ absl::StatusOr<ValidatedGenerateRequest> ValidateGenerateRequest(
         return absl::InvalidArgumentError(absl::StrCat(
             "class_name: longer than ", limits.max_class_name_bytes, " bytes"));
       }
-      std::optional<int> id = model.class_names.Find(name);
+      std::optional<int> id = model.classes.FindByName(name);
       if (!id.has_value()) {
         std::vector<std::string> closest =
-            model.class_names.Closest(name, kSuggestedNames);
+            model.classes.Closest(name, kSuggestedNames);
         return absl::InvalidArgumentError(
             absl::StrCat("class_name: unknown class \"", Printable(name),
                          "\"; closest: \"", absl::StrJoin(closest, "\", \""),

@@ -159,6 +159,7 @@ void BatchScheduler::BatcherLoop() {
     std::vector<Slice> batch;
     std::vector<std::shared_ptr<Job>> expired;
     std::vector<std::shared_ptr<Job>> refused;
+    bool stop = false;
     {
       absl::MutexLock lock(&mu_);
       while (true) {
@@ -176,6 +177,7 @@ void BatchScheduler::BatcherLoop() {
                                          std::min(fire, head.spec.deadline));
       }
       if (stopping_) {
+        stop = true;
         for (std::shared_ptr<Job>& job : queue_) {
           job->cancelled.store(true, std::memory_order_release);
           refused.push_back(std::move(job));
@@ -192,7 +194,7 @@ void BatchScheduler::BatcherLoop() {
       job->spec.sink->OnGenerationFailed(absl::DeadlineExceededError(
           "the deadline passed while the request was queued"));
     }
-    if (!refused.empty()) {
+    if (stop) {
       for (const std::shared_ptr<Job>& job : refused) {
         job->spec.sink->OnGenerationFailed(
             absl::UnavailableError("the server is shutting down"));

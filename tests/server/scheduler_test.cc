@@ -1,0 +1,352 @@
+#include "server/scheduler.h"
+
+#include <prometheus/registry.h>
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "absl/synchronization/mutex.h"
+#include "absl/time/clock.h"
+#include "gtest/gtest.h"
+#include "tests/server/test_models.h"
+
+namespace mugl::server {
+namespace {
+
+using mugl::testing::ExpectSameMotion;
+using mugl::testing::LoadRandomModel;
+
+// Collects what the scheduler delivers for one job.
+class RecordingSink : public MotionSink {
+ public:
+  explicit RecordingSink(int expected) : expected_(expected) {}
+
+  void OnMotions(std::vector<Motion> motions) override {
+    absl::MutexLock lock(&mu_);
+    EXPECT_FALSE(failure_.has_value()) << "motions after a failure";
+    deliveries_.push_back(static_cast<int>(motions.size()));
+    for (Motion& m : motions) motions_.push_back(std::move(m));
+  }
+  void OnGenerationFailed(const absl::Status& status) override {
+    absl::MutexLock lock(&mu_);
+    EXPECT_FALSE(failure_.has_value()) << "failed twice";
+    failure_ = status;
+  }
+
+  // Waits until every motion or a failure arrived; false on timeout.
+  bool Wait(absl::Duration timeout = absl::Seconds(30)) {
+    absl::MutexLock lock(&mu_);
+    auto done = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+      return failure_.has_value() ||
+             static_cast<int>(motions_.size()) >= expected_;
+    };
+    return mu_.AwaitWithTimeout(absl::Condition(&done), timeout);
+  }
+
+  std::vector<Motion> motions() {
+    absl::MutexLock lock(&mu_);
+    return motions_;
+  }
+  std::vector<int> deliveries() {
+    absl::MutexLock lock(&mu_);
+    return deliveries_;
+  }
+  std::optional<absl::Status> failure() {
+    absl::MutexLock lock(&mu_);
+    return failure_;
+  }
+  bool touched() {
+    absl::MutexLock lock(&mu_);
+    return !motions_.empty() || failure_.has_value();
+  }
+
+ private:
+  const int expected_;
+  absl::Mutex mu_;
+  std::vector<Motion> motions_ ABSL_GUARDED_BY(mu_);
+  std::vector<int> deliveries_ ABSL_GUARDED_BY(mu_);
+  std::optional<absl::Status> failure_ ABSL_GUARDED_BY(mu_);
+};
+
+class SchedulerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    models_ = new std::vector<std::shared_ptr<const LoadedModel>>{
+        LoadRandomModel("sched-a", 11), LoadRandomModel("sched-b", 12)};
+  }
+  static void TearDownTestSuite() { delete models_; }
+  void SetUp() override {
+    ASSERT_NE(model_a(), nullptr);
+    ASSERT_NE(model_b(), nullptr);
+  }
+
+  static std::shared_ptr<const LoadedModel> model_a() { return (*models_)[0]; }
+  static std::shared_ptr<const LoadedModel> model_b() { return (*models_)[1]; }
+
+  static GenerationJobSpec Job(std::shared_ptr<const LoadedModel> model,
+                               int class_id, uint64_t seed, int count,
+                               std::shared_ptr<MotionSink> sink) {
+    GenerationJobSpec spec;
+    spec.model = std::move(model);
+    spec.class_id = class_id;
+    spec.viewpoint = static_cast<int>(seed % 3);
+    spec.seed = seed;
+    spec.count = count;
+    spec.options.include_rotations = true;
+    spec.sink = std::move(sink);
+    return spec;
+  }
+
+  // What the generator alone gives for `spec`.
+  static std::vector<Motion> Expected(const GenerationJobSpec& spec) {
+    absl::StatusOr<std::vector<Motion>> motions =
+        spec.model->generator->GenerateRequest(
+            spec.class_id, spec.seed, spec.count, spec.viewpoint, spec.options);
+    EXPECT_TRUE(motions.ok()) << motions.status();
+    return motions.ok() ? *motions : std::vector<Motion>();
+  }
+
+  static std::vector<std::shared_ptr<const LoadedModel>>* models_;
+};
+
+std::vector<std::shared_ptr<const LoadedModel>>* SchedulerTest::models_ =
+    nullptr;
+
+// Reads a metric's value from the registry (histograms: sample count).
+double MetricValue(const ServerMetrics& metrics, const std::string& name) {
+  for (const prometheus::MetricFamily& family : metrics.registry()->Collect()) {
+    if (family.name != name || family.metric.empty()) continue;
+    const prometheus::ClientMetric& m = family.metric.front();
+    switch (family.type) {
+      case prometheus::MetricType::Histogram:
+        return static_cast<double>(m.histogram.sample_count);
+      case prometheus::MetricType::Counter:
+        return m.counter.value;
+      case prometheus::MetricType::Gauge:
+        return m.gauge.value;
+      default:
+        return -1;
+    }
+  }
+  return -1;
+}
+
+double HistogramSum(const ServerMetrics& metrics, const std::string& name) {
+  for (const prometheus::MetricFamily& family : metrics.registry()->Collect()) {
+    if (family.name == name && !family.metric.empty()) {
+      return family.metric.front().histogram.sample_sum;
+    }
+  }
+  return -1;
+}
+
+TEST_F(SchedulerTest, SplitAndMixedBatchesGiveTheGeneratorsMotions) {
+  SchedulerOptions options;
+  options.max_batch_size = 5;
+  options.max_batch_delay = absl::Milliseconds(1);
+  BatchScheduler scheduler(options, nullptr);
+  std::vector<GenerationJobSpec> specs;
+  std::vector<std::shared_ptr<RecordingSink>> sinks;
+  const int counts[] = {12, 1, 3, 7};
+  for (int j = 0; j < 4; ++j) {
+    sinks.push_back(std::make_shared<RecordingSink>(counts[j]));
+    specs.push_back(Job(model_a(), 19 + j * 30, 100 + j, counts[j], sinks[j]));
+    specs.back().options.upsample = j == 2;
+    specs.back().options.frame =
+        j == 3 ? CoordinateFrame::kYUpCentered : CoordinateFrame::kCamera;
+  }
+  for (const GenerationJobSpec& spec : specs) {
+    ASSERT_TRUE(scheduler.Enqueue(spec).ok());
+  }
+  for (int j = 0; j < 4; ++j) {
+    ASSERT_TRUE(sinks[j]->Wait());
+    ASSERT_FALSE(sinks[j]->failure().has_value()) << *sinks[j]->failure();
+    const std::vector<Motion> got = sinks[j]->motions();
+    const std::vector<Motion> want = Expected(specs[j]);
+    ASSERT_EQ(got.size(), want.size());
+    for (size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].index, static_cast<int64_t>(i));
+      ExpectSameMotion(got[i], want[i]);
+    }
+    for (int n : sinks[j]->deliveries()) EXPECT_LE(n, 5);
+  }
+  // The 12-motion job needed at least three batches of at most 5.
+  EXPECT_GE(sinks[0]->deliveries().size(), 3u);
+  EXPECT_EQ(scheduler.queued_motions(), 0);
+}
+
+TEST_F(SchedulerTest, BatchesHoldOneModelEach) {
+  SchedulerOptions options;
+  options.max_batch_size = 64;
+  options.max_batch_delay = absl::Milliseconds(50);
+  ServerMetrics metrics(64);
+  BatchScheduler scheduler(options, &metrics);
+  std::vector<GenerationJobSpec> specs;
+  std::vector<std::shared_ptr<RecordingSink>> sinks;
+  for (int j = 0; j < 6; ++j) {
+    sinks.push_back(std::make_shared<RecordingSink>(2));
+    specs.push_back(
+        Job(j % 2 == 0 ? model_a() : model_b(), 5, 200 + j, 2, sinks[j]));
+    ASSERT_TRUE(scheduler.Enqueue(specs.back()).ok());
+  }
+  for (int j = 0; j < 6; ++j) {
+    ASSERT_TRUE(sinks[j]->Wait());
+    const std::vector<Motion> got = sinks[j]->motions();
+    const std::vector<Motion> want = Expected(specs[j]);  // its own model
+    ASSERT_EQ(got.size(), 2u);
+    for (size_t i = 0; i < 2; ++i) ExpectSameMotion(got[i], want[i]);
+  }
+  // Two models: at least two model calls, and none over 6 motions.
+  EXPECT_GE(MetricValue(metrics, "mugl_model_call_duration_seconds"), 2);
+  EXPECT_EQ(HistogramSum(metrics, "mugl_batch_size"), 12);
+  EXPECT_EQ(MetricValue(metrics, "mugl_motions_generated_total"), 12);
+}
+
+TEST_F(SchedulerTest, WorkFromManyJobsIsBatchedTogether) {
+  SchedulerOptions options;
+  options.max_batch_size = 32;
+  options.max_batch_delay = absl::Milliseconds(500);
+  ServerMetrics metrics(32);
+  BatchScheduler scheduler(options, &metrics);
+  std::vector<std::shared_ptr<RecordingSink>> sinks;
+  for (int j = 0; j < 8; ++j) {
+    sinks.push_back(std::make_shared<RecordingSink>(4));
+    ASSERT_TRUE(
+        scheduler.Enqueue(Job(model_a(), j, 300 + j, 4, sinks[j])).ok());
+  }
+  // 32 motions fill one batch: it runs at once, without waiting 500 ms.
+  const absl::Time start = absl::Now();
+  for (auto& sink : sinks) ASSERT_TRUE(sink->Wait());
+  EXPECT_LT(absl::Now() - start, absl::Milliseconds(450));
+  EXPECT_EQ(MetricValue(metrics, "mugl_model_call_duration_seconds"), 1);
+  EXPECT_EQ(HistogramSum(metrics, "mugl_batch_size"), 32);
+  EXPECT_EQ(MetricValue(metrics, "mugl_queue_wait_seconds"), 32);
+}
+
+TEST_F(SchedulerTest, APartialBatchWaitsAtMostTheDelay) {
+  SchedulerOptions options;
+  options.max_batch_size = 64;
+  options.max_batch_delay = absl::Milliseconds(100);
+  BatchScheduler scheduler(options, nullptr);
+  auto sink = std::make_shared<RecordingSink>(1);
+  const absl::Time start = absl::Now();
+  ASSERT_TRUE(scheduler.Enqueue(Job(model_a(), 1, 1, 1, sink)).ok());
+  ASSERT_TRUE(sink->Wait());
+  const absl::Duration took = absl::Now() - start;
+  EXPECT_GE(took, absl::Milliseconds(95));
+  EXPECT_LT(took, absl::Seconds(5));
+}
+
+TEST_F(SchedulerTest, QueueBoundIsEnforcedAtAndPastTheEdge) {
+  SchedulerOptions options;
+  options.max_batch_size = 64;
+  options.max_batch_delay = absl::Seconds(60);  // nothing leaves the queue
+  options.max_queued_motions = 10;
+  ServerMetrics metrics(64);
+  BatchScheduler scheduler(options, &metrics);
+  auto first = std::make_shared<RecordingSink>(8);
+  absl::StatusOr<JobId> a = scheduler.Enqueue(Job(model_a(), 1, 1, 8, first));
+  ASSERT_TRUE(a.ok());
+  auto refused = std::make_shared<RecordingSink>(3);
+  const absl::Time start = absl::Now();
+  absl::StatusOr<JobId> b = scheduler.Enqueue(Job(model_a(), 1, 2, 3, refused));
+  EXPECT_EQ(b.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_LT(absl::Now() - start, absl::Milliseconds(100));
+  auto fits = std::make_shared<RecordingSink>(2);
+  absl::StatusOr<JobId> c = scheduler.Enqueue(Job(model_a(), 1, 3, 2, fits));
+  EXPECT_TRUE(c.ok());  // exactly 10
+  EXPECT_EQ(scheduler.queued_motions(), 10);
+  EXPECT_EQ(MetricValue(metrics, "mugl_queued_motions"), 10);
+  EXPECT_EQ(scheduler.Enqueue(Job(model_a(), 1, 4, 1, refused)).status().code(),
+            absl::StatusCode::kResourceExhausted);
+  // Cancelling frees the space.
+  EXPECT_TRUE(scheduler.Cancel(*a));
+  EXPECT_EQ(scheduler.queued_motions(), 2);
+  EXPECT_TRUE(scheduler.Enqueue(Job(model_a(), 1, 5, 8, refused)).ok());
+  scheduler.Stop();
+  EXPECT_FALSE(first->touched());  // cancelled: never told
+}
+
+TEST_F(SchedulerTest, CancelDropsQueuedWork) {
+  SchedulerOptions options;
+  options.max_batch_delay = absl::Seconds(60);
+  BatchScheduler scheduler(options, nullptr);
+  auto sink = std::make_shared<RecordingSink>(4);
+  absl::StatusOr<JobId> id = scheduler.Enqueue(Job(model_a(), 2, 9, 4, sink));
+  ASSERT_TRUE(id.ok());
+  EXPECT_TRUE(scheduler.Cancel(*id));
+  EXPECT_FALSE(scheduler.Cancel(*id));
+  EXPECT_FALSE(scheduler.Cancel(12345));
+  EXPECT_EQ(scheduler.queued_motions(), 0);
+  absl::SleepFor(absl::Milliseconds(50));
+  EXPECT_FALSE(sink->touched());
+}
+
+TEST_F(SchedulerTest, CancelMidJobStopsGeneration) {
+  SchedulerOptions options;
+  options.max_batch_size = 1;  // one motion per model call
+  options.max_batch_delay = absl::ZeroDuration();
+  ServerMetrics metrics(1);
+  BatchScheduler scheduler(options, &metrics);
+  auto sink = std::make_shared<RecordingSink>(1);
+  GenerationJobSpec spec = Job(model_a(), 2, 9, 200, sink);
+  spec.options.upsample = true;
+  absl::StatusOr<JobId> id = scheduler.Enqueue(spec);
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(sink->Wait());  // the first motion
+  EXPECT_TRUE(scheduler.Cancel(*id));
+  const double generated_at_cancel =
+      MetricValue(metrics, "mugl_motions_generated_total");
+  absl::SleepFor(absl::Milliseconds(100));
+  const double generated = MetricValue(metrics, "mugl_motions_generated_total");
+  EXPECT_LE(generated, generated_at_cancel + 1);  // at most the running one
+  EXPECT_LT(generated, 200);
+  EXPECT_EQ(scheduler.queued_motions(), 0);
+  EXPECT_LT(sink->motions().size(), 200u);
+  EXPECT_FALSE(sink->failure().has_value());
+}
+
+TEST_F(SchedulerTest, ExpiredDeadlineDropsQueuedWork) {
+  SchedulerOptions options;
+  options.max_batch_delay = absl::Seconds(60);
+  BatchScheduler scheduler(options, nullptr);
+  auto sink = std::make_shared<RecordingSink>(3);
+  GenerationJobSpec spec = Job(model_a(), 2, 9, 3, sink);
+  spec.deadline = absl::Now() + absl::Milliseconds(50);
+  ASSERT_TRUE(scheduler.Enqueue(spec).ok());
+  ASSERT_TRUE(sink->Wait(absl::Seconds(5)));
+  ASSERT_TRUE(sink->failure().has_value());
+  EXPECT_EQ(sink->failure()->code(), absl::StatusCode::kDeadlineExceeded);
+  EXPECT_TRUE(sink->motions().empty());
+  EXPECT_EQ(scheduler.queued_motions(), 0);
+}
+
+TEST_F(SchedulerTest, StopFailsQueuedJobsAndRefusesNewOnes) {
+  SchedulerOptions options;
+  options.max_batch_delay = absl::Seconds(60);
+  BatchScheduler scheduler(options, nullptr);
+  auto sink = std::make_shared<RecordingSink>(3);
+  ASSERT_TRUE(scheduler.Enqueue(Job(model_a(), 2, 9, 3, sink)).ok());
+  scheduler.Stop();
+  ASSERT_TRUE(sink->failure().has_value());
+  EXPECT_EQ(sink->failure()->code(), absl::StatusCode::kUnavailable);
+  auto late = std::make_shared<RecordingSink>(1);
+  EXPECT_EQ(scheduler.Enqueue(Job(model_a(), 2, 9, 1, late)).status().code(),
+            absl::StatusCode::kUnavailable);
+  EXPECT_FALSE(late->touched());
+}
+
+TEST_F(SchedulerTest, MalformedJobsAreRefused) {
+  BatchScheduler scheduler(SchedulerOptions{}, nullptr);
+  auto sink = std::make_shared<RecordingSink>(1);
+  EXPECT_EQ(scheduler.Enqueue(Job(model_a(), 0, 1, 0, sink)).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(scheduler.Enqueue(Job(nullptr, 0, 1, 1, sink)).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(scheduler.Enqueue(Job(model_a(), 0, 1, 1, nullptr)).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace mugl::server

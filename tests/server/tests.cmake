@@ -1,0 +1,19 @@
+# Unit tests of the server library (tests/server/*_test.cc), plus the test
+# support library shared with tests/integration/ (checkpoint files; the only
+# LibTorch TU of the server's tests).
+add_library(mugl_server_test_support STATIC
+  ${CMAKE_CURRENT_LIST_DIR}/test_checkpoints.cc)
+target_include_directories(mugl_server_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mugl_server_test_support PUBLIC mugl_model)
+target_compile_definitions(mugl_server_test_support PRIVATE
+  MUGL_SHARED_DIR="${MUGL_SHARED_DIR}"
+  MUGL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+set(MUGL_SERVER_TEST_LIBS mugl_server mugl_server_test_support)
+mugl_add_test(server/status_util_test ${MUGL_SERVER_TEST_LIBS})
+mugl_add_test(server/log_test ${MUGL_SERVER_TEST_LIBS})
+mugl_add_test(server/bearer_token_test ${MUGL_SERVER_TEST_LIBS})
+mugl_add_test(server/checkpoint_path_policy_test ${MUGL_SERVER_TEST_LIBS})
+mugl_add_test(server/request_validation_test ${MUGL_SERVER_TEST_LIBS})
+mugl_add_test(server/scheduler_test ${MUGL_SERVER_TEST_LIBS})
+mugl_add_test(server/model_registry_test ${MUGL_SERVER_TEST_LIBS})
