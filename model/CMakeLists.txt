@@ -58,3 +58,12 @@ option(MUGL_AVX2 "Build the fast kernels for AVX2 + FMA" ${MUGL_HOST_AVX2})
 file(GLOB MUGL_FAST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fast_*.cc)
 set_source_files_properties(${MUGL_FAST_SOURCES} PROPERTIES COMPILE_OPTIONS
   "$<$<BOOL:${MUGL_AVX2}>:-mavx2;-mfma>;-O3;-fno-math-errno;-fno-trapping-math")
+
+# bench/train_bench.cc measures training: link it to mugl_training once every
+# folder has been added (bench/ comes after model/).
+function(mugl_link_train_bench)
+  if(TARGET train_bench)
+    target_link_libraries(train_bench PRIVATE mugl_training)
+  endif()
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL mugl_link_train_bench)

@@ -1,0 +1,146 @@
+// Training throughput: samples/s of one optimisation step (forward,
+// backward, Adam) on a batch of 100 synthetic samples, 2 threads, for
+// MuglNet's module-by-module forward (which mirrors the published Python
+// trainer layer by layer) and for the training-speed forward
+// (model/train_forward.h); plus the parts that dominate a step.
+//
+//   build/bench/train_bench --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+#include <torch/torch.h>
+
+#include "model/loss.h"
+#include "model/mugl_net.h"
+#include "model/train_adam.h"
+#include "model/train_forward.h"
+
+extern "C" void openblas_set_num_threads(int num_threads);
+
+namespace mugl {
+namespace {
+
+constexpr int kBatch = 100;
+constexpr int kThreads = 2;
+
+struct Setup {
+  MuglNet net;
+  LossTargets t;
+  torch::Tensor y, v;
+  std::unique_ptr<AdamOptimizer> adam;
+  Setup() {
+    at::set_num_threads(kThreads);
+    openblas_set_num_threads(kThreads);
+    torch::manual_seed(1);
+    net->train();
+    t.rot6d = torch::randn({kBatch, 64, 288});
+    t.mask = torch::ones({kBatch, 64, 144});
+    t.labels = torch::randint(0, 120, {kBatch}, torch::kInt64);
+    t.root = torch::randn({kBatch, 64, 6}) * 0.1;
+    t.seq = torch::rand({kBatch, 64, 1});
+    t.mean_pose = torch::randn({kBatch, 144}) * 0.1;
+    t.positions = PositionsFromRot6d(t.rot6d, t.mean_pose);
+    y = torch::one_hot(t.labels, 120).to(torch::kFloat32);
+    v = t.rot6d.select(1, 0).slice(1, 0, 6).contiguous();
+    std::vector<std::pair<std::string, torch::Tensor>> params;
+    for (auto& p : net->named_parameters()) {
+      if (p.value().requires_grad()) params.emplace_back(p.key(), p.value());
+    }
+    adam = std::make_unique<AdamOptimizer>(params, AdamConfig{});
+  }
+  void Step(bool fast) {
+    EncoderOutput e = fast ? FastEncode(*net, t.rot6d, y, v, t.root, t.seq)
+                           : net->Encode(t.rot6d, y, v, t.root, t.seq);
+    torch::Tensor z = e.mean + e.variance.sqrt() * torch::randn_like(e.mean);
+    torch::Tensor kl = MixtureKl(z, e.mean, e.variance, net->PriorMeans(),
+                                 net->PriorVariances());
+    DecoderOutput d = fast ? FastDecode(*net, z, y, v) : net->Decode(z, y, v);
+    LossTerms l = MuglLoss(d.rot6d, d.root, d.seq, kl, t, LossWeights{}, 0.1);
+    adam->ZeroGrad();
+    l.total.backward();
+    adam->Step(1e-4);
+  }
+};
+
+Setup& Shared() {
+  static Setup* setup = new Setup();
+  return *setup;
+}
+
+void SetRate(benchmark::State& state) {
+  state.counters["samples/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * kBatch,
+                         benchmark::Counter::kIsRate);
+}
+
+void BM_TrainStepModules(benchmark::State& state) {
+  Setup& s = Shared();
+  for (auto _ : state) s.Step(false);
+  SetRate(state);
+}
+BENCHMARK(BM_TrainStepModules)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_TrainStepFast(benchmark::State& state) {
+  Setup& s = Shared();
+  for (auto _ : state) s.Step(true);
+  SetRate(state);
+}
+BENCHMARK(BM_TrainStepFast)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The parts.
+void BM_Conv1BlockModules(benchmark::State& state) {
+  Setup& s = Shared();
+  torch::Tensor x =
+      torch::randn({kBatch * 64, 1, 44, 2}, torch::requires_grad());
+  for (auto _ : state) s.net->conv1->forward(x).sum().backward();
+  SetRate(state);
+}
+BENCHMARK(BM_Conv1BlockModules)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Conv1BlockFast(benchmark::State& state) {
+  Setup& s = Shared();
+  torch::Tensor x =
+      torch::randn({kBatch * 64, 1, 44, 2}, torch::requires_grad());
+  for (auto _ : state) OneChannelBlock1x1(*s.net->conv1, x).sum().backward();
+  SetRate(state);
+}
+BENCHMARK(BM_Conv1BlockFast)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Encoder1Modules(benchmark::State& state) {
+  Setup& s = Shared();
+  torch::Tensor x = torch::randn({kBatch * 64, 1, 48, 6});
+  for (auto _ : state) s.net->encoder1->forward(x).sum().backward();
+  SetRate(state);
+}
+BENCHMARK(BM_Encoder1Modules)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Encoder1Fast(benchmark::State& state) {
+  Setup& s = Shared();
+  torch::Tensor x = torch::randn({kBatch * 64, 1, 48, 6});
+  for (auto _ : state) OneChannelBlock5x5(*s.net->encoder1, x).sum().backward();
+  SetRate(state);
+}
+BENCHMARK(BM_Encoder1Fast)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ForwardKinematics(benchmark::State& state) {
+  Setup& s = Shared();
+  torch::Tensor r = s.t.rot6d.clone().requires_grad_();
+  for (auto _ : state) PositionsFromRot6d(r, s.t.mean_pose).sum().backward();
+  SetRate(state);
+}
+BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_MixtureKl(benchmark::State& state) {
+  Setup& s = Shared();
+  torch::Tensor z = torch::randn({kBatch, 352}, torch::requires_grad());
+  torch::Tensor var = torch::rand({kBatch, 352}) + 0.5;
+  for (auto _ : state) {
+    MixtureKl(z, z * 0.5, var, s.net->PriorMeans(), s.net->PriorVariances())
+        .backward();
+  }
+  SetRate(state);
+}
+BENCHMARK(BM_MixtureKl)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace mugl
+
+BENCHMARK_MAIN();

@@ -1,0 +1,140 @@
+// mugl-eval: MMD-A and MMD-S (the published metric's definition and
+// bandwidth sweep) of one or more checkpoints against held-out data, per
+// class and overall, with length statistics; a table on stdout or --json;
+// optional SVG charts (MMD per class, and a training run's loss curve).
+//
+//   mugl-eval --checkpoint runs/a/final.mugl --data d.heldout.h5
+//   mugl-eval --checkpoint A --checkpoint B --name published --name trained \
+//       --data d.heldout.h5 --json --svg-mmd mmd.svg
+//   mugl-eval --loss-log runs/a/train.jsonl --svg-loss loss.svg
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "CLI/CLI.hpp"
+#include "model/dataset.h"
+#include "model/eval.h"
+#include "model/eval_plots.h"
+#include "model/generator.h"
+
+namespace {
+
+int Fail(const std::string& what, const absl::Status& status) {
+  std::cerr << "mugl-eval: " << what << ": " << status.message() << "\n";
+  return 1;
+}
+
+bool WriteFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  return static_cast<bool>(out);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Evaluates MUGL checkpoints against held-out data: MMD-A, MMD-S and "
+      "lengths per class (see docs/training.md)."};
+  std::vector<std::string> checkpoints, names;
+  std::string data_path, svg_mmd, svg_mmd_s, svg_loss, loss_log;
+  bool json = false;
+  int threads = 2;
+  mugl::EvalOptions options;
+  app.add_option("--checkpoint,-c", checkpoints,
+                 "Checkpoint to evaluate (repeat for several)");
+  app.add_option("--name", names, "Display name of each checkpoint, in order");
+  app.add_option("--data", data_path, "Held-out data (HDF5)");
+  app.add_option("--seed", options.seed,
+                 "Seed of the generated motions (use another than the data's)")
+      ->capture_default_str();
+  app.add_option("--viewpoint", options.viewpoint, "Camera of the generations")
+      ->capture_default_str();
+  app.add_option("--max-per-class", options.max_per_class,
+                 "At most this many held-out samples per class (0: all)")
+      ->capture_default_str();
+  app.add_option("--classes", options.classes, "Only these classes")
+      ->delimiter(',');
+  app.add_option("--threads", threads, "Threads")->capture_default_str();
+  app.add_flag("--json", json, "JSON on stdout instead of the table");
+  app.add_option("--svg-mmd", svg_mmd, "Write an MMD-A-per-class chart here");
+  app.add_option("--svg-mmd-s", svg_mmd_s,
+                 "Write an MMD-S-per-class chart here");
+  app.add_option("--loss-log", loss_log, "A run's train.jsonl");
+  app.add_option("--svg-loss", svg_loss,
+                 "Write the loss curve of --loss-log here");
+  CLI11_PARSE(app, argc, argv);
+
+  if (!svg_loss.empty()) {
+    if (loss_log.empty()) {
+      return Fail("--svg-loss", absl::InvalidArgumentError("needs --loss-log"));
+    }
+    absl::StatusOr<std::string> svg = mugl::LossCurveSvg(loss_log);
+    if (!svg.ok()) return Fail(loss_log, svg.status());
+    if (!WriteFile(svg_loss, *svg)) {
+      return Fail(svg_loss, absl::InternalError("cannot write"));
+    }
+    std::cerr << "mugl-eval: wrote " << svg_loss << "\n";
+  }
+  if (checkpoints.empty()) {
+    if (svg_loss.empty()) {
+      return Fail("--checkpoint", absl::InvalidArgumentError("required"));
+    }
+    return 0;
+  }
+  if (data_path.empty()) {
+    return Fail("--data", absl::InvalidArgumentError("required"));
+  }
+  absl::StatusOr<mugl::MotionDataset> data = mugl::ReadMotionDataset(data_path);
+  if (!data.ok()) return Fail(data_path, data.status());
+
+  std::vector<mugl::EvalReport> reports;
+  nlohmann::json out = nlohmann::json::array();
+  for (size_t k = 0; k < checkpoints.size(); ++k) {
+    mugl::GeneratorOptions generator_options;
+    generator_options.num_threads = threads;
+    auto generator = mugl::Generator::Load(checkpoints[k], generator_options);
+    if (!generator.ok()) return Fail(checkpoints[k], generator.status());
+    absl::StatusOr<mugl::EvalReport> report =
+        mugl::Evaluate(**generator, *data, options);
+    if (!report.ok()) return Fail(checkpoints[k], report.status());
+    const std::string name = k < names.size() ? names[k] : checkpoints[k];
+    if (json) {
+      nlohmann::json j = mugl::EvalReportToJson(*report);
+      j["name"] = name;
+      j["checkpoint"] = checkpoints[k];
+      out.push_back(j);
+    } else {
+      std::cout << "== " << name << " (" << report->model_version << ")\n"
+                << mugl::EvalReportTable(*report) << "\n";
+    }
+    reports.push_back(*std::move(report));
+  }
+  if (json) {
+    std::cout << (checkpoints.size() == 1 ? out[0] : out).dump(2) << "\n";
+  } else if (reports.size() > 1) {
+    std::cout << "summary (mean+-std over classes):\n";
+    for (size_t k = 0; k < reports.size(); ++k) {
+      const std::string name = k < names.size() ? names[k] : checkpoints[k];
+      std::printf(
+          "  %-24s MMD-A %.4f+-%.4f  MMD-S %.4f+-%.4f  |length gap| "
+          "%.2f\n",
+          name.c_str(), reports[k].mmd_a_mean, reports[k].mmd_a_std,
+          reports[k].mmd_s_mean, reports[k].mmd_s_std, reports[k].length_gap);
+    }
+  }
+  std::vector<std::string> display;
+  for (size_t k = 0; k < checkpoints.size(); ++k) {
+    display.push_back(k < names.size() ? names[k] : checkpoints[k]);
+  }
+  if (!svg_mmd.empty() &&
+      !WriteFile(svg_mmd, mugl::MmdPerClassSvg(reports, display, false))) {
+    return Fail(svg_mmd, absl::InternalError("cannot write"));
+  }
+  if (!svg_mmd_s.empty() &&
+      !WriteFile(svg_mmd_s, mugl::MmdPerClassSvg(reports, display, true))) {
+    return Fail(svg_mmd_s, absl::InternalError("cannot write"));
+  }
+  return 0;
+}

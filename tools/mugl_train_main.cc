@@ -1,0 +1,190 @@
+// mugl-train: trains a MUGL checkpoint on an HDF5 data file with the
+// published recipe (every choice a flag, published values as defaults).
+//
+//   mugl-train --data data.train.h5 --out-dir runs/a --threads 2 --seed 1
+//   mugl-train --resume runs/a/stopped-e0003-s000120.mugl   # continue
+//   mugl-train --data d.h5 --init-checkpoint weights/mugl-official-199.mugl \
+//       --epochs 5 --out-dir runs/finetune
+//
+// Ctrl-C saves a checkpoint (with its .state sidecar) and exits; a second
+// Ctrl-C exits at once. See docs/training.md.
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "CLI/CLI.hpp"
+#include "model/train_options.h"
+#include "model/train_progress.h"
+#include "model/trainer.h"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+void OnSigint(int) {
+  g_stop.store(true);
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process
+}
+
+int TerminalWidth() {
+  struct winsize size;
+  if (ioctl(STDERR_FILENO, TIOCGWINSZ, &size) == 0 && size.ws_col > 0) {
+    return size.ws_col;
+  }
+  return 120;
+}
+
+// --resume's value, looked for before parsing so that the run's own options
+// become the defaults of every flag.
+std::string FindResume(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--resume") == 0 && i + 1 < argc) {
+      return argv[i + 1];
+    }
+    if (std::strncmp(argv[i], "--resume=", 9) == 0) return argv[i] + 9;
+  }
+  return "";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mugl::TrainOptions o;
+  const std::string resume = FindResume(argc, argv);
+  if (!resume.empty()) {
+    absl::StatusOr<mugl::TrainOptions> saved = mugl::ReadResumeOptions(resume);
+    if (!saved.ok()) {
+      std::cerr << "mugl-train: --resume: " << saved.status().message() << "\n";
+      return 1;
+    }
+    o = *saved;
+  }
+  CLI::App app{
+      "Trains a MUGL checkpoint (native format) on an HDF5 data file with the "
+      "published recipe. Defaults are the published values."};
+  bool quiet = false;
+  app.add_option("--data", o.data_path,
+                 "Training data, HDF5 in the published layout")
+      ->capture_default_str();
+  app.add_option("--out-dir", o.out_dir,
+                 "Folder for checkpoints and train.jsonl")
+      ->capture_default_str();
+  app.add_option("--init-checkpoint", o.init_checkpoint,
+                 "Fine-tune from this checkpoint (default: from scratch)");
+  app.add_option("--manifest-from", o.manifest_from,
+                 "Take classes, skeleton and viewpoints from this checkpoint");
+  app.add_option("--resume", o.resume,
+                 "Continue the run that wrote this checkpoint (needs its "
+                 ".state file); flags given override the run's own");
+  app.add_option("--model-version", o.model_version,
+                 "Version prefix; -e<epoch>-s<step> is appended")
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "Seed of init, order and noise")
+      ->capture_default_str();
+  app.add_option("--threads", o.threads, "CPU threads")->capture_default_str();
+  app.add_option("--epochs", o.epochs)->capture_default_str();
+  app.add_option("--batch-size", o.batch_size)->capture_default_str();
+  app.add_option("--lr", o.lr, "Adam learning rate")->capture_default_str();
+  app.add_option("--weight-decay", o.weight_decay, "Adam L2 weight decay")
+      ->capture_default_str();
+  app.add_option("--beta1", o.beta1)->capture_default_str();
+  app.add_option("--beta2", o.beta2)->capture_default_str();
+  app.add_option("--adam-eps", o.adam_eps)->capture_default_str();
+  app.add_option("--lr-decay-after", o.lr_decay_after,
+                 "The step schedule steps after each epoch e > this (0-based)")
+      ->capture_default_str();
+  app.add_option("--lr-step", o.lr_step, "Scheduler steps per decay")
+      ->capture_default_str();
+  app.add_option("--lr-gamma", o.lr_gamma, "Decay factor")
+      ->capture_default_str();
+  app.add_option("--kl-start", o.kl_start)->capture_default_str();
+  app.add_option("--kl-max", o.kl_stop, "Cyclical KL weight's top")
+      ->capture_default_str();
+  app.add_option("--kl-cycles", o.kl_cycles, "KL cycles per epoch")
+      ->capture_default_str();
+  app.add_option("--kl-ratio", o.kl_ratio,
+                 "Fraction of each cycle over which the KL weight rises")
+      ->capture_default_str();
+  app.add_option("--w-local", o.w_local, "Weight of (3d + w6d*6d + wleg*leg)")
+      ->capture_default_str();
+  app.add_option("--w-6d", o.w_6d)->capture_default_str();
+  app.add_option("--w-leg", o.w_leg)->capture_default_str();
+  app.add_option("--w-root", o.w_root)->capture_default_str();
+  app.add_option("--w-seq", o.w_seq)->capture_default_str();
+  app.add_option("--leg-classes", o.leg_classes, "Classes of the leg loss")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--leg-joints", o.leg_joints,
+                 "Joints (of each person) of the leg loss")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--balance", o.balance,
+                 "oversample (every class as often as the largest) or none")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"oversample", "none"}));
+  app.add_option("--z-pre-scale", o.z_pre_scale,
+                 "From scratch: z_pre = N(0, 1) * this")
+      ->capture_default_str();
+  app.add_option("--forward", o.forward,
+                 "fast (training-speed one-channel blocks) or modules")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"fast", "modules"}));
+  app.add_option("--save-every", o.save_every,
+                 "Epochs between checkpoints (0: only at the end)")
+      ->capture_default_str();
+  app.add_option("--max-steps", o.max_steps,
+                 "Stop and save after this many steps (-1: no limit)")
+      ->capture_default_str();
+  app.add_flag("--quiet", quiet, "No progress output");
+  CLI11_PARSE(app, argc, argv);
+
+  absl::StatusOr<std::unique_ptr<mugl::Trainer>> trainer =
+      mugl::Trainer::Create(o);
+  if (!trainer.ok()) {
+    std::cerr << "mugl-train: " << trainer.status().message() << "\n";
+    return 1;
+  }
+  std::signal(SIGINT, OnSigint);
+  const bool tty = isatty(STDERR_FILENO) && !quiet;
+  std::cerr << "mugl-train: " << (*trainer)->data_size() << " samples, "
+            << o.threads << " threads, writing to " << o.out_dir << "\n";
+  auto last_print = std::chrono::steady_clock::now();
+  auto on_step = [&](const mugl::StepReport& r) {
+    if (quiet) return;
+    const auto now = std::chrono::steady_clock::now();
+    const bool epoch_end = r.step == r.steps_per_epoch;
+    if (tty) {
+      if (epoch_end || now - last_print > std::chrono::milliseconds(200)) {
+        std::cerr << "\r\033[K" << mugl::FormatProgress(r, TerminalWidth())
+                  << (epoch_end ? "\n" : "") << std::flush;
+        last_print = now;
+      }
+    } else if (epoch_end) {
+      std::cerr << mugl::FormatProgress(r, 0) << "\n";
+    }
+  };
+  absl::StatusOr<mugl::TrainSummary> summary =
+      (*trainer)->Run(&g_stop, on_step);
+  if (tty) std::cerr << "\n";
+  if (!summary.ok()) {
+    std::cerr << "mugl-train: " << summary.status().message() << "\n";
+    return 1;
+  }
+  std::cout << summary->last_checkpoint << "\n";
+  std::cerr << "mugl-train: " << (summary->stopped_early ? "stopped" : "done")
+            << " after " << summary->epochs_done << " epochs, "
+            << summary->global_step << " steps ("
+            << static_cast<int>(summary->samples_per_second)
+            << " samples/s); checkpoint " << summary->last_checkpoint << "\n";
+  if (summary->stopped_early) {
+    std::cerr << "mugl-train: continue with --resume "
+              << summary->last_checkpoint << "\n";
+  }
+  return 0;
+}
