@@ -12,7 +12,7 @@ target_compile_options(mugl_server PRIVATE -Wall -Wextra -Wno-unused-parameter
 target_link_libraries(mugl_server PUBLIC
   mugl_proto mugl_model
   gRPC::grpc++ gRPC::grpc++_reflection
-  prometheus-cpp::core prometheus-cpp::pull
+  prometheus-cpp::core
   absl::status absl::statusor absl::strings absl::str_format absl::time
   absl::synchronization absl::flat_hash_map absl::random_random
   Threads::Threads)

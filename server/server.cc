@@ -2,7 +2,6 @@
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
-#include <prometheus/exposer.h>
 
 #include <exception>
 #include <utility>
@@ -14,6 +13,7 @@
 #include "server/health_state.h"
 #include "server/log.h"
 #include "server/metrics.h"
+#include "server/metrics_http_server.h"
 #include "server/motion_service.h"
 #include "server/tls_credentials.h"
 
@@ -121,17 +121,12 @@ absl::Status MuglServer::Init() {
   }
 
   if (!options_.metrics_address.empty()) {
-    try {
-      exposer_ =
-          std::make_unique<prometheus::Exposer>(options_.metrics_address);
-      exposer_->RegisterCollectable(metrics_->registry());
-      const std::vector<int> ports = exposer_->GetListeningPorts();
-      metrics_port_ = ports.empty() ? -1 : ports.front();
-    } catch (const std::exception& e) {
-      return absl::UnavailableError(absl::StrCat("metrics: cannot listen on \"",
-                                                 options_.metrics_address,
-                                                 "\": ", e.what()));
-    }
+    absl::StatusOr<std::unique_ptr<MetricsHttpServer>> metrics_http =
+        MetricsHttpServer::Start(options_.metrics_address,
+                                 metrics_->registry());
+    if (!metrics_http.ok()) return metrics_http.status();
+    metrics_http_ = std::move(*metrics_http);
+    metrics_port_ = metrics_http_->port();
   }
 
   LogEvent(LogLevel::kInfo, "server_started",
@@ -178,7 +173,7 @@ bool MuglServer::Shutdown(absl::Duration drain_timeout) {
   if (scheduler_) scheduler_->Stop();
   if (server_) server_->Wait();
   if (admin_server_) admin_server_->Wait();
-  exposer_.reset();
+  metrics_http_.reset();
   LogEvent(LogLevel::kInfo, "shutdown_finished",
            {{"drained", drained_},
             {"active_generate_calls", admission_ ? admission_->active() : 0},

@@ -21,15 +21,12 @@
 #include "server/request_validation.h"
 #include "server/scheduler.h"
 
-namespace prometheus {
-class Exposer;
-}
-
 namespace mugl::server {
 
 class AdminService;
 class CallAdmission;
 class HealthState;
+class MetricsHttpServer;
 class MotionService;
 class ServerMetrics;
 
@@ -100,7 +97,7 @@ class MuglServer {
   std::unique_ptr<AdminService> admin_service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<grpc::Server> admin_server_;
-  std::unique_ptr<prometheus::Exposer> exposer_;
+  std::unique_ptr<MetricsHttpServer> metrics_http_;
   int port_ = 0;
   int admin_port_ = 0;
   int metrics_port_ = -1;

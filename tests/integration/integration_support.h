@@ -1,0 +1,69 @@
+// Helpers for integration tests: start a real MuglServer in-process on
+// 127.0.0.1 port 0 (all three ports), talk to it with gRPC stubs, scrape its
+// /metrics over plain HTTP with a tiny socket client, and compare streamed
+// motions with the generator's. Thread-compatible; each helper is
+// thread-safe on its own arguments.
+#ifndef MUGL_TESTS_INTEGRATION_INTEGRATION_SUPPORT_H_
+#define MUGL_TESTS_INTEGRATION_INTEGRATION_SUPPORT_H_
+
+#include <grpcpp/grpcpp.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "model/motion.h"
+#include "mugl/v1/admin.grpc.pb.h"
+#include "mugl/v1/motion.grpc.pb.h"
+#include "server/server.h"
+
+namespace mugl::testing {
+
+// Options for a test server: every address on 127.0.0.1 port 0, a quick
+// warm-up, and `checkpoint` (may be empty) loaded at start.
+server::ServerOptions TestServerOptions(const std::string& checkpoint);
+
+// Starts the server, failing the test (and returning null) on error.
+std::unique_ptr<server::MuglServer> StartServer(server::ServerOptions options);
+
+std::shared_ptr<grpc::Channel> Connect(int port);
+
+// The outcome of one Generate call read to its end.
+struct StreamResult {
+  grpc::Status status;
+  std::vector<v1::Motion> motions;
+};
+
+// Calls Generate and reads every motion. `timeout` zero: no deadline.
+StreamResult Generate(v1::MotionGenerator::Stub& stub,
+                      const v1::GenerateRequest& request,
+                      absl::Duration timeout = absl::ZeroDuration());
+
+// A request for `count` motions of class `class_id` with `seed`.
+v1::GenerateRequest MakeRequest(int class_id, int count, uint64_t seed);
+
+// Admin calls with an optional bearer token.
+grpc::Status LoadCheckpoint(v1::ModelAdmin::Stub& stub, const std::string& path,
+                            const std::string& token = "",
+                            v1::ModelInfo* info = nullptr);
+
+// HTTP GET http://127.0.0.1:<port><path>; the body of a 200 response.
+absl::StatusOr<std::string> HttpGet(int port, const std::string& path);
+
+// The value of the sample `name{labels}` (labels as written by prometheus,
+// e.g. `code="OK",method="Generate"`; in the exposition's label order, may be
+// a subset given as comma-separated `key="value"` pairs) in a scrape; -1 if
+// absent.
+double SampleValue(const std::string& scrape, const std::string& name,
+                   const std::vector<std::string>& labels = {});
+
+// Expects a streamed motion to equal the generator's, field by field, arrays
+// within `tolerance`.
+void ExpectMotionEquals(const v1::Motion& streamed, const Motion& expected,
+                        double tolerance = 1e-5);
+
+}  // namespace mugl::testing
+
+#endif  // MUGL_TESTS_INTEGRATION_INTEGRATION_SUPPORT_H_
