@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "model/kinematics.h"
-#include "model/kinematics_torch.h"
 #include "model/rotation_torch.h"
+#include "model/train_kinematics.h"
 
 namespace mugl {
 namespace {
@@ -22,18 +22,13 @@ torch::Tensor PositionsFromRot6d(const torch::Tensor& rot6d,
                                  const torch::Tensor& mean_pose) {
   const int64_t b = rot6d.size(0), t = rot6d.size(1);
   const std::vector<int> parents(kMuglParents, kMuglParents + kMuglNumJoints);
-  std::vector<torch::Tensor> people;
-  for (int p = 0; p < 2; ++p) {
-    torch::Tensor rotmats = Rot6dToRotmatTorch(
-        rot6d.slice(2, p * 144, (p + 1) * 144).reshape({b * t, kJoints, 6}));
-    torch::Tensor rest = mean_pose.slice(1, p * 72, (p + 1) * 72)
-                             .reshape({b, 1, kJoints, 3})
-                             .expand({b, t, kJoints, 3})
-                             .reshape({b * t, kJoints, 3});
-    people.push_back(
-        ForwardKinematicsTorch(rotmats, rest, parents).reshape({b, t, 72}));
-  }
-  return torch::cat(people, 2);
+  // Both people at once: (B, T, 2, 24) frames of joints.
+  torch::Tensor rotmats =
+      Rot6dToRotmatTorch(rot6d.reshape({b * t * 2, kJoints, 6}));
+  torch::Tensor rest = mean_pose.reshape({b, 1, 2, kJoints, 3})
+                           .expand({b, t, 2, kJoints, 3})
+                           .reshape({b * t * 2, kJoints, 3});
+  return FastForwardKinematics(rotmats, rest, parents).reshape({b, t, 144});
 }
 
 torch::Tensor LogNormal(const torch::Tensor& z, const torch::Tensor& mean,
@@ -48,12 +43,21 @@ torch::Tensor MixtureKl(const torch::Tensor& z, const torch::Tensor& mean,
                         const torch::Tensor& prior_means,
                         const torch::Tensor& prior_vars) {
   torch::Tensor log_q = LogNormal(z, mean, var);  // (B)
-  // (B, K): each sample under each component.
-  torch::Tensor log_components = LogNormal(
-      z.unsqueeze(1), prior_means.unsqueeze(0), prior_vars.unsqueeze(0));
+  // log N(z; m_k, v_k) for every sample and component, (B, K), expanded as
+  // sum(z^2 / v_k) - 2 sum(z m_k / v_k) + sum(m_k^2 / v_k) so that it is
+  // three small matrix products; in double, since the three sums cancel.
+  const torch::Tensor zd = z.to(torch::kFloat64);
+  const torch::Tensor inv = prior_vars.to(torch::kFloat64).reciprocal();
+  const torch::Tensor md = prior_means.to(torch::kFloat64);
+  const double constant = -0.5 * z.size(-1) * std::log(2.0 * M_PI);
+  torch::Tensor quadratic = torch::mm(zd * zd, inv.t()) -
+                            2.0 * torch::mm(zd, (md * inv).t()) +
+                            (md * md * inv).sum(1).unsqueeze(0);
+  torch::Tensor log_components =
+      constant + 0.5 * inv.log().sum(1).unsqueeze(0) - 0.5 * quadratic;
   torch::Tensor log_p = torch::logsumexp(log_components, 1) -
                         std::log(static_cast<double>(prior_means.size(0)));
-  return (log_q - log_p).mean();
+  return (log_q - log_p.to(z.scalar_type())).mean();
 }
 
 LossTerms MuglLoss(const torch::Tensor& rot6d, const torch::Tensor& root,

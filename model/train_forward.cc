@@ -30,13 +30,22 @@ torch::Tensor OneChannelBlock1x1(BasicBlockImpl& b, const torch::Tensor& x) {
 }
 
 torch::Tensor OneChannelBlock5x5(BasicBlockImpl& b, const torch::Tensor& x) {
-  // conv1 and shortcut.conv read the same image: one two-output convolution.
+  const int64_t m = x.size(0), h = x.size(2), w = x.size(3);
+  const int64_t k = b.conv1->weight.size(2);
+  const int64_t oh = h - k + 1, ow = w - k + 1;
+  // conv1 and shortcut.conv read the same images: one two-output
+  // convolution. The M images are stacked into one tall image, so it is a
+  // single large convolution; output rows that straddle two images are
+  // dropped.
   torch::Tensor weight =
       torch::cat({b.conv1->weight, b.shortcut->conv->weight}, 0);
   torch::Tensor bias = torch::cat({b.conv1->bias, b.shortcut->conv->bias}, 0);
-  torch::Tensor both = torch::conv2d(x, weight, bias);  // (M, 2, 44, 2)
-  torch::Tensor first = both.slice(1, 0, 1);
-  torch::Tensor skip = both.slice(1, 1, 2);
+  torch::Tensor tall = torch::conv2d(x.reshape({1, 1, m * h, w}), weight,
+                                     bias);  // (1, 2, M*H - k + 1, ow)
+  tall = torch::constant_pad_nd(tall, {0, 0, 0, k - 1});
+  torch::Tensor both = tall.view({2, m, h, ow}).slice(2, 0, oh);
+  torch::Tensor first = both.select(0, 0).unsqueeze(1);  // (M, 1, oh, ow)
+  torch::Tensor skip = both.select(0, 1).unsqueeze(1);
   torch::Tensor y = torch::silu(Norm(*b.bn1, first));
   y = torch::silu(Norm(*b.bn2, Scale(*b.conv2, y)));
   y = y + Norm(*b.shortcut->bn, skip);

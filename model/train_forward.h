@@ -5,9 +5,10 @@
 //   conv1     BasicBlock(1, 1, 1) on every frame's 44 x 2 plane: each 1 x 1
 //             one-channel convolution is x * w + b, element-wise;
 //   encoder1  BasicBlock(1, 1, 5) on every frame's 48 x 6 image: its two
-//             5 x 5 convolutions (conv1 and shortcut.conv) share one
-//             two-output convolution of the data, whose input needs no
-//             gradient; the 1 x 1 conv2 is element-wise.
+//             5 x 5 convolutions (conv1 and shortcut.conv) are one
+//             two-output convolution over all frames stacked into one tall
+//             image (rows straddling two frames are dropped); its input is
+//             the data, which needs no gradient; conv2 is element-wise.
 // BatchNorm runs as torch's own batch_norm with the module's parameters and
 // buffers: in training mode it normalises with batch statistics and updates
 // running_mean, running_var (unbiased) and num_batches_tracked exactly as

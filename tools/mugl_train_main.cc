@@ -8,12 +8,18 @@
 //
 // Ctrl-C saves a checkpoint (with its .state sidecar) and exits; a second
 // Ctrl-C exits at once. See docs/training.md.
+//
+// OpenMP threads that spin while waiting ruin throughput on a shared
+// machine (a descheduled thread keeps the others spinning), so unless
+// OMP_WAIT_POLICY is set the tool re-executes itself once with
+// OMP_WAIT_POLICY=PASSIVE (libgomp reads it only at start-up).
 #include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -55,6 +61,10 @@ std::string FindResume(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
+    setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    execv("/proc/self/exe", argv);  // returns only on failure: go on
+  }
   mugl::TrainOptions o;
   const std::string resume = FindResume(argc, argv);
   if (!resume.empty()) {
