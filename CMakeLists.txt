@@ -11,6 +11,10 @@ endif()
 option(MUGL_FUZZ "Build the libFuzzer targets in fuzz/ (clang)" OFF)
 set(MUGL_SANITIZE "" CACHE STRING
     "Sanitizers to build with, e.g. address,undefined or thread (empty: none)")
+if(MUGL_FUZZ)
+  # Coverage instrumentation for the libraries the fuzzers drive.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(MUGL_SANITIZE)
   add_compile_options(-fsanitize=${MUGL_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${MUGL_SANITIZE})
