@@ -1,0 +1,186 @@
+// The mugl-server binary as a subprocess on 127.0.0.1 port 0: --help, and
+// SIGTERM mid-stream (the stream completes, new calls are refused, the
+// process exits 0), with a bounded wait and a kill of only the process the
+// test started.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "absl/time/clock.h"
+#include "gtest/gtest.h"
+#include "tests/integration/integration_support.h"
+#include "tests/server/test_checkpoints.h"
+
+namespace mugl::testing {
+namespace {
+
+const char kServerBinary[] = MUGL_BINARY_DIR "/server/mugl-server";
+
+// A child process with its stdout on a pipe.
+class ServerProcess {
+ public:
+  explicit ServerProcess(const std::vector<std::string>& args) {
+    int out[2];
+    if (::pipe(out) != 0) return;
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::dup2(out[1], STDOUT_FILENO);
+      ::close(out[0]);
+      ::close(out[1]);
+      std::vector<char*> argv;
+      argv.push_back(const_cast<char*>(kServerBinary));
+      for (const std::string& a : args)
+        argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      ::execv(kServerBinary, argv.data());
+      ::_exit(127);
+    }
+    ::close(out[1]);
+    stdout_ = ::fdopen(out[0], "r");
+  }
+
+  ~ServerProcess() {
+    if (pid_ > 0 && !exited_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+    if (stdout_ != nullptr) std::fclose(stdout_);
+  }
+
+  // The next line of the child's stdout ("" at end of file).
+  std::string ReadLine() {
+    char buffer[4096];
+    if (stdout_ == nullptr ||
+        std::fgets(buffer, sizeof(buffer), stdout_) == nullptr) {
+      return "";
+    }
+    return buffer;
+  }
+
+  // Waits up to `timeout` for the child to exit; its exit code, or -1 on
+  // timeout or death by signal.
+  int Wait(absl::Duration timeout) {
+    const absl::Time until = absl::Now() + timeout;
+    while (absl::Now() < until) {
+      int status = 0;
+      const pid_t done = ::waitpid(pid_, &status, WNOHANG);
+      if (done == pid_) {
+        exited_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      absl::SleepFor(absl::Milliseconds(20));
+    }
+    return -1;
+  }
+
+  void Signal(int signal) { ::kill(pid_, signal); }
+  pid_t pid() const { return pid_; }
+
+ private:
+  pid_t pid_ = -1;
+  FILE* stdout_ = nullptr;
+  bool exited_ = false;
+};
+
+// "mugl-server listening port=1 admin_port=2 metrics_port=3" -> value.
+int PortFrom(const std::string& line, const std::string& key) {
+  for (absl::string_view part : absl::StrSplit(line, ' ')) {
+    if (absl::StartsWith(part, key + "=")) {
+      int port = 0;
+      if (absl::SimpleAtoi(absl::StripSuffix(part.substr(key.size() + 1), "\n"),
+                           &port)) {
+        return port;
+      }
+    }
+  }
+  return 0;
+}
+
+TEST(ShutdownTest, HelpDocumentsTheFlags) {
+  FILE* help =
+      ::popen(absl::StrCat(kServerBinary, " --help 2>&1").c_str(), "r");
+  ASSERT_NE(help, nullptr);
+  std::string text;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof(buffer), help) != nullptr) text += buffer;
+  ::pclose(help);
+  for (const char* flag :
+       {"--address", "--admin_address", "--metrics_port", "--checkpoint",
+        "--checkpoint_dir", "--admin_token", "--admin_token_file", "--tls_cert",
+        "--tls_key", "--max_count", "--max_batch_size", "--max_batch_delay_us",
+        "--max_queued_motions", "--max_receive_message_bytes",
+        "--max_connection_age_s", "--drain_timeout_s", "--model_threads"}) {
+    EXPECT_TRUE(absl::StrContains(text, std::string(flag) + " ("))
+        << flag << " missing from --help";
+  }
+}
+
+TEST(ShutdownTest, SigtermMidStreamFinishesTheStreamAndExitsZero) {
+  absl::StatusOr<std::string> path = RandomCheckpointFile("shutdown-v1", 71);
+  ASSERT_TRUE(path.ok());
+  ServerProcess server({"--address=127.0.0.1:0", "--admin_address=127.0.0.1:0",
+                        "--metrics_host=127.0.0.1", "--metrics_port=0",
+                        "--checkpoint=" + *path, "--drain_timeout_s=30",
+                        "--model_threads=1"});
+  ASSERT_GT(server.pid(), 0);
+  const std::string line = server.ReadLine();
+  ASSERT_TRUE(absl::StartsWith(line, "mugl-server listening")) << line;
+  const int port = PortFrom(line, "port");
+  ASSERT_GT(port, 0) << line;
+
+  auto stub = v1::MotionGenerator::NewStub(Connect(port));
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::seconds(60));
+  v1::GenerateRequest request = MakeRequest(19, 64, 3);
+  request.set_include_rotations(true);
+  auto reader = stub->Generate(&context, request);
+  v1::Motion motion;
+  ASSERT_TRUE(reader->Read(&motion));
+  int received = 1;
+
+  server.Signal(SIGTERM);
+  // While draining, new calls are refused (or the port is already closed).
+  absl::SleepFor(absl::Milliseconds(200));
+  StreamResult refused =
+      Generate(*stub, MakeRequest(0, 1, 1), absl::Seconds(5));
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::UNAVAILABLE);
+
+  while (reader->Read(&motion)) {
+    EXPECT_EQ(motion.index(), received);
+    ++received;
+  }
+  const grpc::Status status = reader->Finish();
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(received, 64);
+  EXPECT_EQ(server.Wait(absl::Seconds(30)), 0);
+}
+
+TEST(ShutdownTest, SigintWithoutCallsExitsZero) {
+  ServerProcess server({"--address=127.0.0.1:0", "--admin_address=127.0.0.1:0",
+                        "--metrics_port=-1"});
+  const std::string line = server.ReadLine();
+  ASSERT_TRUE(absl::StartsWith(line, "mugl-server listening")) << line;
+  EXPECT_EQ(PortFrom(line, "metrics_port"), -1);
+  server.Signal(SIGINT);
+  EXPECT_EQ(server.Wait(absl::Seconds(30)), 0);
+}
+
+TEST(ShutdownTest, BadFlagsExitNonZero) {
+  ServerProcess server({"--address=127.0.0.1:0", "--admin_address=127.0.0.1:0",
+                        "--metrics_port=-1", "--checkpoint=/nonexistent.mugl"});
+  EXPECT_EQ(server.ReadLine(), "");
+  EXPECT_EQ(server.Wait(absl::Seconds(30)), 2);
+}
+
+}  // namespace
+}  // namespace mugl::testing
