@@ -37,6 +37,11 @@ mugl_add_test(model/importer_test mugl_model)
 mugl_add_test(model/random_checkpoint_test mugl_model)
 mugl_add_test(model/worker_pool_test mugl_model)
 mugl_add_test(model/class_lookup_test mugl_names)
+mugl_add_test(model/dataset_test mugl_training)
+mugl_add_test(model/train_schedule_test mugl_training)
+mugl_add_test(model/train_forward_test mugl_training)
+mugl_add_test(model/mmd_test mugl_training)
+mugl_add_test(model/trainer_test mugl_training)
 mugl_add_test(fuzz/regression_test mugl_checkpoint)
 
 # Tests of the other folders register themselves in their own files.
