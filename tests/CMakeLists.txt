@@ -45,7 +45,7 @@ mugl_add_test(model/trainer_test mugl_training)
 mugl_add_test(fuzz/regression_test mugl_checkpoint)
 
 # Tests of the other folders register themselves in their own files.
-foreach(part server integration client tools)
+foreach(part server integration client tools deploy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/tests.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${part}/tests.cmake)
   endif()

@@ -1,0 +1,162 @@
+# mugl-serve on one Docker host: N mugl-server replicas behind nginx (gRPC,
+# balanced per call), Prometheus scraping every replica, Grafana with the
+# mugl dashboard. From the repository root:
+#
+#   scripts/fetch-weights                    # optional: bakes the weights in
+#   docker compose -f deploy/compose/compose.yaml up -d --build
+#   build/client/cli/mugl-client --target 127.0.0.1:50051 generate \
+#       --class "hand waving" --count 4 --seed 7 --out out/
+#   docker compose -f deploy/compose/compose.yaml up -d --scale mugl=5
+#
+# Ports on the host (loopback only; change the addresses to publish):
+#   50051  gRPC through nginx      9090  Prometheus      3000  Grafana
+# The replicas' admin service stays on each container's loopback:
+#   docker compose -f deploy/compose/compose.yaml exec --index 1 mugl \
+#       mugl-client load-checkpoint /models/new.mugl
+# deploy/README.md explains the rest (rolling out a checkpoint, scaling).
+name: mugl
+
+x-logging: &logging
+  driver: json-file
+  options:
+    max-size: "10m"
+    max-file: "3"
+
+services:
+  mugl:
+    build:
+      context: ../..
+      dockerfile: deploy/docker/Dockerfile
+    # Flags as in the image's CMD, spelled out here to show them; the
+    # weights come from the image or, when MUGL_MODELS is set, from that
+    # host folder.
+    command:
+      - --checkpoint=/models/mugl-official-199.mugl
+      - --checkpoint_dir=/models
+      - --address=0.0.0.0:50051
+      - --admin_address=127.0.0.1:50052
+      - --metrics_host=0.0.0.0
+      - --metrics_port=9464
+      - --drain_timeout_s=30
+      - --max_connection_age_s=300
+      - --model_threads=${MUGL_MODEL_THREADS:-2}
+    volumes:
+      - type: bind
+        source: ${MUGL_MODELS:-../../weights}
+        target: /models
+        read_only: true
+    deploy:
+      replicas: ${MUGL_REPLICAS:-3}
+      resources:
+        limits:
+          cpus: "2"
+          memory: 2g
+        reservations:
+          cpus: "1"
+          memory: 1g
+    # More than --drain_timeout_s, so `docker compose stop` lets admitted
+    # calls finish before the SIGKILL.
+    stop_signal: SIGTERM
+    stop_grace_period: 40s
+    healthcheck:
+      test: ["CMD-SHELL", "mugl-client health --target 127.0.0.1:50051 --deadline 4 || exit 1"]
+      interval: 10s
+      timeout: 5s
+      retries: 3
+      start_period: 60s
+    read_only: true
+    tmpfs:
+      - /tmp
+    security_opt:
+      - no-new-privileges:true
+    cap_drop:
+      - ALL
+    restart: unless-stopped
+    logging: *logging
+    networks:
+      - backend
+
+  nginx:
+    # 1.27.3 or later: "server ... resolve" re-resolves the replicas' name,
+    # so `--scale` takes effect without restarting nginx.
+    image: nginx:1.28-bookworm
+    depends_on:
+      mugl:
+        condition: service_healthy
+    environment:
+      MUGL_LISTEN: "8080"
+      MUGL_UPSTREAM_SERVERS: "server mugl:50051 resolve max_fails=1 fail_timeout=5s;"
+      # Docker's embedded DNS; short validity so scaled replicas join soon.
+      MUGL_RESOLVER: "resolver 127.0.0.11 valid=5s ipv6=off;"
+    volumes:
+      - type: bind
+        source: ../nginx/mugl.conf.template
+        target: /etc/nginx/templates/mugl.conf.template
+        read_only: true
+    ports:
+      - "127.0.0.1:50051:8080"
+    healthcheck:
+      test: ["CMD-SHELL", "nginx -t -q || exit 1"]
+      interval: 30s
+      timeout: 5s
+      retries: 3
+    restart: unless-stopped
+    logging: *logging
+    networks:
+      - backend
+
+  prometheus:
+    image: prom/prometheus:v2.55.1
+    command:
+      - --config.file=/etc/prometheus/prometheus.yml
+      - --storage.tsdb.path=/prometheus
+      - --storage.tsdb.retention.time=7d
+    volumes:
+      - type: bind
+        source: ../prometheus/prometheus.yml
+        target: /etc/prometheus/prometheus.yml
+        read_only: true
+      - type: volume
+        source: prometheus-data
+        target: /prometheus
+    ports:
+      - "127.0.0.1:9090:9090"
+    restart: unless-stopped
+    logging: *logging
+    networks:
+      - backend
+
+  grafana:
+    image: grafana/grafana:11.3.1
+    depends_on:
+      - prometheus
+    environment:
+      GF_SECURITY_ADMIN_USER: admin
+      GF_SECURITY_ADMIN_PASSWORD: ${GRAFANA_ADMIN_PASSWORD:-change-me}
+      GF_USERS_ALLOW_SIGN_UP: "false"
+      GF_DASHBOARDS_DEFAULT_HOME_DASHBOARD_PATH: /etc/grafana/dashboards/mugl.json
+    volumes:
+      - type: bind
+        source: ../grafana/provisioning
+        target: /etc/grafana/provisioning
+        read_only: true
+      - type: bind
+        source: ../grafana/dashboards
+        target: /etc/grafana/dashboards
+        read_only: true
+      - type: volume
+        source: grafana-data
+        target: /var/lib/grafana
+    ports:
+      - "127.0.0.1:3000:3000"
+    restart: unless-stopped
+    logging: *logging
+    networks:
+      - backend
+
+networks:
+  backend: {}
+
+volumes:
+  prometheus-data: {}
+  grafana-data: {}

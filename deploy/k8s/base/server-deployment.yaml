@@ -1,0 +1,137 @@
+# mugl-server pods. Numbers that belong together:
+#   --drain_timeout_s=30 + preStop 5 s + 10 s margin = terminationGracePeriodSeconds 45
+#   --model_threads=2 = requests.cpu 2 (the model's BLAS threads)
+#   memory: from the measured RSS (deploy/README.md, "Sizing")
+apiVersion: apps/v1
+kind: Deployment
+metadata:
+  name: mugl-server
+  labels:
+    app.kubernetes.io/name: mugl-server
+    app.kubernetes.io/component: server
+spec:
+  # The HPA owns the count once it runs; this is the first rollout's.
+  replicas: 2
+  revisionHistoryLimit: 5
+  selector:
+    matchLabels:
+      app.kubernetes.io/name: mugl-server
+  strategy:
+    type: RollingUpdate
+    rollingUpdate:
+      # A new pod is ready (model loaded and warmed up) before an old one
+      # starts draining.
+      maxSurge: 1
+      maxUnavailable: 0
+  template:
+    metadata:
+      labels:
+        app.kubernetes.io/name: mugl-server
+        app.kubernetes.io/component: server
+      annotations:
+        prometheus.io/scrape: "true"
+        prometheus.io/port: "9464"
+        prometheus.io/path: /metrics
+    spec:
+      automountServiceAccountToken: false
+      terminationGracePeriodSeconds: 45
+      securityContext:
+        runAsNonRoot: true
+        runAsUser: 10001
+        runAsGroup: 10001
+        fsGroup: 10001
+        seccompProfile:
+          type: RuntimeDefault
+      topologySpreadConstraints:
+        - maxSkew: 1
+          topologyKey: kubernetes.io/hostname
+          whenUnsatisfiable: ScheduleAnyway
+          labelSelector:
+            matchLabels:
+              app.kubernetes.io/name: mugl-server
+      containers:
+        - name: mugl-server
+          image: mugl-serve:dev
+          imagePullPolicy: IfNotPresent
+          args:
+            - --checkpoint=/models/mugl-official-199.mugl
+            - --checkpoint_dir=/models
+            - --address=0.0.0.0:50051
+            # Loopback only: not reachable from the network at all.
+            - --admin_address=127.0.0.1:50052
+            - --metrics_host=0.0.0.0
+            - --metrics_port=9464
+            - --drain_timeout_s=30
+            # Clients connected straight to pods (headless Service) close
+            # their connection every 5 minutes, re-resolve and rebalance
+            # onto new pods.
+            - --max_connection_age_s=300
+            - --max_connection_age_grace_s=30
+            - --model_threads=2
+          ports:
+            - name: grpc
+              containerPort: 50051
+              protocol: TCP
+            - name: metrics
+              containerPort: 9464
+              protocol: TCP
+          # Native gRPC probes (grpc.health.v1): SERVING once the checkpoint
+          # is loaded and warmed up, NOT_SERVING before that and from the
+          # start of the drain on.
+          startupProbe:
+            grpc:
+              port: 50051
+              service: mugl.v1.MotionGenerator
+            periodSeconds: 2
+            timeoutSeconds: 2
+            # Up to 2 minutes to read, verify and warm up the checkpoint.
+            failureThreshold: 60
+          readinessProbe:
+            grpc:
+              port: 50051
+              service: mugl.v1.MotionGenerator
+            periodSeconds: 5
+            timeoutSeconds: 2
+            successThreshold: 1
+            failureThreshold: 1
+          livenessProbe:
+            grpc:
+              port: 50051
+            periodSeconds: 10
+            timeoutSeconds: 5
+            # 60 s of failures before a restart: longer than a whole drain
+            # (terminationGracePeriodSeconds), so a draining pod is never
+            # restarted, and a busy one is not either.
+            failureThreshold: 6
+          lifecycle:
+            preStop:
+              # The pod is already out of the Service's endpoints; this lets
+              # every gateway and client resolver see it before the server
+              # stops admitting calls (then SIGTERM: drain up to 30 s).
+              exec:
+                command: ["sleep", "5"]
+          resources:
+            requests:
+              cpu: "2"
+              memory: 1536Mi
+            limits:
+              memory: 2Gi
+          securityContext:
+            allowPrivilegeEscalation: false
+            readOnlyRootFilesystem: true
+            capabilities:
+              drop: ["ALL"]
+          volumeMounts:
+            - name: checkpoints
+              mountPath: /models
+              readOnly: true
+            - name: tmp
+              mountPath: /tmp
+      volumes:
+        - name: checkpoints
+          persistentVolumeClaim:
+            claimName: mugl-checkpoints
+            readOnly: true
+        - name: tmp
+          emptyDir:
+            sizeLimit: 64Mi

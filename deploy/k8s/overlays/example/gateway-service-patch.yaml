@@ -1,0 +1,8 @@
+# Clients outside the cluster reach the gateway (gRPC only; the admin service
+# is on each pod's loopback and has no Service port anywhere).
+apiVersion: v1
+kind: Service
+metadata:
+  name: mugl
+spec:
+  type: LoadBalancer

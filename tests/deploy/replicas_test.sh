@@ -1,0 +1,323 @@
+#!/usr/bin/env bash
+# Three mugl-server replicas on loopback behind Debian's nginx, configured from
+# deploy/nginx/mugl.conf.template (the file the compose file and the
+# Kubernetes gateway use), driven by mugl-loadgen through nginx.
+#
+#   tests/deploy/replicas_test.sh BUILD_DIR     (ctest: deploy_replicas)
+#
+# Proves:
+#   1. Balancing: a bounded closed-loop run through nginx is clean (no call
+#      failed, no motion missing or duplicated), and every replica served
+#      Generate calls (each replica's own /metrics), which add up to the
+#      run's requests.
+#   2. Same motions: a few requests made with mugl-client through nginx
+#      write byte-identical files to mugl-sample's for the same requests.
+#   3. The dashboard: every metric deploy/grafana's dashboard queries is in a
+#      replica's /metrics.
+#   4. Losing replicas under load: one replica gets SIGTERM mid-run (it
+#      drains: every call it had admitted completes, it exits 0) and another
+#      SIGKILL (its calls are cut); mugl-loadgen's retry policy (UNAVAILABLE
+#      -> the call again, whole) gets them served by the survivor, and the
+#      final tally has no motion lost or duplicated.
+#
+# Environment (all optional): MUGL_SERVER, MUGL_CLIENT, MUGL_LOADGEN,
+# MUGL_SAMPLE, MUGL_IMPORT (binaries, default BUILD_DIR/...), MUGL_CHECKPOINT
+# (default weights/mugl-official-199.mugl, else imported from
+# ../shared/mugl-official into the temp dir), NGINX (default: nginx on PATH
+# or /usr/sbin/nginx), MUGL_KEEP_TMP=1 (keep the temp dir).
+#
+# Exit: 0 passed; 77 skipped (a binary, nginx or the weights are missing;
+# the reason is printed); 1 failed (the reason and the logs are printed).
+# Binds only 127.0.0.1; every load is bounded in requests and seconds; it
+# stops only the processes it started, by PID.
+set -uo pipefail
+
+SKIP=77
+here="$(cd "$(dirname "$0")" && pwd)"
+repo="$(cd "$here/../.." && pwd)"
+build="${1:-$repo/build}"
+
+say() { echo "replicas_test: $*"; }
+skip() { say "SKIPPED: $*"; exit "$SKIP"; }
+
+server_bin=${MUGL_SERVER:-$build/server/mugl-server}
+client_bin=${MUGL_CLIENT:-$build/client/cli/mugl-client}
+loadgen_bin=${MUGL_LOADGEN:-$build/client/loadgen/mugl-loadgen}
+sample_bin=${MUGL_SAMPLE:-$build/tools/mugl-sample}
+import_bin=${MUGL_IMPORT:-$build/tools/mugl-import}
+for b in "$server_bin" "$client_bin" "$loadgen_bin" "$sample_bin"; do
+  [ -x "$b" ] || skip "$b is not built"
+done
+nginx_bin=${NGINX:-$(command -v nginx || echo /usr/sbin/nginx)}
+[ -x "$nginx_bin" ] || skip "nginx is not installed (Debian: nginx-light)"
+command -v curl >/dev/null || skip "curl is not installed"
+command -v python3 >/dev/null || skip "python3 is not installed"
+
+tmp=$(mktemp -d /tmp/mugl-deploy-replicas.XXXXXX)
+pids=()          # every process this script started
+nginx_pid=""
+failed=0
+
+cleanup() {
+  local pid
+  for pid in "${pids[@]}" $nginx_pid; do
+    kill -0 "$pid" 2>/dev/null && kill -TERM "$pid" 2>/dev/null
+  done
+  # Up to 5 s to exit, then SIGKILL (still only our own PIDs).
+  for _ in $(seq 50); do
+    local alive=0
+    for pid in "${pids[@]}" $nginx_pid; do kill -0 "$pid" 2>/dev/null && alive=1; done
+    [ $alive = 0 ] && break
+    sleep 0.1
+  done
+  for pid in "${pids[@]}" $nginx_pid; do
+    kill -0 "$pid" 2>/dev/null && kill -KILL "$pid" 2>/dev/null
+  done
+  wait 2>/dev/null
+  if [ "$failed" != 0 ] || [ "${MUGL_KEEP_TMP:-0}" = 1 ]; then
+    say "logs kept in $tmp"
+  else
+    rm -rf "$tmp"
+  fi
+}
+trap cleanup EXIT
+trap 'exit 1' INT TERM
+
+show_logs() {
+  local f
+  for f in "$tmp"/replica*.log "$tmp"/nginx-error.log; do
+    [ -f "$f" ] || continue
+    echo "----- $(basename "$f") (last 25 lines)"
+    tail -n 25 "$f"
+  done
+}
+die() {
+  failed=1
+  say "FAILED: $*"
+  show_logs
+  exit 1
+}
+ok() { say "ok: $*"; }
+
+# --- the checkpoint ----------------------------------------------------------
+checkpoint=${MUGL_CHECKPOINT:-$repo/weights/mugl-official-199.mugl}
+if [ ! -f "$checkpoint" ]; then
+  shared=${MUGL_OFFICIAL_DIR:-$repo/../shared/mugl-official}
+  if [ -f "$shared/model_199.pt" ] && [ -x "$import_bin" ]; then
+    say "importing the published weights from $shared"
+    "$import_bin" --release "$shared" --out "$tmp/mugl.mugl" >"$tmp/import.log" 2>&1 \
+      || { cat "$tmp/import.log"; die "mugl-import failed"; }
+    checkpoint=$tmp/mugl.mugl
+  else
+    skip "no checkpoint: weights/mugl-official-199.mugl is absent (scripts/fetch-weights makes it) and so is ../shared/mugl-official"
+  fi
+fi
+say "checkpoint $checkpoint"
+
+# --- three replicas ----------------------------------------------------------
+# Ports 0: each replica picks free ports and prints them. One model thread
+# each (three replicas share the machine's cores).
+replicas=3
+declare -a rpid rport radmin rmetrics
+for i in $(seq 1 $replicas); do
+  "$server_bin" --checkpoint="$checkpoint" \
+    --address=127.0.0.1:0 --admin_address=127.0.0.1:0 \
+    --metrics_host=127.0.0.1 --metrics_port=0 \
+    --model_threads=1 --drain_timeout_s=20 --max_batch_delay_us=2000 \
+    >"$tmp/replica$i.out" 2>"$tmp/replica$i.log" &
+  rpid[$i]=$!
+  pids+=("${rpid[$i]}")
+done
+for i in $(seq 1 $replicas); do
+  for _ in $(seq 600); do   # up to 60 s: read, verify and warm up the model
+    grep -q "listening port=" "$tmp/replica$i.out" 2>/dev/null && break
+    kill -0 "${rpid[$i]}" 2>/dev/null || die "replica $i exited at start"
+    sleep 0.1
+  done
+  line=$(grep "listening port=" "$tmp/replica$i.out") || die "replica $i did not start within 60 s"
+  rport[$i]=$(sed -n 's/.* port=\([0-9]*\).*/\1/p' <<<"$line")
+  radmin[$i]=$(sed -n 's/.* admin_port=\([0-9]*\).*/\1/p' <<<"$line")
+  rmetrics[$i]=$(sed -n 's/.* metrics_port=\([0-9]*\).*/\1/p' <<<"$line")
+  "$client_bin" --target "127.0.0.1:${rport[$i]}" --deadline 10 health >/dev/null \
+    || die "replica $i is not SERVING"
+  say "replica $i: pid ${rpid[$i]} grpc ${rport[$i]} admin ${radmin[$i]} metrics ${rmetrics[$i]}"
+done
+
+# --- nginx from the shared template -----------------------------------------
+nginx_port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
+upstreams=""
+for i in $(seq 1 $replicas); do
+  upstreams+="server 127.0.0.1:${rport[$i]} max_fails=1 fail_timeout=10s; "
+done
+# The substitution envsubst (and the nginx image) would make, in bash.
+conf=$(<"$repo/deploy/nginx/mugl.conf.template")
+conf=${conf//'${MUGL_LISTEN}'/127.0.0.1:$nginx_port}
+conf=${conf//'${MUGL_UPSTREAM_SERVERS}'/$upstreams}
+conf=${conf//'${MUGL_RESOLVER}'/}
+grep -q '\${MUGL_' <<<"$conf" && die "the template has a variable this test does not set: $(grep -o '\${MUGL_[A-Z_]*}' <<<"$conf" | sort -u | tr '\n' ' ')"
+printf '%s\n' "$conf" >"$tmp/mugl.conf"
+mkdir -p "$tmp/nginx-temp"
+cat >"$tmp/nginx.conf" <<EOF
+# The test's own nginx: everything in $tmp.
+daemon off;
+master_process on;
+worker_processes 1;
+pid $tmp/nginx.pid;
+error_log $tmp/nginx-error.log info;
+events { worker_connections 1024; }
+http {
+  client_body_temp_path $tmp/nginx-temp/body;
+  proxy_temp_path $tmp/nginx-temp/proxy;
+  fastcgi_temp_path $tmp/nginx-temp/fastcgi;
+  uwsgi_temp_path $tmp/nginx-temp/uwsgi;
+  scgi_temp_path $tmp/nginx-temp/scgi;
+  include $tmp/mugl.conf;
+}
+EOF
+"$nginx_bin" -t -q -p "$tmp" -e "$tmp/nginx-error.log" -c "$tmp/nginx.conf" >"$tmp/nginx-t.log" 2>&1 \
+  || { cat "$tmp/nginx-t.log"; die "nginx -t refused the rendered configuration"; }
+"$nginx_bin" -p "$tmp" -e "$tmp/nginx-error.log" -c "$tmp/nginx.conf" >"$tmp/nginx-access.log" 2>&1 &
+nginx_pid=$!
+lb=127.0.0.1:$nginx_port
+for _ in $(seq 100); do
+  "$client_bin" --target "$lb" --deadline 2 health >/dev/null 2>&1 && break
+  kill -0 $nginx_pid 2>/dev/null || die "nginx exited at start"
+  sleep 0.1
+done
+"$client_bin" --target "$lb" --deadline 5 health >/dev/null || die "health through nginx is not SERVING"
+ok "nginx (pid $nginx_pid) on $lb in front of ports ${rport[*]}"
+
+# ModelAdmin is not reachable through the load balancer.
+"$client_bin" --admin-target "$lb" --deadline 5 load-checkpoint "$checkpoint" >"$tmp/admin.out" 2>&1
+code=$?
+[ "$code" != 0 ] || die "load-checkpoint through nginx succeeded; ModelAdmin must not be routed"
+grep -qi "unimplemented\|not served" "$tmp/admin.out" || { cat "$tmp/admin.out"; die "load-checkpoint through nginx: unexpected answer"; }
+ok "ModelAdmin through nginx is refused (exit $code: $(head -c 160 "$tmp/admin.out" | tr '\n' ' '))"
+
+# --- helpers -----------------------------------------------------------------
+scrape() {  # scrape I -> the replica's /metrics on stdout
+  curl -fsS --max-time 5 "http://127.0.0.1:${rmetrics[$1]}/metrics"
+}
+generate_ok() {  # generate_ok METRICS_TEXT -> Generate calls that ended OK
+  awk '/^mugl_requests_total\{/ && /method="Generate"/ && /code="OK"/ {s += $NF} END {printf "%d\n", s}'
+}
+json_get() {  # json_get FILE EXPR -> python expression over the JSON object r
+  python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"
+}
+
+declare -a before
+for i in $(seq 1 $replicas); do
+  before[$i]=$(scrape "$i" | generate_ok) || die "cannot scrape replica $i's /metrics"
+done
+
+# --- 1. balanced, clean run through nginx -----------------------------------
+requests=240
+"$loadgen_bin" --target "$lb" --concurrency 6 --requests $requests --duration 60 \
+  --count 4 --seed 11 --deadline 30 --quiet --json >"$tmp/run1.json" 2>"$tmp/run1.err"
+code=$?
+[ -s "$tmp/run1.json" ] || { cat "$tmp/run1.err"; die "mugl-loadgen printed no report (exit $code)"; }
+say "run 1: $(json_get "$tmp/run1.json" 'f"{r[\"requests\"]} motions={r[\"motions\"]} {r[\"motions_per_second\"]:.1f} motions/s p50={r[\"latency_ms\"][\"p50\"]:.1f} ms p99={r[\"latency_ms\"][\"p99\"]:.1f} ms"')"
+[ "$code" = 0 ] || die "run 1 through nginx is not clean (mugl-loadgen exit $code): $(cat "$tmp/run1.json")"
+[ "$(json_get "$tmp/run1.json" 'r["requests"]["ok"]')" = $requests ] || die "run 1: not every request OK"
+[ "$(json_get "$tmp/run1.json" 'r["motions"]["received"] == r["motions"]["expected"] == 4 * '$requests)" = True ] \
+  || die "run 1: motions received != expected"
+ok "run 1: $requests requests through nginx, all OK, $((requests * 4)) motions, none missing or duplicated"
+
+total=0
+for i in $(seq 1 $replicas); do
+  now=$(scrape "$i" | generate_ok) || die "cannot scrape replica $i"
+  served=$((now - before[$i]))
+  say "replica $i served $served Generate calls"
+  [ "$served" -gt 0 ] || die "replica $i served no Generate call through nginx"
+  total=$((total + served))
+done
+retried=$(json_get "$tmp/run1.json" 'r["requests"]["retry_attempts"]')
+[ "$total" = $((requests + retried)) ] || die "the replicas served $total Generate calls; the run made $requests (+$retried retries)"
+ok "every replica served traffic; together exactly the run's $requests calls"
+upstreams_seen=$(grep -o 'upstream=127.0.0.1:[0-9]*' "$tmp/nginx-access.log" | sort -u | wc -l)
+[ "$upstreams_seen" = $replicas ] || die "nginx's access log names $upstreams_seen upstreams, not $replicas"
+ok "nginx's access log shows all $replicas upstreams"
+
+# --- 2. same motions as mugl-sample -----------------------------------------
+# (class id, count, seed, viewpoint, format): one- and two-person classes,
+# each a single batch on an idle server.
+cases=("22 3 7 0 json" "55 2 123456789 1 json" "8 2 42 2 bvh")
+for c in "${cases[@]}"; do
+  read -r cls count seed view fmt <<<"$c"
+  d="$tmp/same/c${cls}_s${seed}"
+  mkdir -p "$d/client" "$d/sample"
+  "$client_bin" --target "$lb" --deadline 60 generate --class "$cls" --count "$count" --seed "$seed" \
+    --viewpoint "$view" --format "$fmt" --out "$d/client" >"$d/client.out" 2>"$d/client.err" \
+    || { cat "$d/client.err"; die "mugl-client generate through nginx failed ($c)"; }
+  "$sample_bin" --checkpoint "$checkpoint" --class "$cls" --count "$count" --seed "$seed" \
+    --viewpoint "$view" --format "$fmt" --out "$d/sample" >"$d/sample.out" 2>"$d/sample.err" \
+    || { cat "$d/sample.err"; die "mugl-sample failed ($c)"; }
+  n=$(find "$d/client" -type f | wc -l)
+  [ "$n" -ge "$count" ] || die "mugl-client wrote $n files for $count motions ($c)"
+  diff -r -q "$d/client" "$d/sample" >"$d/diff.txt" || { cat "$d/diff.txt"; die "mugl-client (through nginx) and mugl-sample files differ ($c)"; }
+  ok "class $cls count $count seed $seed viewpoint $view $fmt: $n files byte-identical to mugl-sample's"
+done
+
+# --- 3. the dashboard's metrics exist ----------------------------------------
+scrape 1 >"$tmp/metrics1.txt" || die "cannot scrape replica 1"
+missing=""
+for m in $(grep -o 'mugl_[a-z_]*' "$repo/deploy/grafana/dashboards/mugl.json" | sort -u); do
+  grep -q "^${m}[{ ]" "$tmp/metrics1.txt" || missing+=" $m"
+done
+[ -z "$missing" ] || die "metrics the dashboard queries that replica 1 does not export:$missing"
+ok "every metric the Grafana dashboard queries is exported ($(grep -o 'mugl_[a-z_]*' "$repo/deploy/grafana/dashboards/mugl.json" | sort -u | wc -l) names)"
+
+# --- 4. SIGTERM one replica, SIGKILL another, mid-load ----------------------
+# Replica 1 drains, replica 2 is killed, replica 3 survives.
+requests=600
+"$loadgen_bin" --target "$lb" --concurrency 8 --requests $requests --duration 40 \
+  --count 8 --seed 23 --deadline 30 --retries 6 --retry-backoff-ms 50 --retry-backoff-max-ms 500 \
+  --quiet --json --record "$tmp/run2.record" >"$tmp/run2.json" 2>"$tmp/run2.err" &
+load_pid=$!
+pids+=("$load_pid")
+sleep 3
+kill -0 $load_pid 2>/dev/null || die "mugl-loadgen finished before the replicas were stopped; make the run longer"
+before_term=$(scrape 1 | awk '/^mugl_active_generate_calls /{print $2}')
+kill -TERM "${rpid[1]}"
+say "SIGTERM to replica 1 (pid ${rpid[1]}; $before_term Generate calls in progress there)"
+sleep 1
+kill -KILL "${rpid[2]}"
+say "SIGKILL to replica 2 (pid ${rpid[2]})"
+wait "${rpid[2]}" 2>/dev/null
+# The drained replica exits 0 within its drain timeout.
+for _ in $(seq 300); do kill -0 "${rpid[1]}" 2>/dev/null || break; sleep 0.1; done
+kill -0 "${rpid[1]}" 2>/dev/null && die "replica 1 still runs 30 s after SIGTERM"
+wait "${rpid[1]}"
+term_code=$?
+[ "$term_code" = 0 ] || die "replica 1 exited $term_code after SIGTERM, not 0"
+grep -q 'event=shutdown_finished.*drained=true' "$tmp/replica1.log" \
+  || die "replica 1 did not report a complete drain: $(grep shutdown "$tmp/replica1.log")"
+grep 'event=shutdown_finished' "$tmp/replica1.log" | grep -q 'active_generate_calls=0' \
+  || die "replica 1 left calls unfinished: $(grep shutdown_finished "$tmp/replica1.log")"
+ok "replica 1 drained on SIGTERM: $(grep -o 'event=shutdown_started.*' "$tmp/replica1.log" | head -1); $(grep -o 'event=shutdown_finished.*' "$tmp/replica1.log")"
+
+# The run finishes by itself (bounded); wait up to 90 s for it.
+for _ in $(seq 900); do kill -0 $load_pid 2>/dev/null || break; sleep 0.1; done
+kill -0 $load_pid 2>/dev/null && die "mugl-loadgen still runs 90 s after the failures"
+wait $load_pid
+code=$?
+[ -s "$tmp/run2.json" ] || { cat "$tmp/run2.err"; die "mugl-loadgen printed no report (exit $code)"; }
+say "run 2: $(json_get "$tmp/run2.json" 'f"{r[\"requests\"]} motions={r[\"motions\"]} attempt errors={r[\"attempt_errors_by_code\"]} errors={r[\"errors_by_code\"]}"')"
+[ "$code" = 0 ] || die "run 2 is not clean (mugl-loadgen exit $code)"
+[ "$(json_get "$tmp/run2.json" 'r["requests"]["started"] == r["requests"]["ok"] == '$requests)" = True ] \
+  || die "run 2: not every one of the $requests requests ended OK"
+[ "$(json_get "$tmp/run2.json" 'r["motions"]["missing"] + r["motions"]["duplicated"] + r["motions"]["invalid"]')" = 0 ] \
+  || die "run 2: motions missing, duplicated or invalid"
+[ "$(json_get "$tmp/run2.json" 'r["motions"]["received"] == r["motions"]["expected"] == 8 * '$requests)" = True ] \
+  || die "run 2: motions received != expected"
+retried=$(json_get "$tmp/run2.json" 'r["requests"]["retried"]')
+unavailable=$(json_get "$tmp/run2.json" 'r["attempt_errors_by_code"].get("UNAVAILABLE", 0)')
+others=$(json_get "$tmp/run2.json" 'sum(v for k, v in r["attempt_errors_by_code"].items() if k != "UNAVAILABLE")')
+[ "$others" = 0 ] || die "run 2: attempts failed with codes other than UNAVAILABLE: $(json_get "$tmp/run2.json" 'r["attempt_errors_by_code"]')"
+ok "run 2: $requests requests, all OK after $retried retried ($unavailable UNAVAILABLE attempts); $(json_get "$tmp/run2.json" 'r["motions"]["received"]') motions, 0 missing, 0 duplicated, $(json_get "$tmp/run2.json" 'r["motions"]["redelivered"]') redelivered by retries"
+survivor=$(scrape 3 | generate_ok)
+[ "$survivor" -gt "${before[3]}" ] || die "replica 3 served nothing"
+"$client_bin" --target "$lb" --deadline 10 health >/dev/null || die "health through nginx is not SERVING with one replica left"
+ok "replica 3 carries on alone ($survivor Generate calls in all); health through nginx SERVING"
+
+say "PASSED"
