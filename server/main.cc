@@ -7,8 +7,12 @@
 // SIGTERM or SIGINT starts a graceful shutdown (health NOT_SERVING, new calls
 // refused with UNAVAILABLE, admitted calls finished for up to
 // --drain_timeout_s); the process then exits 0.
+#include <fcntl.h>
 #include <signal.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -72,10 +76,14 @@ ABSL_FLAG(int, max_connection_age_grace_s, 30,
 ABSL_FLAG(int, drain_timeout_s, 30,
           "on SIGTERM/SIGINT, how long admitted calls get to finish before "
           "they are cancelled, seconds");
+ABSL_FLAG(int, drain_linger_ms, 1000,
+          "after the drain, how long connections stay open so clients read "
+          "the last bytes of finished calls, milliseconds (at most "
+          "--drain_timeout_s)");
 ABSL_FLAG(int, model_threads, 0,
-          "threads one model call uses (sets OMP_NUM_THREADS for LibTorch's "
-          "intra-op pool before the first model call); 0 = leave "
-          "OMP_NUM_THREADS as it is (LibTorch's default: one per core)");
+          "threads one model call uses, the batcher's own included (the "
+          "generator's worker pool; for --decode_path=plain, LibTorch's "
+          "intra-op pool via OMP_NUM_THREADS); 0 = one per core");
 ABSL_FLAG(int, warmup_motions, 4,
           "motions in the warm-up batch each checkpoint must generate before "
           "it is swapped in");
@@ -87,6 +95,17 @@ namespace {
 
 using mugl::server::LogEvent;
 using mugl::server::LogLevel;
+
+// Written by OnTerminationSignal, read by main.
+int signal_pipe[2] = {-1, -1};
+
+void OnTerminationSignal(int signal) {
+  const int saved_errno = errno;
+  const unsigned char byte = static_cast<unsigned char>(signal);
+  // Async-signal-safe; a full pipe means a signal is already pending.
+  [[maybe_unused]] ssize_t ignored = ::write(signal_pipe[1], &byte, 1);
+  errno = saved_errno;
+}
 
 int Fail(const std::string& message) {
   LogEvent(LogLevel::kError, "startup_failed", {{"error", message}});
@@ -112,20 +131,24 @@ int main(int argc, char** argv) {
   absl::SetFlagsUsageConfig(usage_config);
   absl::ParseCommandLine(argc, argv);
 
-  // Before any thread exists, so every thread inherits the mask and the
-  // signals are taken only by sigwait below.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  // Libraries start threads before main (OpenBLAS's pool), so a signal mask
+  // set here would not cover them: handlers write the signal to a pipe that
+  // main waits on.
+  if (::pipe2(signal_pipe, O_CLOEXEC) != 0) return Fail("pipe() failed");
+  struct sigaction action {};
+  action.sa_handler = OnTerminationSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGINT, &action, nullptr);
   signal(SIGPIPE, SIG_IGN);
 
-  if (const int threads = absl::GetFlag(FLAGS_model_threads); threads > 0) {
-    // LibTorch sizes its intra-op pool from OMP_NUM_THREADS on a thread's
-    // first parallel call; nothing has made one yet.
-    setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
-  } else if (threads < 0) {
+  const int model_threads = absl::GetFlag(FLAGS_model_threads);
+  if (model_threads > 0) {
+    // For the plain path: LibTorch sizes its intra-op pool from
+    // OMP_NUM_THREADS on a thread's first parallel call; none has run yet.
+    setenv("OMP_NUM_THREADS", std::to_string(model_threads).c_str(), 1);
+  } else if (model_threads < 0) {
     return Fail("model_threads: must be >= 0");
   }
 
@@ -163,7 +186,10 @@ int main(int argc, char** argv) {
       absl::Seconds(absl::GetFlag(FLAGS_max_connection_age_s));
   options.max_connection_age_grace =
       absl::Seconds(absl::GetFlag(FLAGS_max_connection_age_grace_s));
+  options.drain_linger =
+      absl::Milliseconds(std::max(0, absl::GetFlag(FLAGS_drain_linger_ms)));
   options.registry.warmup_motions = absl::GetFlag(FLAGS_warmup_motions);
+  options.registry.generator_options.num_threads = model_threads;
   const std::string decode_path = absl::GetFlag(FLAGS_decode_path);
   if (decode_path == "fast") {
     options.registry.generator_options.path = mugl::DecodePath::kFast;
@@ -184,8 +210,9 @@ int main(int argc, char** argv) {
               (*server)->metrics_port());
   std::fflush(stdout);
 
-  int received = 0;
-  while (sigwait(&signals, &received) != 0) {
+  unsigned char received = 0;
+  while (::read(signal_pipe[0], &received, 1) != 1) {
+    if (errno != EINTR) break;
   }
   LogEvent(LogLevel::kInfo, "signal_received",
            {{"signal", received == SIGTERM ? "SIGTERM" : "SIGINT"}});

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 
 namespace mugl::server {
@@ -115,13 +116,34 @@ void ServerMetrics::RecordRequest(absl::string_view service,
                                   absl::string_view method,
                                   absl::string_view code,
                                   absl::Duration duration) {
-  requests_
-      .Add({{"service", std::string(service)},
-            {"method", std::string(method)},
-            {"code", std::string(code)}})
-      .Increment();
-  request_duration_.Add({{"method", std::string(method)}}, LatencyBuckets())
-      .Observe(Seconds(duration));
+  prometheus::Counter* counter = nullptr;
+  prometheus::Histogram* histogram = nullptr;
+  {
+    absl::MutexLock lock(&requests_mu_);
+    const std::string key = absl::StrCat(service, "/", method, "/", code);
+    auto counter_it = request_counters_.find(key);
+    if (counter_it == request_counters_.end()) {
+      counter_it =
+          request_counters_
+              .emplace(key, &requests_.Add({{"service", std::string(service)},
+                                            {"method", std::string(method)},
+                                            {"code", std::string(code)}}))
+              .first;
+    }
+    counter = counter_it->second;
+    auto histogram_it = request_histograms_.find(method);
+    if (histogram_it == request_histograms_.end()) {
+      histogram_it =
+          request_histograms_
+              .emplace(std::string(method),
+                       &request_duration_.Add({{"method", std::string(method)}},
+                                              LatencyBuckets()))
+              .first;
+    }
+    histogram = histogram_it->second;
+  }
+  counter->Increment();
+  histogram->Observe(Seconds(duration));
 }
 
 void ServerMetrics::RecordTimeToFirstMotion(absl::Duration latency) {

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "absl/base/thread_annotations.h"
+#include "absl/container/flat_hash_map.h"
 #include "absl/strings/string_view.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
@@ -67,6 +68,14 @@ class ServerMetrics {
   prometheus::Family<prometheus::Counter>& model_loads_;
   prometheus::Histogram& model_load_duration_;
   prometheus::Family<prometheus::Gauge>& model_info_;
+
+  // The labelled series RecordRequest has used, by "service/method/code"
+  // and method, so that a request costs one map lookup each.
+  absl::Mutex requests_mu_;
+  absl::flat_hash_map<std::string, prometheus::Counter*> request_counters_
+      ABSL_GUARDED_BY(requests_mu_);
+  absl::flat_hash_map<std::string, prometheus::Histogram*> request_histograms_
+      ABSL_GUARDED_BY(requests_mu_);
 
   absl::Mutex model_info_mu_;
   prometheus::Gauge* current_model_info_ ABSL_GUARDED_BY(model_info_mu_) =

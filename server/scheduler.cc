@@ -21,6 +21,13 @@ struct BatchScheduler::Job {
   std::atomic<bool> cancelled{false};
 };
 
+struct BatchScheduler::Delivery {
+  std::shared_ptr<Job> job;
+  std::vector<Motion> motions;  // delivered if `failure` is OK
+  absl::Status failure;
+  bool last = false;  // the job's last motions: forget it afterwards
+};
+
 struct BatchScheduler::Slice {
   std::shared_ptr<Job> job;
   int first = 0;
@@ -31,6 +38,7 @@ struct BatchScheduler::Slice {
 BatchScheduler::BatchScheduler(const SchedulerOptions& options,
                                ServerMetrics* metrics)
     : options_(options), metrics_(metrics) {
+  deliverer_ = std::thread([this] { DeliveryLoop(); });
   batcher_ = std::thread([this] { BatcherLoop(); });
 }
 
@@ -86,12 +94,56 @@ bool BatchScheduler::Cancel(JobId id) {
 }
 
 void BatchScheduler::Stop() {
+  absl::MutexLock stop_lock(&stop_mu_);
   {
     absl::MutexLock lock(&mu_);
     stopping_ = true;
     work_available_.Signal();
   }
   if (batcher_.joinable()) batcher_.join();
+  {
+    absl::MutexLock lock(&delivery_mu_);
+    delivery_stopping_ = true;
+    delivery_ready_.Signal();
+  }
+  if (deliverer_.joinable()) deliverer_.join();
+}
+
+void BatchScheduler::Post(std::vector<Delivery> deliveries) {
+  if (deliveries.empty()) return;
+  absl::MutexLock lock(&delivery_mu_);
+  for (Delivery& delivery : deliveries) {
+    deliveries_.push_back(std::move(delivery));
+  }
+  delivery_ready_.Signal();
+}
+
+void BatchScheduler::DeliveryLoop() {
+  while (true) {
+    std::vector<Delivery> work;
+    {
+      absl::MutexLock lock(&delivery_mu_);
+      while (deliveries_.empty() && !delivery_stopping_) {
+        delivery_ready_.Wait(&delivery_mu_);
+      }
+      if (deliveries_.empty()) return;  // stopping, and all delivered
+      work.swap(deliveries_);
+    }
+    std::vector<JobId> finished;
+    for (Delivery& delivery : work) {
+      Job& job = *delivery.job;
+      if (!delivery.failure.ok()) {
+        job.spec.sink->OnGenerationFailed(delivery.failure);
+      } else if (!job.cancelled.load(std::memory_order_acquire)) {
+        job.spec.sink->OnMotions(std::move(delivery.motions));
+      }
+      if (delivery.last) finished.push_back(job.id);
+    }
+    if (!finished.empty()) {
+      absl::MutexLock lock(&mu_);
+      for (JobId id : finished) running_.erase(id);
+    }
+  }
 }
 
 int BatchScheduler::queued_motions() const {
@@ -190,17 +242,24 @@ void BatchScheduler::BatcherLoop() {
         TakeBatch(absl::Now(), &batch, &expired);
       }
     }
-    for (const std::shared_ptr<Job>& job : expired) {
-      job->spec.sink->OnGenerationFailed(absl::DeadlineExceededError(
-          "the deadline passed while the request was queued"));
+    std::vector<Delivery> failures;
+    for (std::shared_ptr<Job>& job : expired) {
+      failures.push_back(
+          Delivery{std::move(job),
+                   {},
+                   absl::DeadlineExceededError(
+                       "the deadline passed while the request was queued"),
+                   false});
     }
-    if (stop) {
-      for (const std::shared_ptr<Job>& job : refused) {
-        job->spec.sink->OnGenerationFailed(
-            absl::UnavailableError("the server is shutting down"));
-      }
-      return;
+    for (std::shared_ptr<Job>& job : refused) {
+      failures.push_back(
+          Delivery{std::move(job),
+                   {},
+                   absl::UnavailableError("the server is shutting down"),
+                   false});
     }
+    Post(std::move(failures));
+    if (stop) return;
     if (!batch.empty()) RunBatch(std::move(batch));
   }
 }
@@ -232,41 +291,44 @@ void BatchScheduler::RunBatch(std::vector<Slice> batch) {
              {{"model_version", generator.model_version()},
               {"batch_size", specs.size()},
               {"error", motions.status().ToString()}});
-    std::vector<std::shared_ptr<Job>> failed;
+    std::vector<Delivery> failed;
     {
       absl::MutexLock lock(&mu_);
       for (const Slice& slice : batch) {
         Job& job = *slice.job;
-        if (slice.last) running_.erase(job.id);
         if (job.cancelled.exchange(true)) continue;  // already told or gone
         RemoveLocked(job.id);
-        failed.push_back(slice.job);
+        failed.push_back(
+            Delivery{slice.job,
+                     {},
+                     absl::InternalError(absl::StrCat(
+                         "the model failed: ", motions.status().message())),
+                     false});
+      }
+      for (const Slice& slice : batch) {
+        if (slice.last) running_.erase(slice.job->id);
       }
     }
-    for (const std::shared_ptr<Job>& job : failed) {
-      job->spec.sink->OnGenerationFailed(absl::InternalError(
-          absl::StrCat("the model failed: ", motions.status().message())));
-    }
+    Post(std::move(failed));
     return;
   }
   if (metrics_ != nullptr) {
     metrics_->AddMotionsGenerated(static_cast<int>(motions->size()));
   }
 
+  std::vector<Delivery> deliveries;
+  deliveries.reserve(batch.size());
   size_t offset = 0;
-  for (const Slice& slice : batch) {
+  for (Slice& slice : batch) {
     const size_t begin = offset;
     offset += slice.count;
-    if (slice.job->cancelled.load(std::memory_order_acquire)) continue;
-    std::vector<Motion> mine(
-        std::make_move_iterator(motions->begin() + begin),
-        std::make_move_iterator(motions->begin() + offset));
-    slice.job->spec.sink->OnMotions(std::move(mine));
+    deliveries.push_back(Delivery{
+        std::move(slice.job),
+        std::vector<Motion>(std::make_move_iterator(motions->begin() + begin),
+                            std::make_move_iterator(motions->begin() + offset)),
+        absl::OkStatus(), slice.last});
   }
-  absl::MutexLock lock(&mu_);
-  for (const Slice& slice : batch) {
-    if (slice.last) running_.erase(slice.job->id);
-  }
+  Post(std::move(deliveries));
 }
 
 }  // namespace mugl::server

@@ -9,8 +9,9 @@
 //
 // Who may call it: the motion service (Enqueue), the Generate reactors
 // (Cancel) and the server (Stop). Thread-safe. MotionSink methods are called
-// on the batcher thread, never with the scheduler's lock held; calls for one
-// job never overlap.
+// on the scheduler's delivery thread (so that converting and writing motions
+// overlaps the next model call on the batcher thread), never with a
+// scheduler lock held, in order; calls for one job never overlap.
 #ifndef MUGL_SERVER_SCHEDULER_H_
 #define MUGL_SERVER_SCHEDULER_H_
 
@@ -84,13 +85,15 @@ class BatchScheduler {
 
   // Drops the job's queued work and delivers nothing more to its sink (a
   // batch already running finishes, but its motions for the job are
-  // discarded). No sink method is called for the cancellation itself.
-  // Returns false if the job is unknown or already finished. Never blocks on
-  // a model call.
+  // discarded; a delivery already under way may still complete, so sinks
+  // must ignore what arrives after they cancel). No sink method is called
+  // for the cancellation itself. Returns false if the job is unknown or
+  // already finished. Never blocks on a model call.
   bool Cancel(JobId id);
 
   // Refuses new jobs; queued jobs get OnGenerationFailed(UNAVAILABLE); waits
-  // for a running batch to finish. Idempotent.
+  // for a running batch to finish and every delivery to be made.
+  // Idempotent.
   void Stop();
 
   int queued_motions() const;
@@ -98,7 +101,8 @@ class BatchScheduler {
 
  private:
   struct Job;
-  struct Slice;  // motions [first, first + n) of one job in a batch
+  struct Slice;     // motions [first, first + n) of one job in a batch
+  struct Delivery;  // one sink call to make on the delivery thread
 
   void BatcherLoop();
   // How many motions of `model` are queued, counting up to `limit`.
@@ -110,6 +114,8 @@ class BatchScheduler {
                  std::vector<std::shared_ptr<Job>>* expired)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void RunBatch(std::vector<Slice> batch);
+  void Post(std::vector<Delivery> deliveries);
+  void DeliveryLoop();
   void RemoveLocked(JobId id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void PublishQueuedLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
@@ -130,7 +136,14 @@ class BatchScheduler {
   absl::flat_hash_map<JobId, std::shared_ptr<Job>> running_
       ABSL_GUARDED_BY(mu_);
 
+  absl::Mutex delivery_mu_;
+  absl::CondVar delivery_ready_;
+  std::vector<Delivery> deliveries_ ABSL_GUARDED_BY(delivery_mu_);
+  bool delivery_stopping_ ABSL_GUARDED_BY(delivery_mu_) = false;
+
+  absl::Mutex stop_mu_;  // serialises Stop
   std::thread batcher_;
+  std::thread deliverer_;
 };
 
 }  // namespace mugl::server

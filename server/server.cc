@@ -3,6 +3,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
 
+#include <algorithm>
 #include <exception>
 #include <utility>
 
@@ -165,6 +166,12 @@ bool MuglServer::Shutdown(absl::Duration drain_timeout) {
   if (admission_) {
     admission_->StartDraining();
     drained_ = admission_->WaitUntilIdle(start + drain_timeout);
+  }
+  // A call is done for gRPC once its last bytes are handed to the transport,
+  // not once the client has read them; closing the connections at once can
+  // reset them (TCP RST) and lose those bytes. Linger before closing.
+  if (drain_timeout > absl::ZeroDuration()) {
+    absl::SleepFor(std::min(options_.drain_linger, drain_timeout));
   }
   // Whatever is still running is cancelled now; reactors finish on cancel.
   const absl::Time cancel_at = absl::Now() + absl::Milliseconds(100);

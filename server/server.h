@@ -56,6 +56,9 @@ struct ServerOptions {
   // a load balancer rebalance; zero: never.
   absl::Duration max_connection_age = absl::ZeroDuration();
   absl::Duration max_connection_age_grace = absl::Seconds(30);
+  // In a graceful Shutdown, how long connections stay open after the last
+  // admitted call finished, so clients read what is still in flight.
+  absl::Duration drain_linger = absl::Seconds(1);
   ModelRegistryOptions registry;
 };
 

@@ -7,6 +7,7 @@
 #include "absl/strings/match.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
+#include "model/generator.h"
 #include "tests/integration/integration_support.h"
 #include "tests/server/test_checkpoints.h"
 
@@ -107,12 +108,19 @@ TEST_F(HealthMetricsTest, NotServingUntilAModelIsLoaded) {
 }
 
 TEST_F(HealthMetricsTest, DrainingRefusesNewCallsAndFinishesAdmittedOnes) {
+  // Slow generation (the plain decoder, one motion per model call) so that
+  // the stream is still being generated when draining starts.
   server::ServerOptions options = TestServerOptions(v1_);
+  options.scheduler.max_batch_size = 1;
+  options.registry.generator_options.path = DecodePath::kPlain;
   ASSERT_NO_FATAL_FAILURE(Start(options));
   EXPECT_EQ(HealthStatus(channel_, ""), kServing);
-  // An admitted stream, read slowly so it is still open when draining.
   grpc::ClientContext context;
-  auto reader = stub_->Generate(&context, MakeRequest(19, 40, 7));
+  // Upsampled: slower to generate, and about 37 MB, so flow control keeps
+  // the call open until the client reads it.
+  v1::GenerateRequest request = MakeRequest(19, 256, 7);
+  request.set_upsample(true);
+  auto reader = stub_->Generate(&context, request);
   v1::Motion motion;
   ASSERT_TRUE(reader->Read(&motion));
   int received = 1;
@@ -125,6 +133,8 @@ TEST_F(HealthMetricsTest, DrainingRefusesNewCallsAndFinishesAdmittedOnes) {
   }
   EXPECT_EQ(HealthStatus(channel_, ""), kNotServing);
   EXPECT_EQ(HealthStatus(channel_, "mugl.v1.MotionGenerator"), kNotServing);
+  // The stream is still admitted while the server drains.
+  EXPECT_EQ(SampleValue(Scrape(), "mugl_active_generate_calls"), 1);
   StreamResult refused = Generate(*stub_, MakeRequest(0, 1, 1));
   EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_EQ(LoadCheckpoint(*admin_, v2_).error_code(),
@@ -132,7 +142,7 @@ TEST_F(HealthMetricsTest, DrainingRefusesNewCallsAndFinishesAdmittedOnes) {
 
   while (reader->Read(&motion)) ++received;
   EXPECT_TRUE(reader->Finish().ok());
-  EXPECT_EQ(received, 40);
+  EXPECT_EQ(received, 256);
   shutdown.join();
   EXPECT_TRUE(drained);
 }

@@ -127,10 +127,13 @@ TEST(ShutdownTest, HelpDocumentsTheFlags) {
 TEST(ShutdownTest, SigtermMidStreamFinishesTheStreamAndExitsZero) {
   absl::StatusOr<std::string> path = RandomCheckpointFile("shutdown-v1", 71);
   ASSERT_TRUE(path.ok());
+  // Slow generation (the plain decoder, one motion per model call) so that
+  // the stream is still being generated when the signal comes.
   ServerProcess server({"--address=127.0.0.1:0", "--admin_address=127.0.0.1:0",
                         "--metrics_host=127.0.0.1", "--metrics_port=0",
                         "--checkpoint=" + *path, "--drain_timeout_s=30",
-                        "--model_threads=1"});
+                        "--model_threads=1", "--decode_path=plain",
+                        "--max_batch_size=1"});
   ASSERT_GT(server.pid(), 0);
   const std::string line = server.ReadLine();
   ASSERT_TRUE(absl::StartsWith(line, "mugl-server listening")) << line;
@@ -141,13 +144,19 @@ TEST(ShutdownTest, SigtermMidStreamFinishesTheStreamAndExitsZero) {
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() +
                        std::chrono::seconds(60));
-  v1::GenerateRequest request = MakeRequest(19, 64, 3);
-  request.set_include_rotations(true);
+  // Upsampled: slower to generate, and about 37 MB, so flow control keeps
+  // the call open until the client reads it.
+  v1::GenerateRequest request = MakeRequest(19, 256, 3);
+  request.set_upsample(true);
   auto reader = stub->Generate(&context, request);
   v1::Motion motion;
   ASSERT_TRUE(reader->Read(&motion));
   int received = 1;
 
+  const int metrics_port = PortFrom(line, "metrics_port");
+  absl::StatusOr<std::string> scrape = HttpGet(metrics_port, "/metrics");
+  ASSERT_TRUE(scrape.ok()) << scrape.status();
+  EXPECT_EQ(SampleValue(*scrape, "mugl_active_generate_calls"), 1);
   server.Signal(SIGTERM);
   // While draining, new calls are refused (or the port is already closed).
   absl::SleepFor(absl::Milliseconds(200));
@@ -161,7 +170,7 @@ TEST(ShutdownTest, SigtermMidStreamFinishesTheStreamAndExitsZero) {
   }
   const grpc::Status status = reader->Finish();
   EXPECT_TRUE(status.ok()) << status.error_message();
-  EXPECT_EQ(received, 64);
+  EXPECT_EQ(received, 256);
   EXPECT_EQ(server.Wait(absl::Seconds(30)), 0);
 }
 
