@@ -14,11 +14,14 @@
 #      write byte-identical files to mugl-sample's for the same requests.
 #   3. The dashboard: every metric deploy/grafana's dashboard queries is in a
 #      replica's /metrics.
-#   4. Losing replicas under load: one replica gets SIGTERM mid-run (it
-#      drains: every call it had admitted completes, it exits 0) and another
-#      SIGKILL (its calls are cut); mugl-loadgen's retry policy (UNAVAILABLE
-#      -> the call again, whole) gets them served by the survivor, and the
-#      final tally has no motion lost or duplicated.
+#   4. Draining: under load through nginx, a replica leaves the balancer
+#      (nginx reload, as readiness and preStop do in Kubernetes) and gets
+#      SIGTERM: every call it had admitted completes, it exits 0, and the run
+#      is clean.
+#   5. A kill: under load from mugl-loadgen balancing over the two replicas
+#      left (client-side round robin, as over a headless Service), one gets
+#      SIGKILL: the calls it cut end UNAVAILABLE, the retry policy sends them
+#      whole to the survivor, and the tally has no motion lost or duplicated.
 #
 # Environment (all optional): MUGL_SERVER, MUGL_CLIENT, MUGL_LOADGEN,
 # MUGL_SAMPLE, MUGL_IMPORT (binaries, default BUILD_DIR/...), MUGL_CHECKPOINT
@@ -204,6 +207,20 @@ generate_ok() {  # generate_ok METRICS_TEXT -> Generate calls that ended OK
 json_get() {  # json_get FILE EXPR -> python expression over the JSON object r
   python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"
 }
+summary() {  # summary FILE -> one line of a mugl-loadgen --json report
+  python3 - "$1" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+q, m, l = r["requests"], r["motions"], r["latency_ms"]
+print(f"requests {q['started']} started, {q['ok']} ok, {q['failed']} failed, "
+      f"{q['retried']} retried ({q['retry_attempts']} extra attempts); "
+      f"motions {m['expected']} expected, {m['received']} received, {m['missing']} missing, "
+      f"{m['duplicated']} duplicated, {m['redelivered']} redelivered, {m['invalid']} invalid; "
+      f"{r['motions_per_second']:.1f} motions/s, latency p50 {l['p50']:.1f} p99 {l['p99']:.1f} ms; "
+      f"attempt errors {r['attempt_errors_by_code'] or 'none'}; errors {r['errors_by_code'] or 'none'}; "
+      f"first attempts by target {r['requests_by_target']}")
+PY
+}
 
 declare -a before
 for i in $(seq 1 $replicas); do
@@ -216,7 +233,7 @@ requests=240
   --count 4 --seed 11 --deadline 30 --quiet --json >"$tmp/run1.json" 2>"$tmp/run1.err"
 code=$?
 [ -s "$tmp/run1.json" ] || { cat "$tmp/run1.err"; die "mugl-loadgen printed no report (exit $code)"; }
-say "run 1: $(json_get "$tmp/run1.json" 'f"{r[\"requests\"]} motions={r[\"motions\"]} {r[\"motions_per_second\"]:.1f} motions/s p50={r[\"latency_ms\"][\"p50\"]:.1f} ms p99={r[\"latency_ms\"][\"p99\"]:.1f} ms"')"
+say "run 1: $(summary "$tmp/run1.json")"
 [ "$code" = 0 ] || die "run 1 through nginx is not clean (mugl-loadgen exit $code): $(cat "$tmp/run1.json")"
 [ "$(json_get "$tmp/run1.json" 'r["requests"]["ok"]')" = $requests ] || die "run 1: not every request OK"
 [ "$(json_get "$tmp/run1.json" 'r["motions"]["received"] == r["motions"]["expected"] == 4 * '$requests)" = True ] \
@@ -240,7 +257,9 @@ ok "nginx's access log shows all $replicas upstreams"
 
 # --- 2. same motions as mugl-sample -----------------------------------------
 # (class id, count, seed, viewpoint, format): one- and two-person classes,
-# each a single batch on an idle server.
+# each a single batch on an idle server. mugl-sample with the replicas'
+# thread count (--model_threads=1): BLAS sums in another order with another
+# thread count, and the printed digits may then differ in the last place.
 cases=("22 3 7 0 json" "55 2 123456789 1 json" "8 2 42 2 bvh")
 for c in "${cases[@]}"; do
   read -r cls count seed view fmt <<<"$c"
@@ -250,7 +269,7 @@ for c in "${cases[@]}"; do
     --viewpoint "$view" --format "$fmt" --out "$d/client" >"$d/client.out" 2>"$d/client.err" \
     || { cat "$d/client.err"; die "mugl-client generate through nginx failed ($c)"; }
   "$sample_bin" --checkpoint "$checkpoint" --class "$cls" --count "$count" --seed "$seed" \
-    --viewpoint "$view" --format "$fmt" --out "$d/sample" >"$d/sample.out" 2>"$d/sample.err" \
+    --viewpoint "$view" --format "$fmt" --threads 1 --out "$d/sample" >"$d/sample.out" 2>"$d/sample.err" \
     || { cat "$d/sample.err"; die "mugl-sample failed ($c)"; }
   n=$(find "$d/client" -type f | wc -l)
   [ "$n" -ge "$count" ] || die "mugl-client wrote $n files for $count motions ($c)"
@@ -260,64 +279,123 @@ done
 
 # --- 3. the dashboard's metrics exist ----------------------------------------
 scrape 1 >"$tmp/metrics1.txt" || die "cannot scrape replica 1"
+python3 - "$repo/deploy/grafana/dashboards/mugl.json" >"$tmp/dashboard-metrics.txt" <<'PY' || die "cannot read the dashboard"
+import json, re, sys
+names = set()
+for panel in json.load(open(sys.argv[1]))["panels"]:
+    for target in panel.get("targets", []):
+        names.update(re.findall(r"\bmugl_[a-z_]+\b", target["expr"]))
+print("\n".join(sorted(names)))
+PY
 missing=""
-for m in $(grep -o 'mugl_[a-z_]*' "$repo/deploy/grafana/dashboards/mugl.json" | sort -u); do
+while read -r m; do
   grep -q "^${m}[{ ]" "$tmp/metrics1.txt" || missing+=" $m"
-done
+done <"$tmp/dashboard-metrics.txt"
 [ -z "$missing" ] || die "metrics the dashboard queries that replica 1 does not export:$missing"
-ok "every metric the Grafana dashboard queries is exported ($(grep -o 'mugl_[a-z_]*' "$repo/deploy/grafana/dashboards/mugl.json" | sort -u | wc -l) names)"
+ok "every metric the Grafana dashboard queries is exported by a replica ($(wc -l <"$tmp/dashboard-metrics.txt") series names)"
 
-# --- 4. SIGTERM one replica, SIGKILL another, mid-load ----------------------
-# Replica 1 drains, replica 2 is killed, replica 3 survives.
-requests=600
+# --- 4. SIGTERM to a replica under load, through nginx -----------------------
+# As in Kubernetes (readiness NOT_SERVING, preStop, then SIGTERM), the replica
+# leaves the balancer as it starts draining: nginx reloads without it while
+# it refuses new calls with UNAVAILABLE (the load generator retries those)
+# and finishes the ones it admitted, among them three long ones. The drain
+# outlasts the reload, so no call reaches the replica when its gRPC server
+# finally stops (one that did would be CANCELLED by gRPC: deploy/README.md,
+# "Draining").
+check_run() {  # check_run NAME REPORT EXIT_CODE REQUESTS COUNT
+  local name=$1 report=$2 code=$3 n=$4 count=$5 others
+  [ -s "$report" ] || die "$name: mugl-loadgen printed no report (exit $code)"
+  say "$name: $(summary "$report")"
+  [ "$code" = 0 ] || die "$name is not clean (mugl-loadgen exit $code)"
+  [ "$(json_get "$report" "r['requests']['started'] == r['requests']['ok'] == $n")" = True ] \
+    || die "$name: not every one of the $n requests ended OK"
+  [ "$(json_get "$report" "r['motions']['missing'] + r['motions']['duplicated'] + r['motions']['invalid']")" = 0 ] \
+    || die "$name: motions missing, duplicated or invalid"
+  [ "$(json_get "$report" "r['motions']['received'] == r['motions']['expected'] == $count * $n")" = True ] \
+    || die "$name: motions received != expected"
+  others=$(json_get "$report" "sum(v for k, v in r['attempt_errors_by_code'].items() if k != 'UNAVAILABLE')")
+  [ "$others" = 0 ] || die "$name: attempts failed with codes other than UNAVAILABLE: $(json_get "$report" "r['attempt_errors_by_code']")"
+}
+wait_exit() {  # wait_exit PID SECONDS: its exit code in $exit_code, or dies
+  local pid=$1 limit=$(( $2 * 10 ))
+  for _ in $(seq "$limit"); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+  kill -0 "$pid" 2>/dev/null && die "pid $pid still runs after $2 s"
+  wait "$pid"
+  exit_code=$?
+}
+
+requests=400
 "$loadgen_bin" --target "$lb" --concurrency 8 --requests $requests --duration 40 \
-  --count 8 --seed 23 --deadline 30 --retries 6 --retry-backoff-ms 50 --retry-backoff-max-ms 500 \
+  --count 32 --seed 23 --deadline 30 --retries 6 --retry-backoff-ms 50 --retry-backoff-max-ms 500 \
   --quiet --json --record "$tmp/run2.record" >"$tmp/run2.json" 2>"$tmp/run2.err" &
 load_pid=$!
 pids+=("$load_pid")
-sleep 3
-kill -0 $load_pid 2>/dev/null || die "mugl-loadgen finished before the replicas were stopped; make the run longer"
-before_term=$(scrape 1 | awk '/^mugl_active_generate_calls /{print $2}')
+sleep 2
+kill -0 $load_pid 2>/dev/null || die "mugl-loadgen finished before the replica was stopped; make the run longer"
+upstreams=""
+for i in 2 3; do upstreams+="server 127.0.0.1:${rport[$i]} max_fails=1 fail_timeout=10s; "; done
+conf=$(<"$repo/deploy/nginx/mugl.conf.template")
+conf=${conf//'${MUGL_LISTEN}'/127.0.0.1:$nginx_port}
+conf=${conf//'${MUGL_UPSTREAM_SERVERS}'/$upstreams}
+conf=${conf//'${MUGL_RESOLVER}'/}
+printf '%s\n' "$conf" >"$tmp/mugl.conf"
+# Long calls on replica 1 itself (8 of 256 upsampled motions), so that its
+# drain has work to finish: all of them must complete.
+"$loadgen_bin" --target "127.0.0.1:${rport[1]}" --concurrency 8 --requests 8 --duration 60 \
+  --count 256 --upsample --rotations --seed 31 --deadline 60 --retries 0 \
+  --quiet --json >"$tmp/long.json" 2>"$tmp/long.err" &
+long_pid=$!
+pids+=("$long_pid")
+kill -HUP $nginx_pid
+active=0
+for _ in $(seq 150); do
+  active=$(scrape 1 | awk '/^mugl_active_generate_calls /{print $2}')
+  [ "${active:-0}" -ge 8 ] && break
+  sleep 0.02
+done
 kill -TERM "${rpid[1]}"
-say "SIGTERM to replica 1 (pid ${rpid[1]}; $before_term Generate calls in progress there)"
-sleep 1
-kill -KILL "${rpid[2]}"
-say "SIGKILL to replica 2 (pid ${rpid[2]})"
-wait "${rpid[2]}" 2>/dev/null
-# The drained replica exits 0 within its drain timeout.
-for _ in $(seq 300); do kill -0 "${rpid[1]}" 2>/dev/null || break; sleep 0.1; done
-kill -0 "${rpid[1]}" 2>/dev/null && die "replica 1 still runs 30 s after SIGTERM"
-wait "${rpid[1]}"
-term_code=$?
-[ "$term_code" = 0 ] || die "replica 1 exited $term_code after SIGTERM, not 0"
-grep -q 'event=shutdown_finished.*drained=true' "$tmp/replica1.log" \
-  || die "replica 1 did not report a complete drain: $(grep shutdown "$tmp/replica1.log")"
-grep 'event=shutdown_finished' "$tmp/replica1.log" | grep -q 'active_generate_calls=0' \
-  || die "replica 1 left calls unfinished: $(grep shutdown_finished "$tmp/replica1.log")"
-ok "replica 1 drained on SIGTERM: $(grep -o 'event=shutdown_started.*' "$tmp/replica1.log" | head -1); $(grep -o 'event=shutdown_finished.*' "$tmp/replica1.log")"
+say "nginx reloading without replica 1; SIGTERM to replica 1 (pid ${rpid[1]}, ${active:-?} Generate calls in progress there)"
+wait_exit "$long_pid" 60
+check_run "the long calls on replica 1" "$tmp/long.json" "$exit_code" 8 256
+ok "the 8 long calls admitted by replica 1 (256 upsampled motions each) all completed during its drain"
+wait_exit "${rpid[1]}" 30
+[ "$exit_code" = 0 ] || die "replica 1 exited $exit_code after SIGTERM, not 0"
+started=$(grep -o 'event=shutdown_started.*' "$tmp/replica1.log" | head -n 1)
+finished=$(grep -o 'event=shutdown_finished.*' "$tmp/replica1.log" | head -n 1)
+grep -q 'drained=true' <<<"$finished" || die "replica 1 did not drain: $finished"
+grep -q 'active_generate_calls=0' <<<"$finished" || die "replica 1 left calls unfinished: $finished"
+ok "replica 1 drained on SIGTERM and exited 0 ($started; $finished)"
+wait_exit $load_pid 90
+check_run "run 2 (SIGTERM through nginx)" "$tmp/run2.json" "$exit_code" $requests 32
+ok "run 2: $requests requests through nginx while replica 1 drained: all OK, $(json_get "$tmp/run2.json" "r['motions']['received']") motions, none missing or duplicated"
 
-# The run finishes by itself (bounded); wait up to 90 s for it.
-for _ in $(seq 900); do kill -0 $load_pid 2>/dev/null || break; sleep 0.1; done
-kill -0 $load_pid 2>/dev/null && die "mugl-loadgen still runs 90 s after the failures"
-wait $load_pid
-code=$?
-[ -s "$tmp/run2.json" ] || { cat "$tmp/run2.err"; die "mugl-loadgen printed no report (exit $code)"; }
-say "run 2: $(json_get "$tmp/run2.json" 'f"{r[\"requests\"]} motions={r[\"motions\"]} attempt errors={r[\"attempt_errors_by_code\"]} errors={r[\"errors_by_code\"]}"')"
-[ "$code" = 0 ] || die "run 2 is not clean (mugl-loadgen exit $code)"
-[ "$(json_get "$tmp/run2.json" 'r["requests"]["started"] == r["requests"]["ok"] == '$requests)" = True ] \
-  || die "run 2: not every one of the $requests requests ended OK"
-[ "$(json_get "$tmp/run2.json" 'r["motions"]["missing"] + r["motions"]["duplicated"] + r["motions"]["invalid"]')" = 0 ] \
-  || die "run 2: motions missing, duplicated or invalid"
-[ "$(json_get "$tmp/run2.json" 'r["motions"]["received"] == r["motions"]["expected"] == 8 * '$requests)" = True ] \
-  || die "run 2: motions received != expected"
-retried=$(json_get "$tmp/run2.json" 'r["requests"]["retried"]')
-unavailable=$(json_get "$tmp/run2.json" 'r["attempt_errors_by_code"].get("UNAVAILABLE", 0)')
-others=$(json_get "$tmp/run2.json" 'sum(v for k, v in r["attempt_errors_by_code"].items() if k != "UNAVAILABLE")')
-[ "$others" = 0 ] || die "run 2: attempts failed with codes other than UNAVAILABLE: $(json_get "$tmp/run2.json" 'r["attempt_errors_by_code"]')"
-ok "run 2: $requests requests, all OK after $retried retried ($unavailable UNAVAILABLE attempts); $(json_get "$tmp/run2.json" 'r["motions"]["received"]') motions, 0 missing, 0 duplicated, $(json_get "$tmp/run2.json" 'r["motions"]["redelivered"]') redelivered by retries"
+# --- 5. SIGKILL to a replica under load, client-side round robin -------------
+# The load generator balances over the two replicas left itself (as a client
+# of a headless Service does). A call cut by the kill ends UNAVAILABLE (the
+# connection is lost), the retry policy sends it whole to the other replica,
+# and the tally counts each motion once. (Through nginx a call cut mid-stream
+# ends INTERNAL instead, which the policy does not retry: deploy/README.md.)
+requests=400
+"$loadgen_bin" --target "127.0.0.1:${rport[2]}" --target "127.0.0.1:${rport[3]}" \
+  --concurrency 8 --requests $requests --duration 40 \
+  --count 16 --seed 29 --deadline 30 --retries 6 --retry-backoff-ms 50 --retry-backoff-max-ms 500 \
+  --quiet --json --record "$tmp/run3.record" >"$tmp/run3.json" 2>"$tmp/run3.err" &
+load_pid=$!
+pids+=("$load_pid")
+sleep 2
+kill -0 $load_pid 2>/dev/null || die "mugl-loadgen finished before the replica was killed; make the run longer"
+active=$(scrape 2 | awk '/^mugl_active_generate_calls /{print $2}')
+kill -KILL "${rpid[2]}"
+wait "${rpid[2]}" 2>/dev/null
+say "SIGKILL to replica 2 (pid ${rpid[2]}) with ${active:-?} Generate calls in progress there"
+wait_exit $load_pid 90
+check_run "run 3 (SIGKILL, client-side round robin)" "$tmp/run3.json" "$exit_code" $requests 16
+retried=$(json_get "$tmp/run3.json" "r['requests']['retried']")
+[ "$retried" -gt 0 ] || die "run 3: no call was retried, so the kill cut nothing; the test proves nothing"
+ok "run 3: $retried requests failed UNAVAILABLE on the killed replica (cut, or refused before the client saw it go) and were served whole by replica 3; $(json_get "$tmp/run3.json" "r['motions']['received']") motions, 0 missing, 0 duplicated, $(json_get "$tmp/run3.json" "r['motions']['redelivered']") redelivered and counted once"
+
 survivor=$(scrape 3 | generate_ok)
-[ "$survivor" -gt "${before[3]}" ] || die "replica 3 served nothing"
 "$client_bin" --target "$lb" --deadline 10 health >/dev/null || die "health through nginx is not SERVING with one replica left"
-ok "replica 3 carries on alone ($survivor Generate calls in all); health through nginx SERVING"
+ok "replica 3 carries on ($survivor Generate calls in all); health through nginx SERVING"
 
 say "PASSED"
