@@ -5,8 +5,15 @@
 // (model/train_forward.h); plus the parts that dominate a step.
 //
 //   build/bench/train_bench --benchmark_counters_tabular=true
+//
+// The modules path is this project's estimate of the published Python
+// trainer's cost (there is no PyTorch for Python here to run it): the same
+// LibTorch kernels, called layer by layer as model/model.py calls them.
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
+#include <unistd.h>
+
+#include <cstdlib>
 
 #include "model/loss.h"
 #include "model/mugl_net.h"
@@ -50,10 +57,15 @@ struct Setup {
     EncoderOutput e = fast ? FastEncode(*net, t.rot6d, y, v, t.root, t.seq)
                            : net->Encode(t.rot6d, y, v, t.root, t.seq);
     torch::Tensor z = e.mean + e.variance.sqrt() * torch::randn_like(e.mean);
-    torch::Tensor kl = MixtureKl(z, e.mean, e.variance, net->PriorMeans(),
-                                 net->PriorVariances());
+    torch::Tensor kl =
+        fast ? MixtureKl(z, e.mean, e.variance, net->PriorMeans(),
+                         net->PriorVariances())
+             : MixtureKlDirect(z, e.mean, e.variance, net->PriorMeans(),
+                               net->PriorVariances());
     DecoderOutput d = fast ? FastDecode(*net, z, y, v) : net->Decode(z, y, v);
-    LossTerms l = MuglLoss(d.rot6d, d.root, d.seq, kl, t, LossWeights{}, 0.1);
+    LossWeights weights;
+    weights.reference_kinematics = !fast;  // the published code's FK
+    LossTerms l = MuglLoss(d.rot6d, d.root, d.seq, kl, t, weights, 0.1);
     adam->ZeroGrad();
     l.total.backward();
     adam->Step(1e-4);
@@ -123,10 +135,18 @@ BENCHMARK(BM_Encoder1Fast)->Unit(benchmark::kMillisecond)->UseRealTime();
 void BM_ForwardKinematics(benchmark::State& state) {
   Setup& s = Shared();
   torch::Tensor r = s.t.rot6d.clone().requires_grad_();
-  for (auto _ : state) PositionsFromRot6d(r, s.t.mean_pose).sum().backward();
+  const bool reference = state.range(0) == 1;
+  for (auto _ : state) {
+    PositionsFromRot6d(r, s.t.mean_pose, reference).sum().backward();
+  }
+  state.SetLabel(reference ? "per-joint matmuls" : "fused");
   SetRate(state);
 }
-BENCHMARK(BM_ForwardKinematics)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ForwardKinematics)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_MixtureKl(benchmark::State& state) {
   Setup& s = Shared();
@@ -143,4 +163,15 @@ BENCHMARK(BM_MixtureKl)->Unit(benchmark::kMillisecond)->UseRealTime();
 }  // namespace
 }  // namespace mugl
 
-BENCHMARK_MAIN();
+// Like mugl-train: passive OpenMP waits unless the caller chose a policy
+// (libgomp reads it only at start-up, hence the re-exec).
+int main(int argc, char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
+    setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    execv("/proc/self/exe", argv);
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

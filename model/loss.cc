@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "model/kinematics.h"
+#include "model/kinematics_torch.h"
 #include "model/rotation_torch.h"
 #include "model/train_kinematics.h"
 
@@ -19,7 +20,8 @@ torch::Tensor MaskedMean(const torch::Tensor& error, const torch::Tensor& m) {
 }  // namespace
 
 torch::Tensor PositionsFromRot6d(const torch::Tensor& rot6d,
-                                 const torch::Tensor& mean_pose) {
+                                 const torch::Tensor& mean_pose,
+                                 bool reference_kinematics) {
   const int64_t b = rot6d.size(0), t = rot6d.size(1);
   const std::vector<int> parents(kMuglParents, kMuglParents + kMuglNumJoints);
   // Both people at once: (B, T, 2, 24) frames of joints.
@@ -28,7 +30,10 @@ torch::Tensor PositionsFromRot6d(const torch::Tensor& rot6d,
   torch::Tensor rest = mean_pose.reshape({b, 1, 2, kJoints, 3})
                            .expand({b, t, 2, kJoints, 3})
                            .reshape({b * t * 2, kJoints, 3});
-  return FastForwardKinematics(rotmats, rest, parents).reshape({b, t, 144});
+  torch::Tensor positions = reference_kinematics
+                                ? ForwardKinematicsTorch(rotmats, rest, parents)
+                                : FastForwardKinematics(rotmats, rest, parents);
+  return positions.reshape({b, t, 144});
 }
 
 torch::Tensor LogNormal(const torch::Tensor& z, const torch::Tensor& mean,
@@ -36,6 +41,18 @@ torch::Tensor LogNormal(const torch::Tensor& z, const torch::Tensor& mean,
   const double constant = -0.5 * z.size(-1) * std::log(2.0 * M_PI);
   return constant - 0.5 * var.log().sum(-1) -
          0.5 * ((z - mean).pow(2) / var).sum(-1);
+}
+
+torch::Tensor MixtureKlDirect(const torch::Tensor& z, const torch::Tensor& mean,
+                              const torch::Tensor& var,
+                              const torch::Tensor& prior_means,
+                              const torch::Tensor& prior_vars) {
+  torch::Tensor log_p =
+      torch::logsumexp(LogNormal(z.unsqueeze(1), prior_means.unsqueeze(0),
+                                 prior_vars.unsqueeze(0)),
+                       1) -
+      std::log(static_cast<double>(prior_means.size(0)));
+  return (LogNormal(z, mean, var) - log_p).mean();
 }
 
 torch::Tensor MixtureKl(const torch::Tensor& z, const torch::Tensor& mean,
@@ -67,7 +84,8 @@ LossTerms MuglLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
   const int64_t b = rot6d.size(0), t = rot6d.size(1);
   LossTerms out;
   const torch::Tensor& mask = targets.mask;
-  torch::Tensor positions = PositionsFromRot6d(rot6d, targets.mean_pose);
+  torch::Tensor positions =
+      PositionsFromRot6d(rot6d, targets.mean_pose, w.reference_kinematics);
   torch::Tensor error3d = positions - targets.positions;
   out.l3d = MaskedMean(error3d.slice(2, 0, 72), mask.slice(2, 0, 72)) +
             MaskedMean(error3d.slice(2, 72, 144), mask.slice(2, 72, 144));

@@ -37,6 +37,10 @@ struct LossWeights {
   double seq = 2.0;  // lambda5
   std::vector<int> leg_classes = {56, 57, 58, 59, 98, 99, 101};
   std::vector<int> leg_joints = {1, 2, 4, 5, 7, 8, 10, 11};  // of each person
+  // Compute L_3d with ForwardKinematicsTorch (per-joint matrix products, as
+  // the published batch_rigid_transform) instead of the fused kinematics:
+  // the same value, slower; for benchmarks that mirror the published code.
+  bool reference_kinematics = false;
 };
 
 // One batch of training targets (B samples).
@@ -57,13 +61,20 @@ struct LossTerms {
 // Forward kinematics of both people: rot6d (B, T, 288), mean_pose (B, 144)
 // -> (B, T, 144) local joint positions (person 1's 72, then person 2's).
 torch::Tensor PositionsFromRot6d(const torch::Tensor& rot6d,
-                                 const torch::Tensor& mean_pose);
+                                 const torch::Tensor& mean_pose,
+                                 bool reference_kinematics = false);
 
 // log N(z; mean, var) summed over the last dimension.
 torch::Tensor LogNormal(const torch::Tensor& z, const torch::Tensor& mean,
                         const torch::Tensor& var);
 
 // The KL term: z, mean, var (B, Z); prior_means, prior_vars (K, Z).
+// Computed by matrix products in double; MixtureKlDirect evaluates every
+// (sample, component) density separately, as the published code does.
+torch::Tensor MixtureKlDirect(const torch::Tensor& z, const torch::Tensor& mean,
+                              const torch::Tensor& var,
+                              const torch::Tensor& prior_means,
+                              const torch::Tensor& prior_vars);
 torch::Tensor MixtureKl(const torch::Tensor& z, const torch::Tensor& mean,
                         const torch::Tensor& var,
                         const torch::Tensor& prior_means,
