@@ -50,10 +50,9 @@ services:
       resources:
         limits:
           cpus: "2"
-          memory: 2g
-        reservations:
-          cpus: "1"
           memory: 1g
+        reservations:
+          memory: 512m
     # More than --drain_timeout_s, so `docker compose stop` lets admitted
     # calls finish before the SIGKILL.
     stop_signal: SIGTERM

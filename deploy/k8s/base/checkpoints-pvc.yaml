@@ -1,7 +1,8 @@
 # The checkpoints: a volume every mugl-server pod mounts read-only at
-# /models. Put the imported weights there as mugl-official-199.mugl (the
-# --checkpoint of the Deployment) and later checkpoints beside it (see
-# deploy/README.md, "Rolling out a checkpoint"). ReadOnlyMany needs a storage
+# /models. Put the imported weights there (mugl-official-199.mugl) with a
+# symbolic link current.mugl -> mugl-official-199.mugl (the Deployment's
+# --checkpoint), and later checkpoints beside them (deploy/README.md,
+# "Rolling out a checkpoint"). ReadOnlyMany needs a storage
 # class that offers it (NFS, CephFS, a cloud file store); on a single node
 # ReadWriteOnce works as well.
 apiVersion: v1

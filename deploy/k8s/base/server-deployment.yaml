@@ -1,7 +1,8 @@
 # mugl-server pods. Numbers that belong together:
 #   --drain_timeout_s=30 + preStop 5 s + 10 s margin = terminationGracePeriodSeconds 45
 #   --model_threads=2 = requests.cpu 2 (the model's BLAS threads)
-#   memory: from the measured RSS (deploy/README.md, "Sizing")
+#   memory: from the measured RSS, 190 MB idle to 350 MB with a full queue
+#     (deploy/README.md, "Sizing")
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -54,7 +55,10 @@ spec:
           image: mugl-serve:dev
           imagePullPolicy: IfNotPresent
           args:
-            - --checkpoint=/models/mugl-official-199.mugl
+            # A symbolic link in the volume to the checkpoint being served
+            # (deploy/README.md, "Rolling out a checkpoint"): pods that start
+            # later load what the running ones were switched to.
+            - --checkpoint=/models/current.mugl
             - --checkpoint_dir=/models
             - --address=0.0.0.0:50051
             # Loopback only: not reachable from the network at all.
@@ -113,9 +117,9 @@ spec:
           resources:
             requests:
               cpu: "2"
-              memory: 1536Mi
+              memory: 512Mi
             limits:
-              memory: 2Gi
+              memory: 1Gi
           securityContext:
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
