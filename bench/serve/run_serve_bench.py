@@ -25,6 +25,7 @@ only. The servers are stopped (SIGTERM) when it ends.
 import argparse
 import json
 import os
+import resource
 import signal
 import statistics
 import subprocess
@@ -51,17 +52,38 @@ def start_server(binary, checkpoint, extra):
     sys.exit("mugl-server did not start: " + " ".join(args))
 
 
-def loadgen(binary, target, args):
+def cpu_seconds(pid):
+    """User + system CPU seconds a process has used so far."""
+    with open("/proc/%d/stat" % pid) as stat:
+        fields = stat.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def loadgen(binary, target, args, server_pid):
     command = [binary, "--target", target, "--json", "--quiet"] + args
+    children_before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    server_before = cpu_seconds(server_pid)
     result = subprocess.run(command, stdout=subprocess.PIPE, text=True)
+    server_cpu = cpu_seconds(server_pid) - server_before
+    children_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    client_cpu = (children_after.ru_utime - children_before.ru_utime +
+                  children_after.ru_stime - children_before.ru_stime)
     if result.returncode not in (0, 1) or not result.stdout:
         sys.exit("mugl-loadgen failed: " + " ".join(command))
     report = json.loads(result.stdout)
+    # Cores busy during the run (warm-up included): the server's and the
+    # load generator's.
+    wall = report["elapsed_seconds"] + options_warmup[0]
+    report["server_cores"] = server_cpu / wall
+    report["client_cores"] = client_cpu / wall
     if not report["clean"]:
         print("warning: tally not clean: %s" % json.dumps(
             {k: report[k] for k in ("requests", "motions", "errors_by_code")}),
               file=sys.stderr)
     return report
+
+
+options_warmup = [0.0]
 
 
 def median(values):
@@ -80,6 +102,7 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--json-out", help="also write every report here")
     options = parser.parse_args()
+    options_warmup[0] = options.warmup
 
     server_bin = os.path.join(options.build_dir, "server", "mugl-server")
     loadgen_bin = os.path.join(options.build_dir, "client", "loadgen",
@@ -108,7 +131,8 @@ def main():
                         rep + 1, options.repeat, scenario, batching),
                           file=sys.stderr)
                     reports.setdefault((scenario, batching), []).append(
-                        loadgen(loadgen_bin, servers[batching][1], args))
+                        loadgen(loadgen_bin, servers[batching][1], args,
+                                servers[batching][0].pid))
 
         saturated = median([r["requests_per_second"]
                             for r in reports[("single", "dynamic")]])
@@ -118,7 +142,8 @@ def main():
                 rep + 1, options.repeat, half), file=sys.stderr)
             reports.setdefault(("half", "dynamic"), []).append(loadgen(
                 loadgen_bin, servers["dynamic"][1],
-                ["--rate", "%.1f" % half, "--count", "1"] + timing))
+                ["--rate", "%.1f" % half, "--count", "1"] + timing,
+                servers["dynamic"][0].pid))
     finally:
         for process, _ in servers.values():
             process.send_signal(signal.SIGTERM)
@@ -136,6 +161,8 @@ def main():
                 median([r["latency_ms"]["p50"] for r in runs]),
                 median([r["latency_ms"]["p99"] for r in runs]),
                 median([r["time_to_first_motion_ms"]["p50"] for r in runs]),
+                median([r["server_cores"] for r in runs]),
+                median([r["client_cores"] for r in runs]),
                 sum(r["requests"]["failed"] for r in runs))
 
     labels = {
@@ -148,11 +175,14 @@ def main():
     print("mugl-serve service benchmark: %d x %.0f s per row (medians), "
           "loopback, %d cores" % (options.repeat, options.duration,
                                   os.cpu_count()))
-    print("%-48s %10s %9s %8s %8s %9s %6s" % (
+    print("%-48s %10s %9s %8s %8s %8s %7s %7s %6s" % (
         "scenario", "motions/s", "req/s", "p50 ms", "p99 ms", "1st p50",
-        "errors"))
+        "server", "client", "errors"))
     for key, label in labels.items():
-        print("%-48s %10.0f %9.0f %8.2f %8.2f %9.2f %6d" % ((label,) + row(key)))
+        print("%-48s %10.0f %9.0f %8.2f %8.2f %8.2f %7.2f %7.2f %6d" % (
+            (label,) + row(key)))
+    print("(1st p50: time to first motion; server, client: cores busy, "
+          "CPU seconds per second)")
     stream = row(("stream16", "dynamic"))[0]
     speedup = row(("single", "dynamic"))[0] / max(row(("single", "off"))[0], 1e-9)
     p99_half = row(("half", "dynamic"))[3]

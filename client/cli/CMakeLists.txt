@@ -29,15 +29,29 @@ target_include_directories(mugl_health_client_proto PUBLIC ${MUGL_HEALTH_OUT})
 target_link_libraries(mugl_health_client_proto PUBLIC protobuf::libprotobuf
                       gRPC::grpc++)
 
+# The gRPC basics (channels, call options, exit codes), without the
+# exporters: mugl-loadgen links only these, so it does not load LibTorch.
+set(MUGL_CLIENT_GRPC_SOURCES
+    ${CMAKE_CURRENT_SOURCE_DIR}/channel.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/call_options.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/exit_code.cc)
+add_library(mugl_client_grpc STATIC ${MUGL_CLIENT_GRPC_SOURCES})
+target_include_directories(mugl_client_grpc PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(mugl_client_grpc PRIVATE -Wall -Wextra
+                       -Wno-unused-parameter)
+target_link_libraries(mugl_client_grpc PUBLIC gRPC::grpc++ absl::status
+                      absl::statusor absl::strings)
+
 file(GLOB MUGL_CLIENT_CLI_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(FILTER MUGL_CLIENT_CLI_SOURCES EXCLUDE REGEX "_main\\.cc$")
+list(REMOVE_ITEM MUGL_CLIENT_CLI_SOURCES ${MUGL_CLIENT_GRPC_SOURCES})
 add_library(mugl_client_cli STATIC ${MUGL_CLIENT_CLI_SOURCES})
 target_include_directories(mugl_client_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(mugl_client_cli PRIVATE -Wall -Wextra
                        -Wno-unused-parameter)
 target_link_libraries(mugl_client_cli PUBLIC
-  mugl_proto mugl_health_client_proto mugl_export mugl_names
+  mugl_client_grpc mugl_proto mugl_health_client_proto mugl_export mugl_names
   gRPC::grpc++ absl::status absl::statusor absl::strings absl::str_format
   absl::time)
 

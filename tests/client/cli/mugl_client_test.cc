@@ -25,7 +25,7 @@ ServerOptions LoopbackOptions(const std::string& checkpoint) {
   ServerOptions options;
   options.address = "127.0.0.1:0";
   options.admin_address = "127.0.0.1:0";
-  options.metrics_address = "127.0.0.1:0";
+  options.metrics_address = "";  // not needed here
   options.checkpoint_path = checkpoint;
   return options;
 }

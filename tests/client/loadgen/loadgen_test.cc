@@ -13,9 +13,11 @@
 #include <thread>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
 #include "absl/time/clock.h"
 #include "server/server.h"
 #include "tests/client/cli/client_test_support.h"
@@ -67,6 +69,7 @@ class LoadgenTest : public ::testing::Test {
     argv.insert(argv.end(), args.begin(), args.end());
     CommandResult result = RunCommand(argv);
     EXPECT_EQ(result.exit_code, want_exit) << result.err << result.out;
+    if (want_exit != 0 && want_exit != 1) return nlohmann::json::object();
     try {
       return nlohmann::json::parse(result.out);
     } catch (const std::exception& e) {
@@ -203,25 +206,45 @@ TEST_F(LoadgenTest, BadOptionsAndUnknownClasses) {
 TEST_F(LoadgenTest, CallsCutByAKilledReplicaAreRetriedElsewhere) {
   std::vector<Subprocess> servers;
   std::vector<std::string> targets;
+  std::vector<int> metrics_ports;
   for (int i = 0; i < 2; ++i) {
     Subprocess server = StartSubprocess(
         {BuiltTool("server/mugl-server"), "--checkpoint=" + *checkpoint_,
          "--address=127.0.0.1:0", "--admin_address=127.0.0.1:0",
-         "--metrics_port=-1", "--max_batch_delay_us=20000"});
+         "--metrics_host=127.0.0.1", "--metrics_port=0",
+         "--max_batch_delay_us=20000"});
     const std::string line =
         ReadLineStartingWith(server, "mugl-server listening port=", 60);
     ASSERT_FALSE(line.empty()) << "mugl-server " << i << " did not start";
-    int port = 0;
-    const std::string rest = line.substr(line.find("port=") + 5);
-    ASSERT_TRUE(absl::SimpleAtoi(rest.substr(0, rest.find(' ')), &port));
+    // "mugl-server listening port=P admin_port=A metrics_port=M"
+    int port = 0, metrics_port = 0;
+    for (absl::string_view field : absl::StrSplit(line, ' ')) {
+      if (absl::ConsumePrefix(&field, "port=")) {
+        ASSERT_TRUE(absl::SimpleAtoi(field, &port));
+      } else if (absl::ConsumePrefix(&field, "metrics_port=")) {
+        ASSERT_TRUE(absl::SimpleAtoi(field, &metrics_port));
+      }
+    }
     targets.push_back(absl::StrCat("127.0.0.1:", port));
+    metrics_ports.push_back(metrics_port);
     servers.push_back(server);
   }
-  Subprocess loadgen = StartSubprocess(
-      {BuiltTool("client/loadgen/mugl-loadgen"), "--target", targets[0],
-       "--target", targets[1], "--concurrency", "16", "--count", "8",
-       "--duration", "3", "--retries", "3", "--json", "--quiet"});
-  absl::SleepFor(absl::Milliseconds(1200));
+  Subprocess loadgen =
+      StartSubprocess({BuiltTool("client/loadgen/mugl-loadgen"), "--target",
+                       targets[0], "--target", targets[1], "--concurrency",
+                       "16", "--count", "8", "--duration", "4", "--retries",
+                       "3", "--connect-timeout", "60", "--json", "--quiet"});
+  // Kill replica 0 once it has finished some calls (the load is running)
+  // and while it has more in flight.
+  const absl::Time give_up = absl::Now() + absl::Seconds(60);
+  while (absl::Now() < give_up) {
+    absl::StatusOr<std::string> metrics = HttpGet(metrics_ports[0], "/metrics");
+    if (metrics.ok() &&
+        MetricValue(*metrics, "mugl_requests_total", kGenerateOk) >= 20) {
+      break;
+    }
+    absl::SleepFor(absl::Milliseconds(50));
+  }
   kill(servers[0].pid, SIGKILL);
   waitpid(servers[0].pid, nullptr, 0);
 
