@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "model/generator.h"
@@ -429,6 +430,38 @@ TEST_F(GenerateTest, ListActionsAndModelInfoDescribeTheModel) {
   EXPECT_EQ(info.actions_size(), 120);
   EXPECT_EQ(info.checkpoint_path(), path_);
   EXPECT_FALSE(info.loaded_utc().empty());
+}
+
+TEST_F(GenerateTest, MaxConnectionAgeNeverFailsACall) {
+  server::ServerOptions options = TestServerOptions(path_);
+  options.max_connection_age = absl::Milliseconds(300);
+  options.max_connection_age_grace = absl::Seconds(5);
+  ASSERT_NO_FATAL_FAILURE(Start(options));
+  // Calls for 1.5 s (about five connection lifetimes), at most 2000 calls.
+  int calls = 0;
+  int failures = 0;
+  int retried = 0;
+  std::string last_error;
+  const absl::Time until = absl::Now() + absl::Milliseconds(1500);
+  while (absl::Now() < until && calls < 2000) {
+    StreamResult result =
+        Generate(*stub_, MakeRequest(calls % 120, 2, calls + 1));
+    // A call that races the server's GOAWAY can end UNAVAILABLE before the
+    // server saw it; gRPC clients retry those (mugl-loadgen does).
+    if (result.status.error_code() == grpc::StatusCode::UNAVAILABLE) {
+      ++retried;
+      result = Generate(*stub_, MakeRequest(calls % 120, 2, calls + 1));
+    }
+    ++calls;
+    if (!result.status.ok() || result.motions.size() != 2) {
+      ++failures;
+      last_error = absl::StrCat(result.status.error_code(), ": ",
+                                result.status.error_message());
+    }
+  }
+  EXPECT_GT(calls, 5);
+  EXPECT_EQ(failures, 0) << "of " << calls << "; last: " << last_error;
+  EXPECT_LE(retried, 2) << "of " << calls;
 }
 
 // One server reflection request (list_services), as raw protobuf bytes:
