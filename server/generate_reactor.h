@@ -59,7 +59,7 @@ class GenerateReactor final
   GenerateReactor(const GenerateDependencies& deps,
                   grpc::CallbackServerContext* context);
 
-  // MotionSink (the scheduler's batcher thread).
+  // MotionSink (the scheduler's delivery thread).
   void OnMotions(std::vector<Motion> motions) override;
   void OnGenerationFailed(const absl::Status& status) override;
 

@@ -17,7 +17,8 @@ struct BatchScheduler::Job {
   // The first motion not yet taken into a batch; guarded by the scheduler's
   // mu_.
   int next_index = 0;
-  // Set by Cancel or a failure; read by the batcher before delivering.
+  // Set by Cancel or a failure; read by the delivery thread before it
+  // delivers motions.
   std::atomic<bool> cancelled{false};
 };
 
