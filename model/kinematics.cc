@@ -1,5 +1,4 @@
 #include "model/kinematics.h"
-#include "model/kinematics_torch.h"
 
 #include <ATen/ATen.h>
 
@@ -10,6 +9,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "model/kinematics_torch.h"
 #include "model/rotation.h"
 
 namespace mugl {

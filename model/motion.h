@@ -35,10 +35,10 @@ struct OutputOptions {
 
 // One motion to generate: everything that determines it.
 struct MotionSpec {
-  int class_id = 0;    // 0 .. num_classes-1
-  int viewpoint = 0;   // camera 0 .. num_viewpoints-1
-  uint64_t seed = 0;   // request seed
-  int64_t index = 0;   // index of the motion within its request
+  int class_id = 0;   // 0 .. num_classes-1
+  int viewpoint = 0;  // camera 0 .. num_viewpoints-1
+  uint64_t seed = 0;  // request seed
+  int64_t index = 0;  // index of the motion within its request
   OutputOptions options;
 };
 
@@ -47,9 +47,9 @@ struct Motion {
   int64_t index = 0;
   uint64_t seed = 0;
   int class_id = 0;
-  int num_people = 1;   // 1 or 2 (the class's number of people)
-  int num_frames = 0;   // valid frames (the length from the length curve)
-  float fps = 0;        // frames per second of this motion's frames
+  int num_people = 1;  // 1 or 2 (the class's number of people)
+  int num_frames = 0;  // valid frames (the length from the length curve)
+  float fps = 0;       // frames per second of this motion's frames
   CoordinateFrame frame = CoordinateFrame::kCamera;
   // num_frames x num_people x num_joints x 3, metres.
   std::vector<float> joints;

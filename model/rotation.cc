@@ -1,11 +1,12 @@
 #include "model/rotation.h"
-#include "model/rotation_torch.h"
 
 #include <ATen/ATen.h>
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
+
+#include "model/rotation_torch.h"
 
 namespace mugl {
 

@@ -3,11 +3,11 @@
 #ifndef MUGL_MODEL_STATE_DICT_H_
 #define MUGL_MODEL_STATE_DICT_H_
 
+#include <torch/torch.h>
+
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <torch/torch.h>
 
 namespace mugl {
 

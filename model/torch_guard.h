@@ -4,10 +4,10 @@
 #ifndef MUGL_MODEL_TORCH_GUARD_H_
 #define MUGL_MODEL_TORCH_GUARD_H_
 
+#include <c10/util/Exception.h>
+
 #include <exception>
 #include <string>
-
-#include <c10/util/Exception.h>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"

@@ -1,6 +1,4 @@
 #include "model/kinematics.h"
-#include "model/kinematics_torch.h"
-#include "model/rotation_torch.h"
 
 #include <torch/torch.h>
 
@@ -16,7 +14,9 @@
 
 #include "absl/status/status.h"
 #include "gtest/gtest.h"
+#include "model/kinematics_torch.h"
 #include "model/rotation.h"
+#include "model/rotation_torch.h"
 
 namespace mugl {
 namespace {

@@ -1,5 +1,4 @@
 #include "model/rotation.h"
-#include "model/rotation_torch.h"
 
 #include <torch/torch.h>
 
@@ -8,6 +7,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "model/rotation_torch.h"
 
 namespace mugl {
 namespace {
