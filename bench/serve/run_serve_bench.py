@@ -31,13 +31,15 @@ import statistics
 import subprocess
 import sys
 import time
+import urllib.request
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def start_server(binary, checkpoint, extra):
     args = [binary, "--checkpoint=" + checkpoint, "--address=127.0.0.1:0",
-            "--admin_address=127.0.0.1:0", "--metrics_port=-1"] + extra
+            "--admin_address=127.0.0.1:0", "--metrics_host=127.0.0.1",
+            "--metrics_port=0"] + extra
     process = subprocess.Popen(args, stdout=subprocess.PIPE,
                                stderr=subprocess.DEVNULL, text=True)
     deadline = time.time() + 120
@@ -46,8 +48,9 @@ def start_server(binary, checkpoint, extra):
         if not line:
             break
         if line.startswith("mugl-server listening port="):
-            port = int(line.split("port=")[1].split()[0])
-            return process, "127.0.0.1:%d" % port
+            fields = dict(f.split("=") for f in line.split()[2:])
+            process.metrics_port = int(fields["metrics_port"])
+            return process, "127.0.0.1:%s" % fields["port"]
     process.kill()
     sys.exit("mugl-server did not start: " + " ".join(args))
 
@@ -59,12 +62,43 @@ def cpu_seconds(pid):
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def loadgen(binary, target, args, server_pid):
+def scrape(port):
+    """Sums of the server's histograms: {name_sum: v, name_count: v}."""
+    with urllib.request.urlopen("http://127.0.0.1:%d/metrics" % port,
+                                timeout=10) as response:
+        text = response.read().decode()
+    values = {}
+    for line in text.splitlines():
+        if line.startswith("#") or not line.strip():
+            continue
+        name, value = line.rsplit(" ", 1)
+        if name.endswith("_sum") or name.endswith("_count"):
+            values[name] = values.get(name, 0.0) + float(value)
+    return values
+
+
+def server_stats(before, after):
+    """Mean batch size, model-call and queue-wait times between scrapes."""
+    def delta(name):
+        return after.get(name, 0.0) - before.get(name, 0.0)
+    calls = max(delta("mugl_model_call_duration_seconds_count"), 1)
+    waits = max(delta("mugl_queue_wait_seconds_count"), 1)
+    return {"mean_batch": delta("mugl_batch_size_sum") / calls,
+            "model_call_ms": 1e3 * delta(
+                "mugl_model_call_duration_seconds_sum") / calls,
+            "queue_wait_ms": 1e3 * delta("mugl_queue_wait_seconds_sum") / waits,
+            "model_seconds": delta("mugl_model_call_duration_seconds_sum")}
+
+
+def loadgen(binary, target, args, server):
+    server_pid = server.pid
     command = [binary, "--target", target, "--json", "--quiet"] + args
     children_before = resource.getrusage(resource.RUSAGE_CHILDREN)
     server_before = cpu_seconds(server_pid)
+    metrics_before = scrape(server.metrics_port)
     result = subprocess.run(command, stdout=subprocess.PIPE, text=True)
     server_cpu = cpu_seconds(server_pid) - server_before
+    stats = server_stats(metrics_before, scrape(server.metrics_port))
     children_after = resource.getrusage(resource.RUSAGE_CHILDREN)
     client_cpu = (children_after.ru_utime - children_before.ru_utime +
                   children_after.ru_stime - children_before.ru_stime)
@@ -76,6 +110,10 @@ def loadgen(binary, target, args, server_pid):
     wall = report["elapsed_seconds"] + options_warmup[0]
     report["server_cores"] = server_cpu / wall
     report["client_cores"] = client_cpu / wall
+    report["server"] = stats
+    # Share of the server's CPU time spent inside model calls.
+    report["server"]["model_share"] = stats["model_seconds"] / max(
+        server_cpu, 1e-9)
     if not report["clean"]:
         print("warning: tally not clean: %s" % json.dumps(
             {k: report[k] for k in ("requests", "motions", "errors_by_code")}),
@@ -132,7 +170,7 @@ def main():
                           file=sys.stderr)
                     reports.setdefault((scenario, batching), []).append(
                         loadgen(loadgen_bin, servers[batching][1], args,
-                                servers[batching][0].pid))
+                                servers[batching][0]))
 
         saturated = median([r["requests_per_second"]
                             for r in reports[("single", "dynamic")]])
@@ -143,7 +181,7 @@ def main():
             reports.setdefault(("half", "dynamic"), []).append(loadgen(
                 loadgen_bin, servers["dynamic"][1],
                 ["--rate", "%.1f" % half, "--count", "1"] + timing,
-                servers["dynamic"][0].pid))
+                servers["dynamic"][0]))
     finally:
         for process, _ in servers.values():
             process.send_signal(signal.SIGTERM)
@@ -163,6 +201,9 @@ def main():
                 median([r["time_to_first_motion_ms"]["p50"] for r in runs]),
                 median([r["server_cores"] for r in runs]),
                 median([r["client_cores"] for r in runs]),
+                median([r["server"]["mean_batch"] for r in runs]),
+                median([r["server"]["model_call_ms"] for r in runs]),
+                median([r["server"]["queue_wait_ms"] for r in runs]),
                 sum(r["requests"]["failed"] for r in runs))
 
     labels = {
@@ -175,14 +216,16 @@ def main():
     print("mugl-serve service benchmark: %d x %.0f s per row (medians), "
           "loopback, %d cores" % (options.repeat, options.duration,
                                   os.cpu_count()))
-    print("%-48s %10s %9s %8s %8s %8s %7s %7s %6s" % (
+    print("%-48s %9s %7s %7s %7s %7s %6s %6s %6s %7s %7s %6s" % (
         "scenario", "motions/s", "req/s", "p50 ms", "p99 ms", "1st p50",
-        "server", "client", "errors"))
+        "server", "client", "batch", "call ms", "wait ms", "errors"))
     for key, label in labels.items():
-        print("%-48s %10.0f %9.0f %8.2f %8.2f %8.2f %7.2f %7.2f %6d" % (
-            (label,) + row(key)))
-    print("(1st p50: time to first motion; server, client: cores busy, "
-          "CPU seconds per second)")
+        print("%-48s %9.0f %7.0f %7.2f %7.2f %7.2f %6.2f %6.2f %6.1f %7.2f "
+              "%7.2f %6d" % ((label,) + row(key)))
+    print("1st p50: time to first motion. server, client: cores busy (CPU "
+          "seconds per second, warm-up included). batch, call ms, wait ms: "
+          "the server's mean motions per model call, model-call duration and "
+          "queue wait (its Prometheus histograms).")
     stream = row(("stream16", "dynamic"))[0]
     speedup = row(("single", "dynamic"))[0] / max(row(("single", "off"))[0], 1e-9)
     p99_half = row(("half", "dynamic"))[3]
