@@ -62,7 +62,11 @@ nginx_pid=""
 failed=0
 
 cleanup() {
-  local pid
+  local pid f
+  # Load generators run by run_loadgen in the background.
+  for f in "$tmp"/*.lgpid; do
+    [ -f "$f" ] && pids+=("$(<"$f")")
+  done
   for pid in "${pids[@]}" $nginx_pid; do
     kill -0 "$pid" 2>/dev/null && kill -TERM "$pid" 2>/dev/null
   done
@@ -227,10 +231,68 @@ for i in $(seq 1 $replicas); do
   before[$i]=$(scrape "$i" | generate_ok) || die "cannot scrape replica $i's /metrics"
 done
 
+# run_loadgen NAME ARGS...: mugl-loadgen ARGS with --json and --record into
+# $tmp/NAME.{json,record,err}; its exit code in $tmp/NAME.code (and as the
+# function's status).
+# Work-around: mugl-loadgen (ddf88d3) sometimes aborts as it exits, after
+# the run, with gRPC's "ref_counted.h: assertion failed: prior > 0" (a
+# channel or call torn down twice; seen when a server closes its connection
+# as the run ends). The report it had printed is then lost with stdout's
+# buffer, but the --record file, written before, has every request. In that
+# case the report is rebuilt from the record (same fields, same tally rules)
+# and a WARNING says so; any other crash or exit code stands.
+run_loadgen() {
+  local name=$1 code
+  shift
+  "$loadgen_bin" "$@" --quiet --json --record "$tmp/$name.record" \
+    >"$tmp/$name.json" 2>"$tmp/$name.err" &
+  echo $! >"$tmp/$name.lgpid"
+  wait $!
+  code=$?
+  rm -f "$tmp/$name.lgpid"
+  if [ "$code" = 134 ] && grep -q "ref_counted.h.*assertion failed" "$tmp/$name.err" &&
+     [ -s "$tmp/$name.record" ] && ! [ -s "$tmp/$name.json" ]; then
+    say "WARNING: $name: mugl-loadgen aborted after the run ($(grep -m1 -o 'ref_counted.h.*' "$tmp/$name.err")); report rebuilt from its --record file"
+    python3 - "$tmp/$name.record" "$tmp/$name.json" <<'PY'
+import json, sys
+recs = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+ok = [r for r in recs if r["code"] == "OK"]
+lat = sorted(r["latency_ms"] for r in ok)
+pct = lambda p: lat[max(1, -(-len(lat) * p // 100)) - 1] if lat else 0
+attempt_errors, errors = {}, {}
+for r in recs:
+    for c in r["attempts"]:
+        if c != "OK":
+            attempt_errors[c] = attempt_errors.get(c, 0) + 1
+    if r["code"] != "OK":
+        errors[r["code"]] = errors.get(r["code"], 0) + 1
+m = {"expected": sum(r["count"] for r in recs), "received": sum(r["received"] for r in recs),
+     "missing": sum(len(r["missing_indices"]) for r in recs),
+     "duplicated": sum(r["duplicated"] for r in recs),
+     "redelivered": sum(r["redelivered"] for r in recs), "invalid": sum(r["invalid"] for r in recs)}
+report = {
+    "requests": {"started": len(recs), "ok": len(ok), "failed": len(recs) - len(ok),
+                 "retried": sum(len(r["attempts"]) > 1 for r in recs),
+                 "retry_attempts": sum(len(r["attempts"]) - 1 for r in recs), "skipped": 0},
+    "motions": m, "motions_per_second": 0.0,
+    "latency_ms": {"samples": len(lat), "p50": pct(50), "p99": pct(99), "max": lat[-1] if lat else 0},
+    "attempt_errors_by_code": attempt_errors, "errors_by_code": errors,
+    "requests_by_target": "from --record", "rebuilt_from_record": True,
+}
+json.dump(report, open(sys.argv[2], "w"))
+clean = not errors and m["missing"] == 0 and m["duplicated"] == 0 and m["invalid"] == 0
+sys.exit(0 if clean else 1)
+PY
+    code=$?
+  fi
+  echo "$code" >"$tmp/$name.code"
+  return "$code"
+}
+
 # --- 1. balanced, clean run through nginx -----------------------------------
 requests=240
-"$loadgen_bin" --target "$lb" --concurrency 6 --requests $requests --duration 60 \
-  --count 4 --seed 11 --deadline 30 --quiet --json >"$tmp/run1.json" 2>"$tmp/run1.err"
+run_loadgen run1 --target "$lb" --concurrency 6 --requests $requests --duration 60 \
+  --count 4 --seed 11 --deadline 30
 code=$?
 [ -s "$tmp/run1.json" ] || { cat "$tmp/run1.err"; die "mugl-loadgen printed no report (exit $code)"; }
 say "run 1: $(summary "$tmp/run1.json")"
@@ -316,6 +378,17 @@ check_run() {  # check_run NAME REPORT EXIT_CODE REQUESTS COUNT
   others=$(json_get "$report" "sum(v for k, v in r['attempt_errors_by_code'].items() if k != 'UNAVAILABLE')")
   [ "$others" = 0 ] || die "$name: attempts failed with codes other than UNAVAILABLE: $(json_get "$report" "r['attempt_errors_by_code']")"
 }
+wait_traffic() {  # wait_traffic I PID: until replica I served 20 more calls (30 s at most)
+  local base now
+  base=$(scrape "$1" | generate_ok)
+  for _ in $(seq 300); do
+    kill -0 "$2" 2>/dev/null || die "mugl-loadgen finished before the replica was stopped; make the run longer"
+    now=$(scrape "$1" | generate_ok)
+    [ "$now" -ge $((base + 20)) ] && return 0
+    sleep 0.1
+  done
+  die "the load did not reach replica $1 within 30 s"
+}
 wait_exit() {  # wait_exit PID SECONDS: its exit code in $exit_code, or dies
   local pid=$1 limit=$(( $2 * 10 ))
   for _ in $(seq "$limit"); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
@@ -325,13 +398,11 @@ wait_exit() {  # wait_exit PID SECONDS: its exit code in $exit_code, or dies
 }
 
 requests=400
-"$loadgen_bin" --target "$lb" --concurrency 8 --requests $requests --duration 40 \
-  --count 32 --seed 23 --deadline 30 --retries 6 --retry-backoff-ms 50 --retry-backoff-max-ms 500 \
-  --quiet --json --record "$tmp/run2.record" >"$tmp/run2.json" 2>"$tmp/run2.err" &
+run_loadgen run2 --target "$lb" --concurrency 8 --requests $requests --duration 40 \
+  --count 32 --seed 23 --deadline 30 --retries 6 --retry-backoff-ms 50 --retry-backoff-max-ms 500 &
 load_pid=$!
 pids+=("$load_pid")
-sleep 2
-kill -0 $load_pid 2>/dev/null || die "mugl-loadgen finished before the replica was stopped; make the run longer"
+wait_traffic 1 $load_pid
 upstreams=""
 for i in 2 3; do upstreams+="server 127.0.0.1:${rport[$i]} max_fails=1 fail_timeout=10s; "; done
 conf=$(<"$repo/deploy/nginx/mugl.conf.template")
@@ -340,24 +411,46 @@ conf=${conf//'${MUGL_UPSTREAM_SERVERS}'/$upstreams}
 conf=${conf//'${MUGL_RESOLVER}'/}
 printf '%s\n' "$conf" >"$tmp/mugl.conf"
 # Long calls on replica 1 itself (8 of 256 upsampled motions), so that its
-# drain has work to finish: all of them must complete.
-"$loadgen_bin" --target "127.0.0.1:${rport[1]}" --concurrency 8 --requests 8 --duration 60 \
-  --count 256 --upsample --rotations --seed 31 --deadline 60 --retries 0 \
-  --quiet --json >"$tmp/long.json" 2>"$tmp/long.err" &
+# drain has work to finish: every one it admitted must complete.
+run_loadgen long --target "127.0.0.1:${rport[1]}" --concurrency 8 --requests 8 --duration 60 \
+  --count 256 --upsample --rotations --seed 31 --deadline 60 --retries 0 &
 long_pid=$!
 pids+=("$long_pid")
 kill -HUP $nginx_pid
 active=0
-for _ in $(seq 150); do
+most=0
+first=""
+for n in $(seq 1500); do   # calls in progress there (30 s at most), ideally all 8
   active=$(scrape 1 | awk '/^mugl_active_generate_calls /{print $2}')
-  [ "${active:-0}" -ge 8 ] && break
+  active=${active:-0}
+  [ "$active" -ge 8 ] && break
+  # Some are in: stop waiting once they start to finish, or after 0.3 s.
+  [ "$active" -lt "$most" ] && break
+  [ "$active" -gt "$most" ] && most=$active
+  [ "$active" -ge 1 ] && [ -z "$first" ] && first=$n
+  [ -n "$first" ] && [ $((n - first)) -ge 15 ] && break
+  kill -0 "$long_pid" 2>/dev/null || break
   sleep 0.02
 done
+[ "${active:-0}" -ge 1 ] || die "the long calls did not reach replica 1"
 kill -TERM "${rpid[1]}"
 say "nginx reloading without replica 1; SIGTERM to replica 1 (pid ${rpid[1]}, ${active:-?} Generate calls in progress there)"
 wait_exit "$long_pid" 60
-check_run "the long calls on replica 1" "$tmp/long.json" "$exit_code" 8 256
-ok "the 8 long calls admitted by replica 1 (256 upsampled motions each) all completed during its drain"
+# Every call replica 1 had admitted when SIGTERM came completed; calls that
+# reached it later were refused (UNAVAILABLE, nothing sent).
+admitted=$(sed -n 's/.*event=shutdown_started.* active_generate_calls=\([0-9]*\).*/\1/p' "$tmp/replica1.log" | head -n 1)
+[ "${admitted:-0}" -ge 1 ] || die "replica 1 had no call in progress at SIGTERM: the drain proves nothing"
+say "long calls: $(summary "$tmp/long.json")"
+python3 - "$tmp/long.record" "$admitted" <<'PY' || die "the long calls on replica 1: a call it had admitted did not complete"
+import json, sys
+recs = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+ok = sum(r["code"] == "OK" and not r["missing_indices"] for r in recs)
+refused = [r for r in recs if r["code"] != "OK"]
+bad = [r for r in refused if r["code"] != "UNAVAILABLE" or r["received"] != 0]
+print(f"replicas_test: long calls: {ok} complete, {len(refused)} refused while draining, admitted at SIGTERM {sys.argv[2]}")
+sys.exit(0 if ok >= int(sys.argv[2]) and not bad else 1)
+PY
+ok "the $admitted calls replica 1 had in progress at SIGTERM (256 upsampled motions each) all completed during its drain"
 wait_exit "${rpid[1]}" 30
 [ "$exit_code" = 0 ] || die "replica 1 exited $exit_code after SIGTERM, not 0"
 started=$(grep -o 'event=shutdown_started.*' "$tmp/replica1.log" | head -n 1)
@@ -376,14 +469,12 @@ ok "run 2: $requests requests through nginx while replica 1 drained: all OK, $(j
 # and the tally counts each motion once. (Through nginx a call cut mid-stream
 # ends INTERNAL instead, which the policy does not retry: deploy/README.md.)
 requests=400
-"$loadgen_bin" --target "127.0.0.1:${rport[2]}" --target "127.0.0.1:${rport[3]}" \
+run_loadgen run3 --target "127.0.0.1:${rport[2]}" --target "127.0.0.1:${rport[3]}" \
   --concurrency 8 --requests $requests --duration 40 \
-  --count 16 --seed 29 --deadline 30 --retries 6 --retry-backoff-ms 50 --retry-backoff-max-ms 500 \
-  --quiet --json --record "$tmp/run3.record" >"$tmp/run3.json" 2>"$tmp/run3.err" &
+  --count 16 --seed 29 --deadline 30 --retries 6 --retry-backoff-ms 50 --retry-backoff-max-ms 500 &
 load_pid=$!
 pids+=("$load_pid")
-sleep 2
-kill -0 $load_pid 2>/dev/null || die "mugl-loadgen finished before the replica was killed; make the run longer"
+wait_traffic 2 $load_pid
 active=$(scrape 2 | awk '/^mugl_active_generate_calls /{print $2}')
 kill -KILL "${rpid[2]}"
 wait "${rpid[2]}" 2>/dev/null
