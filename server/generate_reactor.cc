@@ -192,11 +192,11 @@ void GenerateReactor::OnDone() {
     absl::MutexLock lock(&mu_);
     code = final_code_;
   }
+  if (admitted_) deps_.admission->Release();
   if (deps_.metrics != nullptr) {
     deps_.metrics->RecordRequest("mugl.v1.MotionGenerator", "Generate",
                                  GrpcCodeName(code), absl::Now() - started_at_);
   }
-  if (admitted_) deps_.admission->Release();
   // The scheduler may still hold a reference until its running batch is
   // delivered; the reactor is inert by now (finished_).
   std::shared_ptr<GenerateReactor> self = std::move(self_);

@@ -212,10 +212,11 @@ TEST_F(GenerateTest, InvalidRequestsNameTheField) {
   EXPECT_TRUE(absl::StrContains(suggestion.status.error_message(), "class_005"))
       << suggestion.status.error_message();
 
-  const std::string scrape = Scrape();
-  EXPECT_EQ(SampleValue(scrape, "mugl_requests_total",
-                        {"code=\"INVALID_ARGUMENT\"", "method=\"Generate\""}),
-            static_cast<double>(cases.size() + 1));
+  const double expected = static_cast<double>(cases.size() + 1);
+  EXPECT_EQ(AwaitSample(server_->metrics_port(), "mugl_requests_total",
+                        {"code=\"INVALID_ARGUMENT\"", "method=\"Generate\""},
+                        expected),
+            expected);
 }
 
 // Sends raw bytes as a Generate request; returns the call's status.
@@ -302,8 +303,8 @@ TEST_F(GenerateTest, QueueFullIsResourceExhaustedAtOnce) {
     absl::SleepFor(absl::Milliseconds(5));
   }
   EXPECT_EQ(server_->scheduler().queued_motions(), 0);
-  EXPECT_EQ(SampleValue(Scrape(), "mugl_requests_total",
-                        {"code=\"RESOURCE_EXHAUSTED\""}),
+  EXPECT_EQ(AwaitSample(server_->metrics_port(), "mugl_requests_total",
+                        {"code=\"RESOURCE_EXHAUSTED\""}, 1),
             1);
 }
 

@@ -192,6 +192,11 @@ TEST_F(HealthMetricsTest, EveryMetricIsExposedAndCounts) {
   EXPECT_FALSE(LoadCheckpoint(*admin_, "/nonexistent.mugl").ok());
   ASSERT_TRUE(LoadCheckpoint(*admin_, v2_).ok());
 
+  // Calls are recorded when done, which may trail their statuses a little.
+  EXPECT_EQ(AwaitSample(server_->metrics_port(),
+                        "mugl_request_duration_seconds_count",
+                        {"method=\"Generate\""}, 7),
+            7);
   scrape = Scrape();
   EXPECT_EQ(SampleValue(scrape, "mugl_requests_total",
                         {"method=\"Generate\"", "code=\"OK\""}),

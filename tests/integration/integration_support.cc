@@ -14,6 +14,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "server/log.h"
 
@@ -157,6 +158,19 @@ double SampleValue(const std::string& scrape, const std::string& name,
     if (absl::SimpleAtod(line.substr(space + 1), &value)) return value;
   }
   return -1;
+}
+
+double AwaitSample(int metrics_port, const std::string& name,
+                   const std::vector<std::string>& labels, double expected,
+                   absl::Duration timeout) {
+  const absl::Time until = absl::Now() + timeout;
+  double value = -1;
+  while (true) {
+    absl::StatusOr<std::string> scrape = HttpGet(metrics_port, "/metrics");
+    if (scrape.ok()) value = SampleValue(*scrape, name, labels);
+    if (value == expected || absl::Now() >= until) return value;
+    absl::SleepFor(absl::Milliseconds(20));
+  }
 }
 
 namespace {

@@ -59,6 +59,13 @@ absl::StatusOr<std::string> HttpGet(int port, const std::string& path);
 double SampleValue(const std::string& scrape, const std::string& name,
                    const std::vector<std::string>& labels = {});
 
+// Scrapes /metrics on `metrics_port` until the sample equals `expected` or
+// `timeout` passes; the last value read. (Servers record a call when it is
+// done, which may be just after its client saw the status.)
+double AwaitSample(int metrics_port, const std::string& name,
+                   const std::vector<std::string>& labels, double expected,
+                   absl::Duration timeout = absl::Seconds(5));
+
 // Expects a streamed motion to equal the generator's, field by field, arrays
 // within `tolerance`.
 void ExpectMotionEquals(const v1::Motion& streamed, const Motion& expected,
