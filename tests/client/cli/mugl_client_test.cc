@@ -310,5 +310,54 @@ TEST(MuglClientOtherServersTest, FullQueueExits5) {
   EXPECT_NE(result.err.find("overloaded"), std::string::npos) << result.err;
 }
 
+// TLS on both ports with a self-signed certificate (needs the openssl
+// command): --ca-cert trusts it, a plaintext client cannot talk to it.
+TEST(MuglClientOtherServersTest, TlsWithACaCertificate) {
+  if (RunCommand({"/usr/bin/openssl", "version"}).exit_code != 0) {
+    GTEST_SKIP() << "needs /usr/bin/openssl";
+  }
+  const std::string dir = NewTempDir("mugl-client-tls-");
+  const std::string cert = dir + "/cert.pem", key = dir + "/key.pem";
+  CommandResult made =
+      RunCommand({"/usr/bin/openssl", "req", "-x509", "-newkey", "rsa:2048",
+                  "-nodes", "-days", "1", "-subj", "/CN=localhost", "-addext",
+                  "subjectAltName=DNS:localhost,IP:127.0.0.1", "-keyout", key,
+                  "-out", cert});
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const std::string checkpoint = dir + "/random-v1.mugl";
+  ASSERT_TRUE(WriteRandomCheckpoint(checkpoint, "v1", 1).ok());
+  ServerOptions options = LoopbackOptions(checkpoint);
+  options.tls_cert_path = cert;
+  options.tls_key_path = key;
+  options.admin_token = kToken;
+  auto server = MuglServer::Start(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  const std::string target = absl::StrCat("127.0.0.1:", (*server)->port());
+  const std::string client = BuiltTool("client/cli/mugl-client");
+
+  CommandResult health =
+      RunCommand({client, "--target", target, "--ca-cert", cert, "health"});
+  EXPECT_EQ(health.exit_code, 0) << health.err;
+  EXPECT_EQ(health.out, "SERVING\n");
+  CommandResult by_name =
+      RunCommand({client, "--target", target, "--ca-cert", cert,
+                  "--tls-server-name", "localhost", "generate", "--class", "2",
+                  "--seed", "4", "--out", dir + "/out"});
+  EXPECT_EQ(by_name.exit_code, 0) << by_name.err;
+  EXPECT_EQ(ListFiles(dir + "/out").size(), 1u);
+  CommandResult admin = RunCommand(
+      {client, "--admin-target",
+       absl::StrCat("127.0.0.1:", (*server)->admin_port()), "--ca-cert", cert,
+       "--token", kToken, "load-checkpoint", checkpoint});
+  EXPECT_EQ(admin.exit_code, 0) << admin.err;
+
+  CommandResult plaintext = RunCommand({client, "--target", target, "health"});
+  EXPECT_EQ(plaintext.exit_code, 4) << plaintext.err;
+  // TLS without trusting the certificate.
+  CommandResult untrusted =
+      RunCommand({client, "--target", target, "--tls", "health"});
+  EXPECT_EQ(untrusted.exit_code, 4) << untrusted.err;
+}
+
 }  // namespace
 }  // namespace mugl::testing
