@@ -4,16 +4,17 @@
 
 namespace mugl {
 
-#define MUGL_TRAIN_FIELDS(X)                                             \
-  X(data_path)                                                           \
-  X(out_dir)                                                             \
-  X(init_checkpoint) X(manifest_from) X(resume) X(model_version) X(seed) \
-      X(threads) X(epochs) X(batch_size) X(lr) X(weight_decay) X(beta1)  \
-          X(beta2) X(adam_eps) X(lr_decay_after) X(lr_step) X(lr_gamma)  \
-              X(kl_start) X(kl_stop) X(kl_cycles) X(kl_ratio) X(w_local) \
-                  X(w_6d) X(w_leg) X(w_root) X(w_seq) X(leg_classes)     \
-                      X(leg_joints) X(balance) X(z_pre_scale) X(forward) \
-                          X(save_every) X(max_steps)
+// Every field, once: the JSON form reads and writes exactly these.
+// clang-format off
+#define MUGL_TRAIN_FIELDS(X)                                                \
+  X(data_path) X(out_dir) X(init_checkpoint) X(manifest_from) X(resume)     \
+  X(model_version) X(seed) X(threads) X(epochs) X(batch_size) X(lr)         \
+  X(weight_decay) X(beta1) X(beta2) X(adam_eps) X(lr_decay_after)           \
+  X(lr_step) X(lr_gamma) X(kl_start) X(kl_stop) X(kl_cycles) X(kl_ratio)    \
+  X(w_local) X(w_6d) X(w_leg) X(w_root) X(w_seq) X(leg_classes)             \
+  X(leg_joints) X(balance) X(z_pre_scale) X(forward) X(save_every)          \
+  X(max_steps)
+// clang-format on
 
 nlohmann::json TrainOptionsToJson(const TrainOptions& o) {
   nlohmann::json j = nlohmann::json::object();
