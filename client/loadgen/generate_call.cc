@@ -29,8 +29,14 @@ void GenerateCall::OnReadDone(bool ok) {
 }
 
 void GenerateCall::OnDone(const grpc::Status& status) {
-  done_(record_, status);
+  // The call (its ClientContext above all) is gone before `done` runs: the
+  // last `done` of a run lets the runner and then the channels be destroyed,
+  // which must not race with this object's destruction.
+  RequestRecord* const record = record_;
+  const DoneCallback done = std::move(done_);
+  const grpc::Status final_status = status;
   delete this;
+  done(record, final_status);
 }
 
 }  // namespace mugl::loadgen

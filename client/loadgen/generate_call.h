@@ -3,8 +3,8 @@
 // each. Every motion read is recorded in the request's RequestRecord; when
 // the call ends, `done` runs with its status.
 //
-// Who may call it: the load runner (Start). The object deletes itself after
-// `done` returns. Its callbacks run on gRPC's threads, one at a time.
+// Who may call it: the load runner (Start). The object deletes itself just
+// before `done` runs. Its callbacks run on gRPC's threads, one at a time.
 #ifndef MUGL_CLIENT_LOADGEN_GENERATE_CALL_H_
 #define MUGL_CLIENT_LOADGEN_GENERATE_CALL_H_
 
@@ -36,7 +36,7 @@ class GenerateCall final : public grpc::ClientReadReactor<v1::Motion> {
                DoneCallback done);
 
   RequestRecord* const record_;
-  const DoneCallback done_;
+  DoneCallback done_;  // moved out in OnDone
   grpc::ClientContext context_;
   const v1::GenerateRequest request_;  // alive until the call ends
   v1::Motion message_;

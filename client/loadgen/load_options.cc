@@ -1,6 +1,9 @@
 #include "client/loadgen/load_options.h"
 
 #include "absl/status/status.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "client/cli/exit_code.h"
 
 namespace mugl::loadgen {
 
@@ -47,7 +50,23 @@ absl::Status ValidateLoadOptions(const LoadOptions& o) {
         "--retries, --retry-backoff-ms, --retry-backoff-max-ms: must be >= 0, "
         "max >= initial");
   }
+  for (const std::string& name : o.retry_codes) {
+    absl::StatusOr<grpc::StatusCode> code = ParseRetryCode(name);
+    if (!code.ok()) return code.status();
+  }
   return absl::OkStatus();
+}
+
+absl::StatusOr<grpc::StatusCode> ParseRetryCode(absl::string_view name) {
+  const std::string upper = absl::AsciiStrToUpper(name);
+  for (int value = 1; value <= grpc::StatusCode::UNAUTHENTICATED; ++value) {
+    const auto code = static_cast<grpc::StatusCode>(value);
+    if (client::StatusCodeName(code) == upper) return code;
+  }
+  return absl::InvalidArgumentError(absl::StrCat(
+      "--retry-codes: \"", name,
+      "\" is not a gRPC status code name other than OK (e.g. UNAVAILABLE, "
+      "INTERNAL, RESOURCE_EXHAUSTED)"));
 }
 
 }  // namespace mugl::loadgen

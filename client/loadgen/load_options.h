@@ -12,6 +12,9 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "grpcpp/support/status.h"
 
 namespace mugl::loadgen {
 
@@ -55,12 +58,15 @@ struct LoadOptions {
 
   // Per attempt, seconds.
   double deadline_seconds = 10;
-  // Retry policy: a call that ends with UNAVAILABLE (before or after some
-  // motions arrived) is sent again, whole, to the next target, up to
-  // `retries` more times, after a backoff of min(backoff_max,
+  // Retry policy: a call that ends with one of `retry_codes` (before or
+  // after some motions arrived) is sent again, whole, to the next target, up
+  // to `retries` more times, after a backoff of min(backoff_max,
   // backoff_initial * 2^(attempt-1)) times a random factor in [0.5, 1).
-  // Other codes are not retried.
+  // Other codes are not retried. Codes by name (as grpc::StatusCode
+  // spells them); behind nginx a stream cut by a lost upstream ends
+  // INTERNAL, so such setups add it (deploy/README.md, "Draining").
   int retries = 3;
+  std::vector<std::string> retry_codes = {"UNAVAILABLE"};
   double backoff_initial_ms = 50;
   double backoff_max_ms = 1000;
 };
@@ -68,6 +74,10 @@ struct LoadOptions {
 // InvalidArgument naming the option (as spelled on the command line) that
 // breaks a rule above.
 absl::Status ValidateLoadOptions(const LoadOptions& options);
+
+// The code a --retry-codes name stands for (case-insensitive), or
+// InvalidArgument; OK is not a retry code.
+absl::StatusOr<grpc::StatusCode> ParseRetryCode(absl::string_view name);
 
 }  // namespace mugl::loadgen
 

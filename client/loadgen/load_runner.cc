@@ -24,6 +24,10 @@ LoadRunner::LoadRunner(
     }
     stubs_.push_back(std::move(stubs));
   }
+  for (const std::string& name : options_.retry_codes) {
+    absl::StatusOr<grpc::StatusCode> code = ParseRetryCode(name);
+    if (code.ok()) retry_codes_.push_back(*code);
+  }
 }
 
 v1::GenerateRequest LoadRunner::MakeRequest(
@@ -82,8 +86,10 @@ void LoadRunner::OnAttemptDone(RequestRecord* record,
   record->EndAttempt(status);
   const absl::Time now = absl::Now();
   const int attempts = static_cast<int>(record->attempt_targets.size());
-  if (status.error_code() == grpc::StatusCode::UNAVAILABLE &&
-      attempts <= options_.retries) {
+  const bool retryable =
+      std::find(retry_codes_.begin(), retry_codes_.end(),
+                status.error_code()) != retry_codes_.end();
+  if (retryable && attempts <= options_.retries) {
     double factor;
     {
       absl::MutexLock lock(&mu_);

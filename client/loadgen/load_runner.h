@@ -72,6 +72,8 @@ class LoadRunner {
   const RequestPlan plan_;
   const int64_t first_number_;
   const int num_targets_;
+  // options_.retry_codes, parsed (ValidateLoadOptions accepted them).
+  std::vector<grpc::StatusCode> retry_codes_;
   // stubs_[target][connection]
   std::vector<std::vector<std::unique_ptr<v1::MotionGenerator::Stub>>> stubs_;
   std::atomic<uint64_t> round_robin_{0};

@@ -51,8 +51,8 @@ int main(int argc, char** argv) {
       "loop (--concurrency) or an open loop (--rate), for a bounded time or "
       "number of requests, and reports requests/s, motions/s, latency and "
       "time-to-first-motion percentiles, errors by status code and the "
-      "motion tally. UNAVAILABLE calls are retried on the next target "
-      "(--retries)."};
+      "motion tally. UNAVAILABLE calls (or --retry-codes) are retried on "
+      "the next target (--retries)."};
   app.footer(kExitCodes);
   LoadOptions options;
   std::vector<std::string> targets;
@@ -106,8 +106,14 @@ int main(int argc, char** argv) {
                  "Deadline of each attempt, seconds")
       ->capture_default_str();
   app.add_option("--retries", options.retries,
-                 "Retries of a call that ends UNAVAILABLE (whole call, next "
-                 "target); other codes are never retried")
+                 "Retries of a call that ends with one of --retry-codes "
+                 "(whole call, next target); other codes are never retried")
+      ->capture_default_str();
+  app.add_option("--retry-codes", options.retry_codes,
+                 "gRPC codes that are retried, by name, comma-separated "
+                 "(behind nginx add INTERNAL: a stream cut by a lost "
+                 "upstream ends so)")
+      ->delimiter(',')
       ->capture_default_str();
   app.add_option("--retry-backoff-ms", options.backoff_initial_ms,
                  "Backoff before the first retry; doubles per retry, times a "

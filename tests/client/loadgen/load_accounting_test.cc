@@ -5,6 +5,7 @@
 #include <memory>
 #include <set>
 
+#include "client/loadgen/load_options.h"
 #include "client/loadgen/load_report.h"
 #include "client/loadgen/request_plan.h"
 #include "client/loadgen/request_record.h"
@@ -19,6 +20,25 @@ v1::Motion MotionOf(const PlannedRequest& plan, int index) {
   motion.set_class_id(plan.class_id);
   motion.set_model_version("v1");
   return motion;
+}
+
+TEST(LoadOptionsTest, RetryCodesAreGrpcCodeNames) {
+  EXPECT_EQ(*ParseRetryCode("UNAVAILABLE"), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_EQ(*ParseRetryCode("internal"), grpc::StatusCode::INTERNAL);
+  EXPECT_EQ(*ParseRetryCode("UNAUTHENTICATED"),
+            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_FALSE(ParseRetryCode("OK").ok());
+  EXPECT_FALSE(ParseRetryCode("14").ok());
+  EXPECT_FALSE(ParseRetryCode("").ok());
+  LoadOptions options;
+  options.concurrency = 1;
+  options.requests = 1;
+  EXPECT_TRUE(ValidateLoadOptions(options).ok());
+  EXPECT_EQ(options.retry_codes, std::vector<std::string>{"UNAVAILABLE"});
+  options.retry_codes = {"UNAVAILABLE", "NOPE"};
+  absl::Status bad = ValidateLoadOptions(options);
+  EXPECT_EQ(bad.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.message().find("--retry-codes"), std::string::npos);
 }
 
 TEST(RequestPlanTest, SeedsAreExplicitDistinctAndRepeatable) {

@@ -183,6 +183,12 @@ TEST_F(LoadgenTest, BadOptionsAndUnknownClasses) {
   Loadgen({"--concurrency", "2"}, 2);
   // Closed and open loop at once.
   Loadgen({"--concurrency", "2", "--rate", "5", "--requests", "3"}, 2);
+  // Retry codes must be gRPC code names, OK excluded.
+  Loadgen({"--concurrency", "1", "--requests", "1", "--retry-codes",
+           "UNAVAILABLE,BOGUS"},
+          2);
+  Loadgen({"--concurrency", "1", "--requests", "1", "--retry-codes", "OK"},
+          2);
   std::vector<std::string> argv = {BuiltTool("client/loadgen/mugl-loadgen"),
                                    "--target",
                                    absl::StrCat("127.0.0.1:", server_->port()),
