@@ -71,6 +71,7 @@ void GenerateReactor::Begin(const v1::GenerateRequest& request) {
   job.count = request_.count;
   job.deadline = DeadlineOf(*context_);
   job.sink = shared_from_this();
+  job.flow_controlled = true;
   // Hold mu_ across Enqueue so that a delivery racing with it sees job_.
   absl::ReleasableMutexLock lock(&mu_);
   absl::StatusOr<JobId> id = deps_.scheduler->Enqueue(std::move(job));
@@ -101,9 +102,30 @@ void GenerateReactor::OnGenerationFailed(const absl::Status& status) {
   Pump();
 }
 
+void GenerateReactor::OnStalled(const absl::Status& status) {
+  {
+    absl::MutexLock lock(&mu_);
+    if (finished_ || cancelled_) return;
+    stalled_ = true;
+    cancelled_ = true;
+    cancelling_ = true;
+    final_code_ = ToGrpcStatus(status).error_code();
+    job_.reset();  // the scheduler has forgotten it
+    ready_.clear();
+  }
+  LogEvent(LogLevel::kWarning, "slow_client_cancelled",
+           {{"peer", context_->peer()}, {"error", status.ToString()}});
+  context_->TryCancel();
+  {
+    absl::MutexLock lock(&mu_);
+    cancelling_ = false;
+  }
+  Pump();
+}
+
 void GenerateReactor::Pump() {
   absl::ReleasableMutexLock lock(&mu_);
-  if (write_in_flight_ || finished_) return;
+  if (write_in_flight_ || finished_ || cancelling_) return;
   if (cancelled_) {
     finished_ = true;
     if (final_code_ == grpc::StatusCode::OK) {
@@ -123,7 +145,7 @@ void GenerateReactor::Pump() {
     if (last) {
       finished_ = true;
       final_code_ = grpc::StatusCode::OK;
-      job_.reset();
+      // job_ stays: OnDone tells the scheduler the call is over.
     }
     lock.Release();
     MotionToProto(motion, *model_, request_.viewpoint, request_.options,
@@ -148,12 +170,15 @@ void GenerateReactor::Pump() {
 }
 
 void GenerateReactor::OnWriteDone(bool ok) {
+  std::optional<JobId> consumed;
   {
     absl::MutexLock lock(&mu_);
     write_in_flight_ = false;
     // A failed write means the stream is gone (client cancelled or left).
     if (!ok) cancelled_ = true;
+    if (ok) consumed = job_;
   }
+  if (consumed.has_value()) deps_.scheduler->Consumed(*consumed, 1);
   if (!ok) CancelWork();
   Pump();
 }
@@ -172,7 +197,7 @@ void GenerateReactor::OnCancel() {
   {
     absl::MutexLock lock(&mu_);
     cancelled_ = true;
-    if (!finished_) {
+    if (!finished_ && !stalled_) {
       final_code_ = absl::Now() >= DeadlineOf(*context_)
                         ? grpc::StatusCode::DEADLINE_EXCEEDED
                         : grpc::StatusCode::CANCELLED;
@@ -187,6 +212,9 @@ void GenerateReactor::OnCancel() {
 }
 
 void GenerateReactor::OnDone() {
+  // The scheduler forgets the job (a finished call's last motion, or work a
+  // cancelled one left), freeing its share of the queue limit.
+  CancelWork();
   grpc::StatusCode code;
   {
     absl::MutexLock lock(&mu_);

@@ -3,7 +3,9 @@
 // in index order as each batch finishes, with one write in flight (the next
 // motion is written from OnWriteDone). Finishes when every motion is sent, on
 // an error, or when the client cancels or its deadline passes (then its
-// queued work is dropped).
+// queued work is dropped). Flow control: each motion written counts as
+// consumed with the scheduler, which generates at most a window ahead of the
+// client and drops the call if the client stops reading (OnStalled).
 //
 // Who may call it: the motion service creates one per call (Start) and hands
 // it to gRPC. Thread-safe: gRPC callbacks and the scheduler's deliveries may
@@ -62,6 +64,9 @@ class GenerateReactor final
   // MotionSink (the scheduler's delivery thread).
   void OnMotions(std::vector<Motion> motions) override;
   void OnGenerationFailed(const absl::Status& status) override;
+  // The client read nothing for the stall timeout: the call is cancelled
+  // (the client sees CANCELLED; the server records RESOURCE_EXHAUSTED).
+  void OnStalled(const absl::Status& status) override;
 
   // grpc::ServerWriteReactor.
   void OnWriteDone(bool ok) override;
@@ -93,6 +98,10 @@ class GenerateReactor final
   bool write_in_flight_ ABSL_GUARDED_BY(mu_) = false;
   bool finished_ ABSL_GUARDED_BY(mu_) = false;  // Finish (or WriteAndFinish)
   bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
+  bool stalled_ ABSL_GUARDED_BY(mu_) = false;
+  // OnStalled is calling TryCancel: Finish (and so OnDone, after which the
+  // context is gone) must wait until it returns.
+  bool cancelling_ ABSL_GUARDED_BY(mu_) = false;
   std::optional<absl::Status> failure_ ABSL_GUARDED_BY(mu_);
   grpc::StatusCode final_code_ ABSL_GUARDED_BY(mu_) = grpc::StatusCode::OK;
 

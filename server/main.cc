@@ -63,8 +63,15 @@ ABSL_FLAG(int, max_batch_size, 64, "most motions in one batched model call");
 ABSL_FLAG(int, max_batch_delay_us, 2000,
           "longest a queued motion waits for its batch to fill, microseconds");
 ABSL_FLAG(int, max_queued_motions, 4096,
-          "most motions queued and not yet batched; a request that does not "
-          "fit gets RESOURCE_EXHAUSTED at once");
+          "most motions accepted and not yet written to their clients "
+          "(queued, being generated, or waiting for a slow reader); a "
+          "request that does not fit gets RESOURCE_EXHAUSTED at once");
+ABSL_FLAG(int, max_motions_ahead_per_call, 128,
+          "most motions of one call generated ahead of what its client has "
+          "read (flow control for slow readers)");
+ABSL_FLAG(int, stall_timeout_s, 30,
+          "a call whose client reads no motion for this long while motions "
+          "wait for it is dropped (RESOURCE_EXHAUSTED), seconds");
 ABSL_FLAG(int, max_receive_message_bytes, 64 * 1024,
           "largest request message accepted, bytes (RESOURCE_EXHAUSTED "
           "above)");
@@ -180,6 +187,10 @@ int main(int argc, char** argv) {
       absl::Microseconds(absl::GetFlag(FLAGS_max_batch_delay_us));
   options.scheduler.max_queued_motions =
       absl::GetFlag(FLAGS_max_queued_motions);
+  options.scheduler.max_ahead_per_job =
+      absl::GetFlag(FLAGS_max_motions_ahead_per_call);
+  options.scheduler.stall_timeout =
+      absl::Seconds(absl::GetFlag(FLAGS_stall_timeout_s));
   options.max_receive_message_bytes =
       absl::GetFlag(FLAGS_max_receive_message_bytes);
   options.max_connection_age =

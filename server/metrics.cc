@@ -85,6 +85,14 @@ ServerMetrics::ServerMetrics(int max_batch_size)
                           .Help("Motions waiting in the scheduler's queue")
                           .Register(*registry_)
                           .Add({})),
+      outstanding_motions_(
+          BuildGauge()
+              .Name("mugl_outstanding_motions")
+              .Help("Motions accepted and not yet written to their client "
+                    "(queued, in a model call, or waiting for a slow "
+                    "reader); bounded by --max_queued_motions")
+              .Register(*registry_)
+              .Add({})),
       active_generate_calls_(BuildGauge()
                                  .Name("mugl_active_generate_calls")
                                  .Help("Generate calls in progress")
@@ -166,6 +174,10 @@ void ServerMetrics::AddMotionsGenerated(int motions) {
 
 void ServerMetrics::SetQueuedMotions(int motions) {
   queued_motions_.Set(motions);
+}
+
+void ServerMetrics::SetOutstandingMotions(int motions) {
+  outstanding_motions_.Set(motions);
 }
 
 void ServerMetrics::SetActiveGenerateCalls(int calls) {

@@ -48,6 +48,7 @@ class ServerMetrics {
   void RecordModelCall(absl::Duration duration, int batch_size);
   void AddMotionsGenerated(int motions);
   void SetQueuedMotions(int motions);
+  void SetOutstandingMotions(int motions);
   void SetActiveGenerateCalls(int calls);
   // A checkpoint load attempt (result "success" or "failure").
   void RecordModelLoad(bool success, absl::Duration duration);
@@ -64,6 +65,7 @@ class ServerMetrics {
   prometheus::Histogram& batch_size_;
   prometheus::Counter& motions_generated_;
   prometheus::Gauge& queued_motions_;
+  prometheus::Gauge& outstanding_motions_;
   prometheus::Gauge& active_generate_calls_;
   prometheus::Family<prometheus::Counter>& model_loads_;
   prometheus::Histogram& model_load_duration_;

@@ -14,9 +14,13 @@ struct BatchScheduler::Job {
   JobId id = 0;
   GenerationJobSpec spec;
   absl::Time enqueued_at;
-  // The first motion not yet taken into a batch; guarded by the scheduler's
-  // mu_.
+  // Guarded by the scheduler's mu_: the first motion not yet taken into a
+  // batch; motions consumed (delivered, or for flow-controlled jobs
+  // acknowledged by the sink); when the job last made progress (enqueued,
+  // taken into a batch, or consumed).
   int next_index = 0;
+  int consumed = 0;
+  absl::Time last_progress;
   // Set by Cancel or a failure; read by the delivery thread before it
   // delivers motions.
   std::atomic<bool> cancelled{false};
@@ -26,7 +30,7 @@ struct BatchScheduler::Delivery {
   std::shared_ptr<Job> job;
   std::vector<Motion> motions;  // delivered if `failure` is OK
   absl::Status failure;
-  bool last = false;  // the job's last motions: forget it afterwards
+  bool stalled = false;  // OnStalled(failure) instead of OnGenerationFailed
 };
 
 struct BatchScheduler::Slice {
@@ -53,26 +57,31 @@ absl::StatusOr<JobId> BatchScheduler::Enqueue(GenerationJobSpec spec) {
   auto job = std::make_shared<Job>();
   job->spec = std::move(spec);
   job->enqueued_at = absl::Now();
+  job->last_progress = job->enqueued_at;
   const int count = job->spec.count;
   absl::MutexLock lock(&mu_);
   if (stopping_) {
     return absl::UnavailableError("the server is shutting down");
   }
-  if (count > options_.max_queued_motions - queued_motions_) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("queue full: ", queued_motions_, " motions queued, ",
-                     count, " more would pass the limit of ",
-                     options_.max_queued_motions, "; retry later"));
+  if (count > options_.max_queued_motions - outstanding_motions_) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "queue full: ", outstanding_motions_,
+        " motions queued or not yet sent, ", count,
+        " more would pass the limit of ", options_.max_queued_motions,
+        "; retry later"));
   }
   job->id = next_id_++;
   const bool was_empty = queue_.empty();
   queue_.push_back(job);
   queued_by_id_[job->id] = std::prev(queue_.end());
+  live_[job->id] = job;
   queued_motions_ += count;
+  outstanding_motions_ += count;
   PublishQueuedLocked();
-  // The batcher waits for a full batch or the head's delay; it only needs
-  // waking when either may have changed.
-  if (was_empty || queued_motions_ >= options_.max_batch_size) {
+  // The batcher waits for a full batch or the delay of the oldest job it
+  // can take from; it only needs waking when either may have changed.
+  if (was_empty || queued_motions_ >= options_.max_batch_size ||
+      FirstTakeableLocked() == job.get()) {
     work_available_.Signal();
   }
   return job->id;
@@ -80,18 +89,33 @@ absl::StatusOr<JobId> BatchScheduler::Enqueue(GenerationJobSpec spec) {
 
 bool BatchScheduler::Cancel(JobId id) {
   absl::MutexLock lock(&mu_);
-  auto queued = queued_by_id_.find(id);
-  if (queued != queued_by_id_.end()) {
-    (*queued->second)->cancelled.store(true, std::memory_order_release);
-    RemoveLocked(id);
-    return true;
+  auto live = live_.find(id);
+  if (live == live_.end()) return false;
+  live->second->cancelled.store(true, std::memory_order_release);
+  ForgetLocked(id);
+  return true;
+}
+
+void BatchScheduler::Consumed(JobId id, int motions) {
+  absl::MutexLock lock(&mu_);
+  ConsumedLocked(id, motions);
+}
+
+void BatchScheduler::ConsumedLocked(JobId id, int motions) {
+  auto live = live_.find(id);
+  if (live == live_.end() || motions <= 0) return;
+  Job& job = *live->second;
+  const bool was_blocked = TakeableLocked(job) == 0;
+  motions = std::min(motions, job.next_index - job.consumed);
+  job.consumed += motions;
+  job.last_progress = absl::Now();
+  outstanding_motions_ -= motions;
+  if (job.consumed == job.spec.count) {
+    live_.erase(live);
+  } else if (was_blocked && job.next_index < job.spec.count) {
+    work_available_.Signal();  // its window opened
   }
-  auto running = running_.find(id);
-  if (running != running_.end()) {
-    running->second->cancelled.store(true, std::memory_order_release);
-    return true;
-  }
-  return false;
+  PublishQueuedLocked();
 }
 
 void BatchScheduler::Stop() {
@@ -130,19 +154,26 @@ void BatchScheduler::DeliveryLoop() {
       if (deliveries_.empty()) return;  // stopping, and all delivered
       work.swap(deliveries_);
     }
-    std::vector<JobId> finished;
+    // Jobs without flow control consume their motions as they are
+    // delivered.
+    std::vector<std::pair<JobId, int>> delivered;
     for (Delivery& delivery : work) {
       Job& job = *delivery.job;
-      if (!delivery.failure.ok()) {
+      if (delivery.stalled) {
+        job.spec.sink->OnStalled(delivery.failure);
+      } else if (!delivery.failure.ok()) {
         job.spec.sink->OnGenerationFailed(delivery.failure);
-      } else if (!job.cancelled.load(std::memory_order_acquire)) {
-        job.spec.sink->OnMotions(std::move(delivery.motions));
+      } else {
+        const int n = static_cast<int>(delivery.motions.size());
+        if (!job.cancelled.load(std::memory_order_acquire)) {
+          job.spec.sink->OnMotions(std::move(delivery.motions));
+        }
+        if (!job.spec.flow_controlled) delivered.emplace_back(job.id, n);
       }
-      if (delivery.last) finished.push_back(job.id);
     }
-    if (!finished.empty()) {
+    if (!delivered.empty()) {
       absl::MutexLock lock(&mu_);
-      for (JobId id : finished) running_.erase(id);
+      for (const auto& [id, n] : delivered) ConsumedLocked(id, n);
     }
   }
 }
@@ -152,28 +183,74 @@ int BatchScheduler::queued_motions() const {
   return queued_motions_;
 }
 
-void BatchScheduler::RemoveLocked(JobId id) {
-  auto it = queued_by_id_.find(id);
-  if (it == queued_by_id_.end()) return;
-  const Job& job = **it->second;
-  queued_motions_ -= job.spec.count - job.next_index;
-  queue_.erase(it->second);
-  queued_by_id_.erase(it);
+int BatchScheduler::outstanding_motions() const {
+  absl::MutexLock lock(&mu_);
+  return outstanding_motions_;
+}
+
+void BatchScheduler::ForgetLocked(JobId id) {
+  auto queued = queued_by_id_.find(id);
+  if (queued != queued_by_id_.end()) {
+    const Job& job = **queued->second;
+    queued_motions_ -= job.spec.count - job.next_index;
+    queue_.erase(queued->second);
+    queued_by_id_.erase(queued);
+  }
+  auto live = live_.find(id);
+  if (live != live_.end()) {
+    const Job& job = *live->second;
+    outstanding_motions_ -= job.spec.count - job.consumed;
+    live_.erase(live);
+  }
   PublishQueuedLocked();
 }
 
 void BatchScheduler::PublishQueuedLocked() {
-  if (metrics_ != nullptr) metrics_->SetQueuedMotions(queued_motions_);
+  if (metrics_ != nullptr) {
+    metrics_->SetQueuedMotions(queued_motions_);
+    metrics_->SetOutstandingMotions(outstanding_motions_);
+  }
 }
 
-int BatchScheduler::CountQueuedFor(const LoadedModel* model, int limit) const {
+int BatchScheduler::TakeableLocked(const Job& job) const {
+  const int remaining = job.spec.count - job.next_index;
+  if (!job.spec.flow_controlled) return remaining;
+  const int ahead = job.next_index - job.consumed;
+  return std::max(0, std::min(remaining, options_.max_ahead_per_job - ahead));
+}
+
+const BatchScheduler::Job* BatchScheduler::FirstTakeableLocked() const {
+  for (const std::shared_ptr<Job>& job : queue_) {
+    if (TakeableLocked(*job) > 0) return job.get();
+  }
+  return nullptr;
+}
+
+int BatchScheduler::CountTakeableFor(const LoadedModel* model,
+                                     int limit) const {
   int count = 0;
   for (const std::shared_ptr<Job>& job : queue_) {
     if (job->spec.model.get() != model) continue;
-    count += job->spec.count - job->next_index;
+    count += TakeableLocked(*job);
     if (count >= limit) break;
   }
   return count;
+}
+
+void BatchScheduler::SweepStalledLocked(
+    absl::Time now, std::vector<std::shared_ptr<Job>>* stalled) {
+  std::vector<JobId> ids;
+  for (const auto& [id, job] : live_) {
+    if (job->spec.flow_controlled && job->next_index > job->consumed &&
+        now - job->last_progress >= options_.stall_timeout) {
+      ids.push_back(id);
+      stalled->push_back(job);
+    }
+  }
+  for (JobId id : ids) {
+    live_[id]->cancelled.store(true, std::memory_order_release);
+    ForgetLocked(id);
+  }
 }
 
 void BatchScheduler::TakeBatch(absl::Time now, std::vector<Slice>* batch,
@@ -185,22 +262,24 @@ void BatchScheduler::TakeBatch(absl::Time now, std::vector<Slice>* batch,
     ++it;  // `job` may be removed below
     if (job->spec.deadline <= now) {
       job->cancelled.store(true, std::memory_order_release);
-      RemoveLocked(job->id);
+      ForgetLocked(job->id);
       expired->push_back(std::move(job));
       continue;
     }
+    const int takeable = TakeableLocked(*job);
+    if (takeable == 0) continue;  // waiting for its client
     if (model == nullptr) model = job->spec.model.get();
     if (job->spec.model.get() != model) continue;
-    const int take = std::min(space, job->spec.count - job->next_index);
+    const int take = std::min(space, takeable);
     Slice slice{job, job->next_index, take, false};
     space -= take;
     job->next_index += take;
+    job->last_progress = now;
     queued_motions_ -= take;
     if (job->next_index == job->spec.count) {
       slice.last = true;
       queue_.erase(queued_by_id_[job->id]);
       queued_by_id_.erase(job->id);
-      running_[job->id] = job;
     }
     batch->push_back(std::move(slice));
   }
@@ -212,35 +291,55 @@ void BatchScheduler::BatcherLoop() {
     std::vector<Slice> batch;
     std::vector<std::shared_ptr<Job>> expired;
     std::vector<std::shared_ptr<Job>> refused;
+    std::vector<std::shared_ptr<Job>> stalled;
     bool stop = false;
     {
       absl::MutexLock lock(&mu_);
+      // Waits for a batch to fire: the oldest takeable job's delay passed
+      // or a full batch of its model is takeable. Wakes at least every
+      // sweep interval, to drop stalled jobs and jobs whose deadline passed
+      // while they waited for their client.
+      const absl::Duration sweep_every =
+          std::min(absl::Seconds(1), options_.stall_timeout / 4);
       while (true) {
-        while (!stopping_ && queue_.empty()) work_available_.Wait(&mu_);
         if (stopping_) break;
-        const Job& head = *queue_.front();
-        const absl::Time fire = head.enqueued_at + options_.max_batch_delay;
         const absl::Time now = absl::Now();
-        if (now >= fire || now >= head.spec.deadline ||
-            CountQueuedFor(head.spec.model.get(), options_.max_batch_size) >=
+        if (now - last_sweep_ >= sweep_every) {
+          last_sweep_ = now;
+          SweepStalledLocked(now, &stalled);
+          for (auto it = queue_.begin(); it != queue_.end();) {
+            std::shared_ptr<Job> job = *it++;
+            if (job->spec.deadline <= now) {
+              job->cancelled.store(true, std::memory_order_release);
+              ForgetLocked(job->id);
+              expired.push_back(std::move(job));
+            }
+          }
+          if (!stalled.empty() || !expired.empty()) break;
+        }
+        const Job* head = FirstTakeableLocked();
+        if (head == nullptr) {
+          work_available_.WaitWithTimeout(&mu_, sweep_every);
+          continue;
+        }
+        const absl::Time fire = head->enqueued_at + options_.max_batch_delay;
+        if (now >= fire || now >= head->spec.deadline ||
+            CountTakeableFor(head->spec.model.get(), options_.max_batch_size) >=
                 options_.max_batch_size) {
+          TakeBatch(now, &batch, &expired);
           break;
         }
-        work_available_.WaitWithDeadline(&mu_,
-                                         std::min(fire, head.spec.deadline));
+        work_available_.WaitWithDeadline(
+            &mu_, std::min({fire, head->spec.deadline, now + sweep_every}));
       }
       if (stopping_) {
         stop = true;
         for (std::shared_ptr<Job>& job : queue_) {
           job->cancelled.store(true, std::memory_order_release);
-          refused.push_back(std::move(job));
+          refused.push_back(job);
         }
-        queue_.clear();
-        queued_by_id_.clear();
-        queued_motions_ = 0;
+        for (const std::shared_ptr<Job>& job : refused) ForgetLocked(job->id);
         PublishQueuedLocked();
-      } else {
-        TakeBatch(absl::Now(), &batch, &expired);
       }
     }
     std::vector<Delivery> failures;
@@ -258,6 +357,21 @@ void BatchScheduler::BatcherLoop() {
                    {},
                    absl::UnavailableError("the server is shutting down"),
                    false});
+    }
+    for (std::shared_ptr<Job>& job : stalled) {
+      LogEvent(LogLevel::kWarning, "slow_client_dropped",
+               {{"job", job->id},
+                {"motions_waiting", job->next_index - job->consumed},
+                {"stall_timeout_s",
+                 absl::ToDoubleSeconds(options_.stall_timeout)}});
+      failures.push_back(Delivery{
+          std::move(job),
+          {},
+          absl::ResourceExhaustedError(absl::StrCat(
+              "the client read no motion for ",
+              absl::FormatDuration(options_.stall_timeout),
+              " while motions waited for it; the call is dropped")),
+          true});
     }
     Post(std::move(failures));
     if (stop) return;
@@ -298,16 +412,13 @@ void BatchScheduler::RunBatch(std::vector<Slice> batch) {
       for (const Slice& slice : batch) {
         Job& job = *slice.job;
         if (job.cancelled.exchange(true)) continue;  // already told or gone
-        RemoveLocked(job.id);
+        ForgetLocked(job.id);
         failed.push_back(
             Delivery{slice.job,
                      {},
                      absl::InternalError(absl::StrCat(
                          "the model failed: ", motions.status().message())),
                      false});
-      }
-      for (const Slice& slice : batch) {
-        if (slice.last) running_.erase(slice.job->id);
       }
     }
     Post(std::move(failed));
@@ -327,7 +438,7 @@ void BatchScheduler::RunBatch(std::vector<Slice> batch) {
         std::move(slice.job),
         std::vector<Motion>(std::make_move_iterator(motions->begin() + begin),
                             std::make_move_iterator(motions->begin() + offset)),
-        absl::OkStatus(), slice.last});
+        absl::OkStatus(), false});
   }
   Post(std::move(deliveries));
 }

@@ -7,6 +7,14 @@
 // Large calls are split across batches; calls are served first come, first
 // served.
 //
+// Flow control (jobs with `flow_controlled`): a job's motions are generated
+// at most `max_ahead_per_job` ahead of what its sink has consumed (Consumed),
+// and a job whose sink consumes nothing for `stall_timeout` while motions
+// wait for it is dropped (OnStalled). Every accepted motion counts against
+// `max_queued_motions` until it is consumed (or its job is cancelled or
+// fails), so the memory held for clients that read slowly or not at all is
+// bounded by that limit, whatever the number of calls.
+//
 // Who may call it: the motion service (Enqueue), the Generate reactors
 // (Cancel) and the server (Stop). Thread-safe. MotionSink methods are called
 // on the scheduler's delivery thread (so that converting and writing motions
@@ -36,7 +44,14 @@ namespace mugl::server {
 struct SchedulerOptions {
   int max_batch_size = 64;  // motions per model call, >= 1
   absl::Duration max_batch_delay = absl::Microseconds(2000);  // >= 0
-  int max_queued_motions = 4096;  // queued, not yet batched; >= 1
+  // Motions accepted and not yet consumed (queued, in a model call, or
+  // generated and waiting for the client); >= 1.
+  int max_queued_motions = 4096;
+  // Flow-controlled jobs: motions generated ahead of consumption, >= 1.
+  int max_ahead_per_job = 128;
+  // Flow-controlled jobs: a job with motions waiting for its sink and
+  // nothing consumed for this long is dropped (OnStalled); > 0.
+  absl::Duration stall_timeout = absl::Seconds(30);
 };
 
 // Where a job's motions go.
@@ -50,6 +65,10 @@ class MotionSink {
   // (INTERNAL), its deadline passed while queued (DEADLINE_EXCEEDED) or the
   // scheduler stopped (UNAVAILABLE). Nothing is delivered after it.
   virtual void OnGenerationFailed(const absl::Status& status) = 0;
+  // Flow-controlled jobs: the sink consumed nothing for the stall timeout
+  // while motions waited for it; the job is forgotten (RESOURCE_EXHAUSTED
+  // `status`) and nothing more is delivered. The sink should end its call.
+  virtual void OnStalled(const absl::Status& status) {}
 };
 
 // Everything that determines a job's motions, and where they go.
@@ -63,6 +82,11 @@ struct GenerationJobSpec {
   // Work still queued at the deadline is dropped (OnGenerationFailed).
   absl::Time deadline = absl::InfiniteFuture();
   std::shared_ptr<MotionSink> sink;  // not null
+  // Generation waits for the sink's Consumed calls (see the file comment);
+  // the sink must call Cancel once it is done with the job. Otherwise
+  // delivered motions count as consumed, and the scheduler forgets the job
+  // after its last delivery.
+  bool flow_controlled = false;
 };
 
 using JobId = uint64_t;
@@ -77,26 +101,35 @@ class BatchScheduler {
   BatchScheduler& operator=(const BatchScheduler&) = delete;
 
   // Queues a job. RESOURCE_EXHAUSTED at once if its motions do not fit under
-  // max_queued_motions, UNAVAILABLE after Stop, INVALID_ARGUMENT for a
+  // max_queued_motions (counting every accepted motion not yet consumed),
+  // UNAVAILABLE after Stop, INVALID_ARGUMENT for a
   // malformed spec: on error nothing is kept and the sink is never called.
   // On success the sink receives every motion, or one OnGenerationFailed,
   // unless the job is cancelled first.
   absl::StatusOr<JobId> Enqueue(GenerationJobSpec spec);
 
-  // Drops the job's queued work and delivers nothing more to its sink (a
+  // Drops the job's queued work, delivers nothing more to its sink (a
   // batch already running finishes, but its motions for the job are
   // discarded; a delivery already under way may still complete, so sinks
-  // must ignore what arrives after they cancel). No sink method is called
-  // for the cancellation itself. Returns false if the job is unknown or
-  // already finished. Never blocks on a model call.
+  // must ignore what arrives after they cancel) and frees its share of
+  // max_queued_motions. No sink method is called for the cancellation
+  // itself. Returns false if the job is unknown or already forgotten
+  // (finished, failed or cancelled). Never blocks on a model call.
   bool Cancel(JobId id);
+
+  // Flow-controlled jobs: the sink consumed `motions` more of the job's
+  // delivered motions (wrote them to the client). Unknown jobs are ignored.
+  void Consumed(JobId id, int motions);
 
   // Refuses new jobs; queued jobs get OnGenerationFailed(UNAVAILABLE); waits
   // for a running batch to finish and every delivery to be made.
   // Idempotent.
   void Stop();
 
+  // Motions queued, not yet taken into a model call.
   int queued_motions() const;
+  // Motions accepted and not yet consumed (what max_queued_motions bounds).
+  int outstanding_motions() const;
   const SchedulerOptions& options() const { return options_; }
 
  private:
@@ -105,8 +138,18 @@ class BatchScheduler {
   struct Delivery;  // one sink call to make on the delivery thread
 
   void BatcherLoop();
-  // How many motions of `model` are queued, counting up to `limit`.
-  int CountQueuedFor(const LoadedModel* model, int limit) const
+  // How many motions of `model` could be taken now (queued, and within
+  // their job's flow-control window), counting up to `limit`.
+  int CountTakeableFor(const LoadedModel* model, int limit) const
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Motions of `job` that may be taken now.
+  int TakeableLocked(const Job& job) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // The oldest queued job with takeable motions, or null.
+  const Job* FirstTakeableLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Flow-controlled jobs with motions waiting and nothing consumed for the
+  // stall timeout: forgotten, into `stalled`.
+  void SweepStalledLocked(absl::Time now,
+                          std::vector<std::shared_ptr<Job>>* stalled)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Takes up to max_batch_size motions of the head job's model, dropping
   // jobs whose deadline has passed into `expired`.
@@ -116,7 +159,11 @@ class BatchScheduler {
   void RunBatch(std::vector<Slice> batch);
   void Post(std::vector<Delivery> deliveries);
   void DeliveryLoop();
-  void RemoveLocked(JobId id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Takes the job out of the queue (if queued) and forgets it, freeing its
+  // unconsumed motions' share of the limit. Idempotent.
+  void ForgetLocked(JobId id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Counts `motions` of a live job as consumed; forgets it when all are.
+  void ConsumedLocked(JobId id, int motions) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void PublishQueuedLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const SchedulerOptions options_;
@@ -126,15 +173,16 @@ class BatchScheduler {
   absl::CondVar work_available_;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   JobId next_id_ ABSL_GUARDED_BY(mu_) = 1;
-  int queued_motions_ ABSL_GUARDED_BY(mu_) = 0;
+  int queued_motions_ ABSL_GUARDED_BY(mu_) = 0;       // not yet taken
+  int outstanding_motions_ ABSL_GUARDED_BY(mu_) = 0;  // not yet consumed
+  absl::Time last_sweep_ ABSL_GUARDED_BY(mu_);
   // Jobs with queued work, oldest first.
   std::list<std::shared_ptr<Job>> queue_ ABSL_GUARDED_BY(mu_);
   absl::flat_hash_map<JobId, std::list<std::shared_ptr<Job>>::iterator>
       queued_by_id_ ABSL_GUARDED_BY(mu_);
-  // Jobs with motions in the running batch (and no queued work left), so
-  // that Cancel can find them.
-  absl::flat_hash_map<JobId, std::shared_ptr<Job>> running_
-      ABSL_GUARDED_BY(mu_);
+  // Every job not yet forgotten (queued, in a batch, or with motions not
+  // yet consumed), so that Cancel and Consumed can find them.
+  absl::flat_hash_map<JobId, std::shared_ptr<Job>> live_ ABSL_GUARDED_BY(mu_);
 
   absl::Mutex delivery_mu_;
   absl::CondVar delivery_ready_;

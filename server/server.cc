@@ -53,10 +53,13 @@ absl::StatusOr<std::unique_ptr<MuglServer>> MuglServer::Start(
 absl::Status MuglServer::Init() {
   if (options_.scheduler.max_batch_size < 1 ||
       options_.scheduler.max_queued_motions < 1 ||
+      options_.scheduler.max_ahead_per_job < 1 ||
+      options_.scheduler.stall_timeout <= absl::ZeroDuration() ||
       options_.scheduler.max_batch_delay < absl::ZeroDuration() ||
       options_.limits.max_count < 1 || options_.max_receive_message_bytes < 1) {
     return absl::InvalidArgumentError(
-        "max_batch_size, max_queued_motions, max_count and "
+        "max_batch_size, max_queued_motions, max_motions_ahead_per_call, "
+        "stall_timeout_s, max_count and "
         "max_receive_message_bytes must be >= 1, max_batch_delay_us >= 0");
   }
   metrics_ = std::make_unique<ServerMetrics>(options_.scheduler.max_batch_size);
@@ -143,6 +146,10 @@ absl::Status MuglServer::Init() {
             {"max_batch_delay_us",
              absl::ToInt64Microseconds(options_.scheduler.max_batch_delay)},
             {"max_queued_motions", options_.scheduler.max_queued_motions},
+            {"max_motions_ahead_per_call",
+             options_.scheduler.max_ahead_per_job},
+            {"stall_timeout_s",
+             absl::ToDoubleSeconds(options_.scheduler.stall_timeout)},
             {"max_count", options_.limits.max_count}});
 
   if (!options_.checkpoint_path.empty()) {

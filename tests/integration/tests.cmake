@@ -10,6 +10,7 @@ target_link_libraries(mugl_integration_support PUBLIC mugl_server
 set(MUGL_INTEGRATION_LIBS mugl_integration_support mugl_server
     mugl_server_test_support)
 mugl_add_test(integration/generate_test ${MUGL_INTEGRATION_LIBS})
+mugl_add_test(integration/abuse_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/admin_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/health_metrics_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/tls_test ${MUGL_INTEGRATION_LIBS})

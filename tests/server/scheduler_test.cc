@@ -33,6 +33,25 @@ class RecordingSink : public MotionSink {
     EXPECT_FALSE(failure_.has_value()) << "failed twice";
     failure_ = status;
   }
+  void OnStalled(const absl::Status& status) override {
+    absl::MutexLock lock(&mu_);
+    EXPECT_FALSE(failure_.has_value()) << "stalled after a failure";
+    failure_ = status;
+    stalled_ = true;
+  }
+
+  // Waits until at least `n` motions or a failure arrived.
+  bool WaitFor(int n, absl::Duration timeout = absl::Seconds(30)) {
+    absl::MutexLock lock(&mu_);
+    auto done = [this, n]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+      return failure_.has_value() || static_cast<int>(motions_.size()) >= n;
+    };
+    return mu_.AwaitWithTimeout(absl::Condition(&done), timeout);
+  }
+  bool stalled() {
+    absl::MutexLock lock(&mu_);
+    return stalled_;
+  }
 
   // Waits until every motion or a failure arrived; false on timeout.
   bool Wait(absl::Duration timeout = absl::Seconds(30)) {
@@ -67,6 +86,7 @@ class RecordingSink : public MotionSink {
   std::vector<Motion> motions_ ABSL_GUARDED_BY(mu_);
   std::vector<int> deliveries_ ABSL_GUARDED_BY(mu_);
   std::optional<absl::Status> failure_ ABSL_GUARDED_BY(mu_);
+  bool stalled_ ABSL_GUARDED_BY(mu_) = false;
 };
 
 class SchedulerTest : public ::testing::Test {
@@ -335,6 +355,102 @@ TEST_F(SchedulerTest, StopFailsQueuedJobsAndRefusesNewOnes) {
   EXPECT_EQ(scheduler.Enqueue(Job(model_a(), 2, 9, 1, late)).status().code(),
             absl::StatusCode::kUnavailable);
   EXPECT_FALSE(late->touched());
+}
+
+TEST_F(SchedulerTest, FlowControlledJobsAreGeneratedAWindowAhead) {
+  SchedulerOptions options;
+  options.max_batch_size = 64;
+  options.max_batch_delay = absl::ZeroDuration();
+  options.max_ahead_per_job = 4;
+  ServerMetrics metrics(64);
+  BatchScheduler scheduler(options, &metrics);
+  auto sink = std::make_shared<RecordingSink>(20);
+  GenerationJobSpec spec = Job(model_a(), 3, 21, 20, sink);
+  spec.flow_controlled = true;
+  absl::StatusOr<JobId> id = scheduler.Enqueue(spec);
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(sink->WaitFor(4));
+  absl::SleepFor(absl::Milliseconds(100));
+  // Nothing consumed: four motions generated, the rest waits.
+  EXPECT_EQ(sink->motions().size(), 4u);
+  EXPECT_EQ(scheduler.queued_motions(), 16);
+  EXPECT_EQ(scheduler.outstanding_motions(), 20);
+  EXPECT_EQ(MetricValue(metrics, "mugl_outstanding_motions"), 20);
+  scheduler.Consumed(*id, 3);
+  ASSERT_TRUE(sink->WaitFor(7));
+  absl::SleepFor(absl::Milliseconds(100));
+  EXPECT_EQ(sink->motions().size(), 7u);
+  EXPECT_EQ(scheduler.outstanding_motions(), 17);
+  // Consuming as they come gets all of them, identical to the generator's.
+  for (int consumed = 3; consumed < 20;) {
+    const int have = static_cast<int>(sink->motions().size());
+    if (have > consumed) {
+      scheduler.Consumed(*id, have - consumed);
+      consumed = have;
+    }
+    if (consumed < 20) ASSERT_TRUE(sink->WaitFor(consumed + 1));
+  }
+  const std::vector<Motion> expected = Expected(spec);
+  const std::vector<Motion> got = sink->motions();
+  ASSERT_EQ(got.size(), expected.size());
+  for (size_t i = 0; i < got.size(); ++i) ExpectSameMotion(got[i], expected[i]);
+  // All consumed: forgotten, its share of the limit free.
+  EXPECT_EQ(scheduler.outstanding_motions(), 0);
+  EXPECT_FALSE(scheduler.Cancel(*id));
+  EXPECT_FALSE(sink->failure().has_value());
+}
+
+TEST_F(SchedulerTest, UnconsumedMotionsCountAgainstTheQueueLimit) {
+  SchedulerOptions options;
+  options.max_batch_delay = absl::ZeroDuration();
+  options.max_queued_motions = 10;
+  options.max_ahead_per_job = 8;
+  BatchScheduler scheduler(options, nullptr);
+  auto slow = std::make_shared<RecordingSink>(8);
+  GenerationJobSpec spec = Job(model_a(), 1, 5, 8, slow);
+  spec.flow_controlled = true;
+  absl::StatusOr<JobId> id = scheduler.Enqueue(spec);
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(slow->Wait());  // all 8 generated, none consumed
+  EXPECT_EQ(scheduler.queued_motions(), 0);
+  auto other = std::make_shared<RecordingSink>(3);
+  EXPECT_EQ(scheduler.Enqueue(Job(model_a(), 1, 6, 3, other)).status().code(),
+            absl::StatusCode::kResourceExhausted);
+  scheduler.Consumed(*id, 5);
+  EXPECT_EQ(scheduler.outstanding_motions(), 3);
+  EXPECT_TRUE(scheduler.Enqueue(Job(model_a(), 1, 6, 3, other)).ok());
+  ASSERT_TRUE(other->Wait());
+  // The sink ends the call: its last motions' share is freed too.
+  EXPECT_TRUE(scheduler.Cancel(*id));
+  EXPECT_EQ(scheduler.outstanding_motions(), 0);
+}
+
+TEST_F(SchedulerTest, AStalledJobIsDroppedAndDoesNotHoldUpOthers) {
+  SchedulerOptions options;
+  options.max_batch_delay = absl::ZeroDuration();
+  options.max_ahead_per_job = 2;
+  options.stall_timeout = absl::Seconds(2);
+  BatchScheduler scheduler(options, nullptr);
+  auto stuck = std::make_shared<RecordingSink>(50);
+  GenerationJobSpec spec = Job(model_a(), 1, 7, 50, stuck);
+  spec.flow_controlled = true;
+  ASSERT_TRUE(scheduler.Enqueue(spec).ok());
+  ASSERT_TRUE(stuck->WaitFor(2));
+  // A later job is served while the stuck one waits at the head, long
+  // before the stuck one is dropped.
+  auto fresh = std::make_shared<RecordingSink>(3);
+  ASSERT_TRUE(scheduler.Enqueue(Job(model_a(), 2, 8, 3, fresh)).ok());
+  ASSERT_TRUE(fresh->Wait());
+  EXPECT_FALSE(fresh->failure().has_value());
+  EXPECT_FALSE(stuck->stalled());
+  // The stuck one is dropped after the stall timeout.
+  ASSERT_TRUE(stuck->Wait(absl::Seconds(10)));
+  EXPECT_TRUE(stuck->stalled());
+  ASSERT_TRUE(stuck->failure().has_value());
+  EXPECT_EQ(stuck->failure()->code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_EQ(stuck->motions().size(), 2u);
+  EXPECT_EQ(scheduler.outstanding_motions(), 0);
+  EXPECT_EQ(scheduler.queued_motions(), 0);
 }
 
 TEST_F(SchedulerTest, MalformedJobsAreRefused) {
