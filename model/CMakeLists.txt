@@ -2,9 +2,19 @@
 # Split into component libraries so each can be built and tested on its own.
 # HDF5 (Debian's libhdf5-dev) for the training data files.
 find_package(HDF5 REQUIRED COMPONENTS C)
+# mugl_component(NAME [NO_TORCH] PATTERNS...): a static library of the
+# sources matching PATTERNS. NO_TORCH components must not touch LibTorch, so
+# that programs built on them only (mugl-client, mugl-loadgen) start without
+# loading it.
 function(mugl_component name)
+  set(patterns ${ARGN})
+  set(torch ON)
+  if(patterns AND "${ARGV1}" STREQUAL "NO_TORCH")
+    list(REMOVE_AT patterns 0)
+    set(torch OFF)
+  endif()
   set(srcs)
-  foreach(pattern ${ARGN})
+  foreach(pattern ${patterns})
     file(GLOB found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${pattern})
     list(APPEND srcs ${found})
   endforeach()
@@ -17,23 +27,34 @@ function(mugl_component name)
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
   target_link_libraries(${name} PUBLIC
-    ${TORCH_LIBRARIES}
     absl::status absl::statusor absl::strings absl::str_format absl::span
     absl::synchronization absl::flat_hash_map
     nlohmann_json::nlohmann_json OpenSSL::Crypto Threads::Threads)
+  if(torch)
+    target_link_libraries(${name} PUBLIC ${TORCH_LIBRARIES})
+  endif()
 endfunction()
 
-# Readers of PyTorch's files (legacy and zip torch.save) and numpy's .npy.
-mugl_component(mugl_formats torch_file_reader*.cc pickle*.cc npy*.cc)
-# The native checkpoint: manifest, weights, checksums.
-mugl_component(mugl_checkpoint checkpoint*.cc manifest*.cc sha256*.cc)
-target_link_libraries(mugl_checkpoint PUBLIC mugl_formats)
-# Rotations, forward kinematics, frames and temporal upsampling.
-mugl_component(mugl_kinematics rotation*.cc kinematics*.cc upsample*.cc frame*.cc)
+# numpy's .npy and .npz.
+mugl_component(mugl_npy NO_TORCH npy*.cc)
+# Readers of PyTorch's files (legacy and zip torch.save).
+mugl_component(mugl_formats torch_file_reader*.cc pickle*.cc)
+target_link_libraries(mugl_formats PUBLIC mugl_npy)
+# The native checkpoint's manifest and checksums; the checkpoint file itself
+# (weights as tensors).
+mugl_component(mugl_manifest NO_TORCH manifest*.cc sha256*.cc)
+mugl_component(mugl_checkpoint checkpoint*.cc)
+target_link_libraries(mugl_checkpoint PUBLIC mugl_manifest mugl_formats)
+# Rotations, forward kinematics, frames and temporal upsampling on plain
+# arrays; their differentiable LibTorch versions (training).
+mugl_component(mugl_geometry NO_TORCH rotation.cc kinematics.cc upsample*.cc
+               frame*.cc)
+mugl_component(mugl_kinematics rotation_torch.cc kinematics_torch.cc)
+target_link_libraries(mugl_kinematics PUBLIC mugl_geometry)
 # The network, the generator, the importer.
 mugl_component(mugl_model mugl_net*.cc fast_*.cc generator*.cc importer*.cc
                counter_rng*.cc latent*.cc random_checkpoint*.cc worker_pool*.cc)
-mugl_component(mugl_names class_lookup*.cc)
+mugl_component(mugl_names NO_TORCH class_lookup*.cc)
 target_link_libraries(mugl_model PUBLIC mugl_checkpoint mugl_kinematics mugl_names
                       ${MUGL_OPENBLAS})
 # Training data (HDF5), training, losses, MMD evaluation and plots.

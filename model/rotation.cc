@@ -1,12 +1,8 @@
 #include "model/rotation.h"
 
-#include <ATen/ATen.h>
-
 #include <algorithm>
 #include <cmath>
 #include <vector>
-
-#include "model/rotation_torch.h"
 
 namespace mugl {
 
@@ -171,26 +167,6 @@ void MatVec3(const float* m, const float* v, float* out) {
   out[0] = m[0] * x + m[1] * y + m[2] * z;
   out[1] = m[3] * x + m[4] * y + m[5] * z;
   out[2] = m[6] * x + m[7] * y + m[8] * z;
-}
-
-at::Tensor Rot6dToRotmatTorch(const at::Tensor& x) {
-  TORCH_CHECK(x.dim() >= 1 && x.size(-1) == 6,
-              "Rot6dToRotmatTorch: expected (..., 6), got ", x.sizes());
-  std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end() - 1);
-  shape.push_back(3);
-  shape.push_back(2);
-  const at::Tensor m = x.reshape(shape);
-  const at::Tensor a1 = m.select(-1, 0);
-  const at::Tensor a2 = m.select(-1, 1);
-  const at::Tensor b1 =
-      a1 / at::linalg_vector_norm(a1, 2, {-1}, /*keepdim=*/true)
-               .clamp_min(kRot6dEps);
-  const at::Tensor u = a2 - (b1 * a2).sum(-1, /*keepdim=*/true) * b1;
-  const at::Tensor b2 =
-      u /
-      at::linalg_vector_norm(u, 2, {-1}, /*keepdim=*/true).clamp_min(kRot6dEps);
-  const at::Tensor b3 = at::linalg_cross(b1, b2, -1);
-  return at::stack({b1, b2, b3}, -1);
 }
 
 }  // namespace mugl

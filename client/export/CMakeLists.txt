@@ -8,6 +8,6 @@ add_library(mugl_export STATIC ${MUGL_EXPORT_SOURCES})
 target_include_directories(mugl_export PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(mugl_export PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(mugl_export PUBLIC
-  mugl_kinematics mugl_checkpoint mugl_formats
+  mugl_geometry mugl_manifest mugl_npy
   absl::status absl::statusor absl::strings absl::str_format absl::span
   nlohmann_json::nlohmann_json)
