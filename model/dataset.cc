@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -61,10 +62,51 @@ std::string Expected(const Spec& spec) {
   return s + ")";
 }
 
-// Reads dataset `spec` of `file` as floats, checking its shape; sets *n from
-// its first dimension (or checks it against *n if already set).
-absl::Status ReadFloats(hid_t file, const Spec& spec, int64_t* n,
-                        std::vector<float>* out) {
+// Bytes a dataset may decode to per byte it occupies in the file when it is
+// stored through filters (compression): deflate's limit is about 1032:1.
+// Stored plain, a dataset occupies at least its elements' bytes.
+constexpr uint64_t kMaxFilterRatio = 1100;
+
+// The shape and the layout come from the file: before anything is allocated
+// for them, checks that the file holds the data a shape of `count` elements
+// of the dataset's type needs (a forged N would otherwise overflow the
+// element count or ask for terabytes), in the file itself (no external or
+// virtual storage, which name other files).
+absl::Status CheckStorage(hid_t set, hid_t type, const Spec& spec,
+                          const std::vector<hsize_t>& dims, uint64_t count,
+                          uint64_t file_bytes) {
+  H5Id plist(H5Dget_create_plist(set), H5Pclose);
+  const H5D_layout_t layout =
+      plist.ok() ? H5Pget_layout(plist.get()) : H5D_LAYOUT_ERROR;
+  if (layout != H5D_COMPACT && layout != H5D_CONTIGUOUS &&
+      layout != H5D_CHUNKED) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("dataset '", spec.name, "' has an unsupported layout (",
+                     static_cast<int>(layout), ")"));
+  }
+  const int filters = H5Pget_nfilters(plist.get());
+  if (H5Pget_external_count(plist.get()) != 0 || filters < 0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "dataset '", spec.name, "' is stored outside the file"));
+  }
+  const size_t element_bytes = H5Tget_size(type);
+  const uint64_t stored = H5Dget_storage_size(set);
+  const uint64_t ratio = filters > 0 ? kMaxFilterRatio : 1;
+  if (element_bytes == 0 || stored > file_bytes ||
+      count > stored * ratio / element_bytes) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "dataset '", spec.name, "' has shape ", Shape(dims), " of ",
+        element_bytes, "-byte elements, but holds ", stored,
+        " bytes in the file"));
+  }
+  return absl::OkStatus();
+}
+
+// Reads dataset `spec` of `file` (of `file_bytes` bytes) as floats, checking
+// its shape; sets *n from its first dimension (or checks it against *n if
+// already set).
+absl::Status ReadFloats(hid_t file, uint64_t file_bytes, const Spec& spec,
+                        int64_t* n, std::vector<float>* out) {
   if (H5Lexists(file, spec.name, H5P_DEFAULT) <= 0) {
     return absl::InvalidArgumentError(
         absl::StrCat("no dataset '", spec.name, "'"));
@@ -91,18 +133,30 @@ absl::Status ReadFloats(hid_t file, const Spec& spec, int64_t* n,
         absl::StrCat("dataset '", spec.name, "' has shape ", Shape(dims),
                      ", expected ", Expected(spec)));
   }
+  uint64_t count = 1;
+  for (hsize_t d : dims) {
+    if (d != 0 && count > std::numeric_limits<int64_t>::max() / d) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("dataset '", spec.name, "' has shape ", Shape(dims),
+                       ": too many elements"));
+    }
+    count *= d;
+  }
   if (*n >= 0 && static_cast<int64_t>(dims[0]) != *n) {
     return absl::InvalidArgumentError(
         absl::StrCat("dataset '", spec.name, "' has ", dims[0],
                      " samples, dataset 'rot6d' has ", *n));
   }
   *n = static_cast<int64_t>(dims[0]);
-  size_t count = 1;
-  for (hsize_t d : dims) count *= d;
-  out->assign(count, 0.0f);
-  if (count == 0) return absl::OkStatus();
+  if (count == 0) {
+    out->clear();
+    return absl::OkStatus();
+  }
 
   H5Id type(H5Dget_type(set.get()), H5Tclose);
+  MUGL_RETURN_IF_ERROR(
+      CheckStorage(set.get(), type.get(), spec, dims, count, file_bytes));
+  out->assign(count, 0.0f);
   const H5T_class_t type_class = H5Tget_class(type.get());
   herr_t status = -1;
   if (type_class == H5T_INTEGER || type_class == H5T_FLOAT) {
@@ -272,7 +326,8 @@ absl::StatusOr<MotionDataset> ReadMotionDataset(const std::string& path) {
   std::vector<float>* targets[] = {&d.rot6d, &d.mask, &y,
                                    &d.root,  &d.seq,  &d.mean_pose};
   for (int k = 0; k < 6; ++k) {
-    absl::Status s = ReadFloats(file.get(), kSpecs[k], &n, targets[k]);
+    absl::Status s = ReadFloats(file.get(), static_cast<uint64_t>(info.st_size),
+                                kSpecs[k], &n, targets[k]);
     if (!s.ok()) return with_path(s);
   }
   d.size = n;
@@ -363,6 +418,9 @@ absl::StatusOr<int64_t> PeekMotionDatasetSize(const std::string& path) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": bad rot6d"));
   }
   H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+  if (dims[0] > static_cast<hsize_t>(std::numeric_limits<int64_t>::max())) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": bad rot6d"));
+  }
   return static_cast<int64_t>(dims[0]);
 }
 

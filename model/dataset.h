@@ -65,9 +65,11 @@ absl::Status ValidateMotionDataset(const MotionDataset& data);
 
 // Reads and checks a file. NotFound if it does not exist; InvalidArgument for
 // a missing dataset, a wrong shape or rank ("dataset 'mask' has shape (10, 64,
-// 140), expected (N, 64, 144)"), datasets that disagree on N, y rows that are
-// not one-hot, and everything ValidateMotionDataset refuses; the message
-// starts with the path.
+// 140), expected (N, 64, 144)"), a shape whose data the file does not hold
+// (checked before anything is allocated for it), data stored outside the
+// file (external or virtual datasets), datasets that disagree on N, y rows
+// that are not one-hot, and everything ValidateMotionDataset refuses; the
+// message starts with the path.
 absl::StatusOr<MotionDataset> ReadMotionDataset(const std::string& path);
 
 // Validates, then writes `data` to path + ".tmp" and renames it to `path`.

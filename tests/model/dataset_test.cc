@@ -8,7 +8,11 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "model/dataset_distill.h"
 #include "model/generator.h"
@@ -138,6 +142,71 @@ TEST(DatasetTest, NamesTheSampleWithABadLengthOrLabel) {
   WriteRaw(path, d, "seq", {15, 64}, seq);
   EXPECT_THAT(ReadMotionDataset(path).status().message(),
               HasSubstr("dataset 'seq', sample 6: frame 1: value 1.5"));
+}
+
+// Writes the six datasets with `n` samples and no data (HDF5 reads unwritten
+// elements as zeros), chunked (one sample a chunk) or contiguous; with
+// `external`, rot6d's elements live in another file.
+void WriteForged(const std::string& path, hsize_t n, bool chunked,
+                 bool external = false) {
+  hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const std::vector<std::pair<const char*, std::vector<hsize_t>>> sets = {
+      {"rot6d", {n, 64, 288}}, {"mask", {n, 64, 144}}, {"y", {n, 120}},
+      {"root", {n, 64, 2, 3}}, {"seq", {n, 64}},       {"mean_pose", {n, 144}}};
+  for (const auto& [name, dims] : sets) {
+    hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
+    if (chunked) {
+      std::vector<hsize_t> chunk = dims;
+      chunk[0] = 1;
+      H5Pset_chunk(plist, static_cast<int>(chunk.size()), chunk.data());
+    }
+    if (external && std::string(name) == "rot6d") {
+      H5Pset_external(plist, (path + ".raw").c_str(), 0,
+                      n * 64 * 288 * sizeof(float));
+    }
+    hid_t space = H5Screate_simple(dims.size(), dims.data(), nullptr);
+    hid_t set = H5Dcreate2(file, name, H5T_IEEE_F32LE, space, H5P_DEFAULT,
+                           plist, H5P_DEFAULT);
+    EXPECT_GE(set, 0) << name;
+    if (external && std::string(name) == "rot6d") {
+      std::vector<float> zeros(n * 64 * 288, 0.0f);
+      H5Dwrite(set, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT,
+               zeros.data());
+    }
+    H5Dclose(set);
+    H5Sclose(space);
+    H5Pclose(plist);
+  }
+  H5Fclose(file);
+}
+
+// A file's shapes are checked against the data it holds before anything is
+// allocated for them: a forged sample count used to overflow the element
+// count (and std::vector threw) or allocate what the file never held.
+TEST(DatasetTest, RefusesShapesTheFileDoesNotHold) {
+  const std::string path = TempPath("forged.h5");
+  WriteForged(path, hsize_t{1} << 53, /*chunked=*/true);
+  absl::Status s = ReadMotionDataset(path).status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(s.message(), HasSubstr("dataset 'rot6d' has shape "
+                                     "(9007199254740992, 64, 288): too many "
+                                     "elements"));
+  EXPECT_EQ(*PeekMotionDatasetSize(path), int64_t{1} << 53);
+
+  for (bool chunked : {false, true}) {
+    WriteForged(path, 1000, chunked);
+    s = ReadMotionDataset(path).status();
+    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(s.message(),
+                HasSubstr("dataset 'rot6d' has shape (1000, 64, 288) of "
+                          "4-byte elements, but holds 0 bytes in the file"));
+  }
+
+  WriteForged(path, 2, /*chunked=*/false, /*external=*/true);
+  EXPECT_THAT(ReadMotionDataset(path).status().message(),
+              HasSubstr("dataset 'rot6d' is stored outside the file"));
+  std::remove((path + ".raw").c_str());
 }
 
 TEST(DistillTest, SplitsEveryClassAndIsDeterministic) {
