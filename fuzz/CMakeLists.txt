@@ -1,5 +1,6 @@
 # libFuzzer targets for everything that parses untrusted bytes. Built only
-# with -DMUGL_FUZZ=ON and clang (scripts/fuzz does both, in build-fuzz/).
+# with -DMUGL_FUZZ=ON and clang (scripts/fuzz does both, in build-asan/, the
+# AddressSanitizer + UBSan build the sanitized test suite uses too).
 if(NOT MUGL_FUZZ)
   return()
 endif()
@@ -18,13 +19,9 @@ mugl_fuzzer(torch_file_fuzzer mugl_formats)
 mugl_fuzzer(npy_fuzzer mugl_formats)
 mugl_fuzzer(checkpoint_fuzzer mugl_checkpoint)
 mugl_fuzzer(manifest_fuzzer mugl_checkpoint)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/request_fuzzer.cc AND TARGET mugl_server)
-  mugl_fuzzer(request_fuzzer mugl_server)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dataset_fuzzer.cc AND TARGET mugl_training)
-  mugl_fuzzer(dataset_fuzzer mugl_training)
-endif()
+mugl_fuzzer(request_fuzzer mugl_server)
+mugl_fuzzer(dataset_fuzzer mugl_training)
 
 # Writes small valid inputs of every format as seed corpora (scripts/fuzz).
 add_executable(fuzz_seeds fuzz_seeds.cc)
-target_link_libraries(fuzz_seeds PRIVATE mugl_model)
+target_link_libraries(fuzz_seeds PRIVATE mugl_training mugl_proto)

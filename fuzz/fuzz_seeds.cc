@@ -1,6 +1,7 @@
 // Writes small valid inputs for each fuzzer into <dir>/<fuzzer>/: a native
-// checkpoint with a few tensors, a manifest, .npy files. scripts/fuzz adds the
-// published release's real files when they are present.
+// checkpoint with a few tensors, a manifest, .npy files, a two-sample HDF5
+// training file, GenerateRequest messages. scripts/fuzz adds the published
+// release's real files when they are present.
 #include <sys/stat.h>
 
 #include <fstream>
@@ -8,8 +9,10 @@
 #include <string>
 
 #include "model/checkpoint.h"
+#include "model/dataset.h"
 #include "model/npy.h"
 #include "model/random_checkpoint.h"
+#include "mugl/v1/motion.pb.h"
 
 namespace {
 
@@ -25,8 +28,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string dir = argv[1];
-  for (const char* sub : {"checkpoint_fuzzer", "manifest_fuzzer", "npy_fuzzer",
-                          "torch_file_fuzzer"}) {
+  for (const char* sub :
+       {"checkpoint_fuzzer", "manifest_fuzzer", "npy_fuzzer",
+        "torch_file_fuzzer", "dataset_fuzzer", "request_fuzzer"}) {
     mkdir((dir + "/" + sub).c_str(), 0755);
   }
   mugl::Checkpoint small;
@@ -44,5 +48,38 @@ int main(int argc, char** argv) {
   const int64_t longs[3] = {1, -2, 3};
   Write(dir + "/npy_fuzzer/longs.npy",
         mugl::SerializeNpy("<i8", {3}, longs, sizeof(longs)));
+
+  mugl::MotionDataset dataset;
+  dataset.Resize(2);
+  for (int64_t n = 0; n < dataset.size; ++n) {
+    dataset.labels[n] = static_cast<int>(n * 50);
+    for (int t = 0; t < 10; ++t) {
+      for (int k = 0; k < mugl::DatasetDims::kMask; ++k) {
+        dataset.mask[(n * mugl::DatasetDims::kFrames + t) *
+                         mugl::DatasetDims::kMask +
+                     k] = 1;
+      }
+    }
+  }
+  dataset.ComputeLengths();
+  const absl::Status written =
+      mugl::WriteMotionDataset(dir + "/dataset_fuzzer/two.h5", dataset);
+  if (!written.ok()) {
+    std::cerr << written << "\n";
+    return 1;
+  }
+
+  mugl::v1::GenerateRequest request;
+  request.set_class_id(3);
+  request.set_count(2);
+  request.set_seed(7);
+  Write(dir + "/request_fuzzer/by_id", request.SerializeAsString());
+  request.set_class_name("Class_055");
+  request.set_viewpoint(2);
+  request.set_frame(mugl::v1::COORDINATE_FRAME_Y_UP_CENTERED);
+  request.set_upsample(true);
+  request.set_include_rotations(true);
+  Write(dir + "/request_fuzzer/by_name_all_options",
+        request.SerializeAsString());
   return 0;
 }

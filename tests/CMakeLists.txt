@@ -42,7 +42,7 @@ mugl_add_test(model/train_schedule_test mugl_training)
 mugl_add_test(model/train_forward_test mugl_training)
 mugl_add_test(model/mmd_test mugl_training)
 mugl_add_test(model/trainer_test mugl_training)
-mugl_add_test(fuzz/regression_test mugl_checkpoint)
+mugl_add_test(fuzz/regression_test mugl_checkpoint mugl_training mugl_server)
 
 # Tests of the other folders register themselves in their own files.
 foreach(part server integration client tools deploy)

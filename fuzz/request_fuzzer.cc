@@ -1,0 +1,70 @@
+// Fuzzes the request path a client controls: GenerateRequest bytes as gRPC
+// hands them to the server (protobuf parsing), the server's validation
+// against a loaded model, and, for requests it accepts, generation of their
+// first motion and its conversion to the Motion message that is streamed
+// back. The model is a small random checkpoint with the published
+// architecture, built once.
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+
+#include "absl/time/clock.h"
+#include "model/generator.h"
+#include "model/random_checkpoint.h"
+#include "mugl/v1/motion.pb.h"
+#include "server/loaded_model.h"
+#include "server/proto_conversion.h"
+#include "server/request_validation.h"
+
+namespace {
+
+const mugl::server::LoadedModel& Model() {
+  static const mugl::server::LoadedModel* model = [] {
+    absl::StatusOr<mugl::Checkpoint> checkpoint = mugl::MakeRandomCheckpoint(
+        mugl::SyntheticManifest("fuzz-random"), /*seed=*/1);
+    if (!checkpoint.ok()) std::abort();
+    mugl::GeneratorOptions options;
+    options.num_threads = 1;
+    absl::StatusOr<std::unique_ptr<mugl::Generator>> generator =
+        mugl::Generator::Create(*checkpoint, options);
+    if (!generator.ok()) std::abort();
+    return new mugl::server::LoadedModel(std::move(*generator), "fuzz",
+                                         absl::Now(), 1);
+  }();
+  return *model;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  mugl::v1::GenerateRequest request;
+  if (!request.ParseFromArray(data, static_cast<int>(size))) return 0;
+  const mugl::server::LoadedModel& model = Model();
+  mugl::server::RequestLimits limits;
+  limits.max_count = 256;
+  absl::StatusOr<mugl::server::ValidatedGenerateRequest> valid =
+      mugl::server::ValidateGenerateRequest(request, model, limits,
+                                            [] { return uint64_t{7}; });
+  if (!valid.ok()) {
+    // A refusal always names its field.
+    if (valid.status().code() != absl::StatusCode::kInvalidArgument ||
+        valid.status().message().empty()) {
+      std::abort();
+    }
+    return 0;
+  }
+  if (valid->count < 1 || valid->count > limits.max_count ||
+      valid->seed == 0) {
+    std::abort();
+  }
+  absl::StatusOr<std::vector<mugl::Motion>> motions =
+      model.generator->GenerateRequest(valid->class_id, valid->seed, 1,
+                                       valid->viewpoint, valid->options);
+  if (!motions.ok() || motions->size() != 1) std::abort();
+  mugl::v1::Motion message;
+  mugl::server::MotionToProto(motions->front(), model, valid->viewpoint,
+                              valid->options, &message);
+  if (message.ByteSizeLong() == 0) std::abort();
+  return 0;
+}
