@@ -195,6 +195,17 @@ TEST_F(AdminTest, BearerTokenIsRequiredWhenConfigured) {
   EXPECT_EQ(LoadCheckpoint(*admin_, v2_, "wrong").error_code(),
             grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_EQ(ServingVersion(), "swap-v1");
+  // Refused before any load was tried: the registry saw nothing (the only
+  // load so far is the one at start).
+  absl::StatusOr<std::string> scrape =
+      HttpGet(server_->metrics_port(), "/metrics");
+  ASSERT_TRUE(scrape.ok()) << scrape.status();
+  EXPECT_LE(SampleValue(*scrape, "mugl_model_loads_total",
+                        {"result=\"failure\""}),
+            0);
+  EXPECT_EQ(SampleValue(*scrape, "mugl_model_loads_total",
+                        {"result=\"success\""}),
+            1);
   EXPECT_TRUE(LoadCheckpoint(*admin_, v2_, "correct-horse").ok());
   EXPECT_EQ(ServingVersion(), "swap-v2");
 }
