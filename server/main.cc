@@ -8,6 +8,7 @@
 // refused with UNAVAILABLE, admitted calls finished for up to
 // --drain_timeout_s); the process then exits 0.
 #include <fcntl.h>
+#include <malloc.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -122,7 +123,22 @@ int Fail(const std::string& message) {
 
 }  // namespace
 
+// glibc's allocator, tuned for a long-running server whose large transient
+// buffers (motion messages up to ~350 kB, model batches) come and go on many
+// threads: a fixed mmap threshold (the default one rises after the first
+// large free, after which such buffers fragment the heaps) and few arenas.
+// Without this, resident memory crept up by about 15 MB a minute under the
+// soak's mixed load (scripts/soak); MALLOC_ARENA_MAX or
+// MALLOC_MMAP_THRESHOLD_ in the environment take precedence.
+static void TuneAllocator() {
+  if (std::getenv("MALLOC_MMAP_THRESHOLD_") == nullptr) {
+    mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+  }
+  if (std::getenv("MALLOC_ARENA_MAX") == nullptr) mallopt(M_ARENA_MAX, 2);
+}
+
 int main(int argc, char** argv) {
+  TuneAllocator();
   absl::SetProgramUsageMessage(
       "Serves MUGL human-motion generation over gRPC (mugl.v1.MotionGenerator,"
       " mugl.v1.ModelAdmin, grpc.health.v1.Health, reflection) with dynamic "

@@ -42,9 +42,10 @@ absl::StatusOr<std::unique_ptr<MuglServer>> MuglServer::Start(
     ServerOptions options) {
   std::unique_ptr<MuglServer> server(new MuglServer(std::move(options)));
   if (absl::Status status = server->Init(); !status.ok()) {
-    server->Shutdown(absl::ZeroDuration());
+    // The reason first, then the shutdown of whatever had started.
     LogEvent(LogLevel::kError, "server_start_failed",
              {{"error", status.ToString()}});
+    server->Shutdown(absl::ZeroDuration());
     return status;
   }
   return server;
