@@ -43,7 +43,10 @@ TEST(StatusUtilTest, CodeNames) {
   EXPECT_EQ(GrpcCodeName(grpc::StatusCode::RESOURCE_EXHAUSTED),
             "RESOURCE_EXHAUSTED");
   EXPECT_EQ(GrpcCodeName(grpc::StatusCode::UNAUTHENTICATED), "UNAUTHENTICATED");
-  EXPECT_EQ(GrpcCodeName(static_cast<grpc::StatusCode>(99)), "UNKNOWN");
+  // A value gRPC does not name. It must lie in the enum's range (-32..31:
+  // the enumerators span -1..16), else the cast itself is undefined
+  // behaviour (UBSan: "load of value 99, which is not a valid value").
+  EXPECT_EQ(GrpcCodeName(static_cast<grpc::StatusCode>(20)), "UNKNOWN");
 }
 
 }  // namespace
