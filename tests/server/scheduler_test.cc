@@ -420,6 +420,13 @@ TEST_F(SchedulerTest, UnconsumedMotionsCountAgainstTheQueueLimit) {
   EXPECT_EQ(scheduler.outstanding_motions(), 3);
   EXPECT_TRUE(scheduler.Enqueue(Job(model_a(), 1, 6, 3, other)).ok());
   ASSERT_TRUE(other->Wait());
+  // A job without flow control is consumed once its sink has returned: just
+  // after Wait() sees the motions, on the delivery thread.
+  const absl::Time deadline = absl::Now() + absl::Seconds(30);
+  while (scheduler.outstanding_motions() != 3 && absl::Now() < deadline) {
+    absl::SleepFor(absl::Milliseconds(1));
+  }
+  EXPECT_EQ(scheduler.outstanding_motions(), 3);
   // The sink ends the call: its last motions' share is freed too.
   EXPECT_TRUE(scheduler.Cancel(*id));
   EXPECT_EQ(scheduler.outstanding_motions(), 0);
