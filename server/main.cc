@@ -9,6 +9,7 @@
 // --drain_timeout_s); the process then exits 0.
 #include <fcntl.h>
 #include <malloc.h>
+#include <poll.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -237,9 +238,18 @@ int main(int argc, char** argv) {
               (*server)->metrics_port());
   std::fflush(stdout);
 
+  // poll() before read(): a handler interrupts poll() even with SA_RESTART,
+  // whereas a blocking read() restarts. Under ThreadSanitizer the handler
+  // runs only once the thread is out of the system call (TSan defers it), so
+  // a read() would wait for a byte that is never written.
   unsigned char received = 0;
-  while (::read(signal_pipe[0], &received, 1) != 1) {
-    if (errno != EINTR) break;
+  for (;;) {
+    pollfd readable{signal_pipe[0], POLLIN, 0};
+    const int ready = ::poll(&readable, 1, -1);
+    if (ready < 0 && errno != EINTR) break;
+    if (ready <= 0) continue;
+    const ssize_t n = ::read(signal_pipe[0], &received, 1);
+    if (n == 1 || n == 0 || errno != EINTR) break;
   }
   LogEvent(LogLevel::kInfo, "signal_received",
            {{"signal", received == SIGTERM ? "SIGTERM" : "SIGINT"}});
