@@ -7,6 +7,7 @@
 #include "server/log.h"
 #include "server/proto_conversion.h"
 #include "server/status_util.h"
+#include "server/tsan_annotations.h"
 
 namespace mugl::server {
 namespace {
@@ -153,11 +154,17 @@ void GenerateReactor::Pump() {
     if (first && deps_.metrics != nullptr) {
       deps_.metrics->RecordTimeToFirstMotion(absl::Now() - started_at_);
     }
+    // gRPC serializes message_ in StartWrite and is done with it before
+    // OnWriteDone or OnDone, after which the next Pump rewrites it or the
+    // reactor is freed: an ordering TSan cannot see (tsan_annotations.h).
+    MUGL_TSAN_RELEASE(&message_);
+    MUGL_TSAN_IGNORE_READS_BEGIN();
     if (last) {
       StartWriteAndFinish(&message_, grpc::WriteOptions(), grpc::Status::OK);
     } else {
       StartWrite(&message_);
     }
+    MUGL_TSAN_IGNORE_READS_END();
     return;
   }
   if (failure_.has_value()) {
@@ -170,6 +177,7 @@ void GenerateReactor::Pump() {
 }
 
 void GenerateReactor::OnWriteDone(bool ok) {
+  MUGL_TSAN_ACQUIRE(&message_);
   std::optional<JobId> consumed;
   {
     absl::MutexLock lock(&mu_);
@@ -212,6 +220,7 @@ void GenerateReactor::OnCancel() {
 }
 
 void GenerateReactor::OnDone() {
+  MUGL_TSAN_ACQUIRE(&message_);
   // The scheduler forgets the job (a finished call's last motion, or work a
   // cancelled one left), freeing its share of the queue limit.
   CancelWork();
