@@ -224,6 +224,9 @@ TEST_F(SchedulerTest, BatchesHoldOneModelEach) {
 }
 
 TEST_F(SchedulerTest, WorkFromManyJobsIsBatchedTogether) {
+  // Untimed: a process's first model call pays for warm-up (buffers, thread
+  // pools), several times the bound below under ThreadSanitizer.
+  Expected(Job(model_a(), 0, 299, 32, nullptr));
   SchedulerOptions options;
   options.max_batch_size = 32;
   options.max_batch_delay = absl::Milliseconds(500);
