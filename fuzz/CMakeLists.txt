@@ -22,6 +22,13 @@ mugl_fuzzer(manifest_fuzzer mugl_checkpoint)
 mugl_fuzzer(request_fuzzer mugl_server)
 mugl_fuzzer(dataset_fuzzer mugl_training)
 
+# Reads the six datasets of an HDF5 file with libhdf5 alone: the reproducer
+# of the libhdf5 bugs in hdf5-known/ (docs/sanitizers.md, "Fuzzing").
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_executable(hdf5_read_all hdf5-known/read_all.cc)
+target_include_directories(hdf5_read_all PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(hdf5_read_all PRIVATE ${HDF5_C_LIBRARIES})
+
 # Writes small valid inputs of every format as seed corpora (scripts/fuzz).
 add_executable(fuzz_seeds fuzz_seeds.cc)
 target_link_libraries(fuzz_seeds PRIVATE mugl_training mugl_proto)

@@ -1,12 +1,15 @@
 // Writes small valid inputs for each fuzzer into <dir>/<fuzzer>/: a native
 // checkpoint with a few tensors, a manifest, .npy files, a two-sample HDF5
-// training file, GenerateRequest messages. scripts/fuzz adds the published
-// release's real files when they are present.
+// training file as our writer makes it and the same compressed in chunks
+// with h5py's boolean type for y, GenerateRequest messages. scripts/fuzz
+// adds the published release's real files when they are present.
+#include <hdf5.h>
 #include <sys/stat.h>
 
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "model/checkpoint.h"
 #include "model/dataset.h"
@@ -18,6 +21,56 @@ namespace {
 
 void Write(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
+}
+
+// One dataset of `file`, deflated in chunks of one sample, from `data`
+// (`memory_type` elements) stored as `file_type`.
+void WriteDeflated(hid_t file, const char* name, std::vector<hsize_t> dims,
+                   hid_t file_type, hid_t memory_type, const void* data) {
+  hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(),
+                                 nullptr);
+  hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
+  std::vector<hsize_t> chunk = dims;
+  chunk[0] = 1;
+  H5Pset_chunk(plist, static_cast<int>(chunk.size()), chunk.data());
+  H5Pset_deflate(plist, 6);
+  hid_t set = H5Dcreate2(file, name, file_type, space, H5P_DEFAULT, plist,
+                         H5P_DEFAULT);
+  H5Dwrite(set, memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+  H5Dclose(set);
+  H5Pclose(plist);
+  H5Sclose(space);
+}
+
+// `d` as h5py writes it with compression="gzip" and boolean arrays for mask
+// and y (a one-byte enum FALSE = 0, TRUE = 1).
+void WriteCompressedDataset(const std::string& path,
+                            const mugl::MotionDataset& d) {
+  using mugl::DatasetDims;
+  const hsize_t n = static_cast<hsize_t>(d.size);
+  const hsize_t t = DatasetDims::kFrames;
+  hid_t boolean = H5Tenum_create(H5T_NATIVE_SCHAR);
+  const signed char no = 0, yes = 1;
+  H5Tenum_insert(boolean, "FALSE", &no);
+  H5Tenum_insert(boolean, "TRUE", &yes);
+  std::vector<signed char> mask(d.mask.begin(), d.mask.end());
+  std::vector<signed char> y(n * DatasetDims::kClasses, 0);
+  for (hsize_t i = 0; i < n; ++i) y[i * DatasetDims::kClasses + d.labels[i]] = 1;
+  hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  WriteDeflated(file, "rot6d", {n, t, DatasetDims::kPose}, H5T_IEEE_F32LE,
+                H5T_NATIVE_FLOAT, d.rot6d.data());
+  WriteDeflated(file, "mask", {n, t, DatasetDims::kMask}, boolean, boolean,
+                mask.data());
+  WriteDeflated(file, "y", {n, DatasetDims::kClasses}, boolean, boolean,
+                y.data());
+  WriteDeflated(file, "root", {n, t, 2, 3}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT,
+                d.root.data());
+  WriteDeflated(file, "seq", {n, t}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT,
+                d.seq.data());
+  WriteDeflated(file, "mean_pose", {n, DatasetDims::kRestPose},
+                H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, d.mean_pose.data());
+  H5Fclose(file);
+  H5Tclose(boolean);
 }
 
 }  // namespace
@@ -66,6 +119,16 @@ int main(int argc, char** argv) {
       mugl::WriteMotionDataset(dir + "/dataset_fuzzer/two.h5", dataset);
   if (!written.ok()) {
     std::cerr << written << "\n";
+    return 1;
+  }
+  const std::string compressed = dir + "/dataset_fuzzer/two-gzip-bool.h5";
+  WriteCompressedDataset(compressed, dataset);
+  absl::StatusOr<mugl::MotionDataset> back =
+      mugl::ReadMotionDataset(compressed);
+  if (!back.ok() || back->labels != dataset.labels ||
+      back->mask != dataset.mask) {
+    std::cerr << compressed << " does not read back: " << back.status()
+              << "\n";
     return 1;
   }
 

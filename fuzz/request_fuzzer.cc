@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "absl/time/clock.h"
+#include "google/protobuf/stubs/logging.h"
 #include "model/generator.h"
 #include "model/random_checkpoint.h"
 #include "mugl/v1/motion.pb.h"
@@ -36,6 +37,14 @@ const mugl::server::LoadedModel& Model() {
 }
 
 }  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  // Invalid UTF-8 in class_name is refused by protobuf's parser with a log
+  // line per input; the refusal is what is fuzzed, the line is noise.
+  google::protobuf::SetLogHandler(
+      [](google::protobuf::LogLevel, const char*, int, const std::string&) {});
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   mugl::v1::GenerateRequest request;

@@ -22,12 +22,14 @@ asan_build() {
   nice -n 5 cmake --build "$asan_dir" -j"$asan_jobs" --target "$@"
 }
 
-# Any report stops the process with a non-zero status. Leaks count.
-# Suppressions name only uninstrumented Debian libraries (see the files).
+# Any report stops the process with status 66 (no program of ours exits so:
+# a report in a subprocess a test runs cannot pass for one of mugl-client's
+# exit codes). Leaks count. Suppressions name only uninstrumented Debian
+# libraries (see the files and docs/sanitizers.md).
 asan_export_options() {
   local supp
   supp="$(pwd)/tests/sanitizers"
-  export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:${ASAN_OPTIONS_EXTRA:-}"
-  export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0:${LSAN_OPTIONS_EXTRA:-}"
-  export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp:${UBSAN_OPTIONS_EXTRA:-}"
+  export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:exitcode=66:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1${ASAN_OPTIONS_EXTRA:+:$ASAN_OPTIONS_EXTRA}"
+  export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0${LSAN_OPTIONS_EXTRA:+:$LSAN_OPTIONS_EXTRA}"
+  export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:exitcode=66:suppressions=$supp/ubsan.supp${UBSAN_OPTIONS_EXTRA:+:$UBSAN_OPTIONS_EXTRA}"
 }
