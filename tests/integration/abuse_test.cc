@@ -70,9 +70,9 @@ TEST_F(AbuseTest, StreamsThatNeverReadAreBoundedThenDropped) {
   for (int i = 0; i < kCalls; ++i) {
     grpc::ChannelArguments args;
     args.SetInt("mugl.test.connection", i);  // one connection each
-    stubs.push_back(v1::MotionGenerator::NewStub(grpc::CreateCustomChannel(
-        absl::StrCat("127.0.0.1:", server_->port()),
-        grpc::InsecureChannelCredentials(), args)));
+    stubs.push_back(v1::MotionGenerator::NewStub(
+        grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", server_->port()),
+                                  grpc::InsecureChannelCredentials(), args)));
     contexts.push_back(std::make_unique<grpc::ClientContext>());
     contexts.back()->set_deadline(std::chrono::system_clock::now() +
                                   std::chrono::seconds(60));
@@ -145,8 +145,8 @@ TEST_F(AbuseTest, ASlowReaderGetsEverythingAWindowAtATime) {
     EXPECT_EQ(motion.index(), read);
     ++read;
     absl::SleepFor(absl::Milliseconds(25));
-    most_ahead = std::max(
-        most_ahead, Metric("mugl_motions_generated_total") - read);
+    most_ahead =
+        std::max(most_ahead, Metric("mugl_motions_generated_total") - read);
   }
   EXPECT_TRUE(reader->Finish().ok());
   EXPECT_EQ(read, kCount);
@@ -176,9 +176,9 @@ TEST_F(AbuseTest, HugeCountsAreRefusedAndFloodsOfTinyRequestsServed) {
     clients.emplace_back([&, c] {
       auto stub = v1::MotionGenerator::NewStub(Connect(server_->port()));
       for (int i = 0; i < 100; ++i) {
-        StreamResult r = Generate(*stub, MakeRequest((c * 7 + i) % 120, 1,
-                                                     1000 * c + i + 1),
-                                  absl::Seconds(30));
+        StreamResult r =
+            Generate(*stub, MakeRequest((c * 7 + i) % 120, 1, 1000 * c + i + 1),
+                     absl::Seconds(30));
         if (r.status.ok() && r.motions.size() == 1) {
           ++ok;
         } else if (r.status.error_code() ==

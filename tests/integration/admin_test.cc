@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
@@ -106,8 +107,12 @@ TEST_F(AdminTest, SwapWhileClientsGenerateFailsNoCallAndSeesBothVersions) {
         output.include_rotations = false;
         absl::StatusOr<std::vector<Motion>> expected =
             reference.GenerateRequest((c * 13 + i) % 120, seed, 1, 0, output);
-        if (expected.ok())
-          ExpectMotionEquals(result.motions[0], (*expected)[0]);
+        if (expected.ok()) {
+          SCOPED_TRACE(absl::StrCat(version, " class ", (c * 13 + i) % 120,
+                                    " seed ", seed));
+          ExpectMotionEquals(result.motions[0], (*expected)[0],
+                             kRandomNetworkTolerance);
+        }
         if (swapped && version == "swap-v2" &&
             ++calls_after_swap_seen_v2[c] >= 2) {
           return;
@@ -200,12 +205,12 @@ TEST_F(AdminTest, BearerTokenIsRequiredWhenConfigured) {
   absl::StatusOr<std::string> scrape =
       HttpGet(server_->metrics_port(), "/metrics");
   ASSERT_TRUE(scrape.ok()) << scrape.status();
-  EXPECT_LE(SampleValue(*scrape, "mugl_model_loads_total",
-                        {"result=\"failure\""}),
-            0);
-  EXPECT_EQ(SampleValue(*scrape, "mugl_model_loads_total",
-                        {"result=\"success\""}),
-            1);
+  EXPECT_LE(
+      SampleValue(*scrape, "mugl_model_loads_total", {"result=\"failure\""}),
+      0);
+  EXPECT_EQ(
+      SampleValue(*scrape, "mugl_model_loads_total", {"result=\"success\""}),
+      1);
   EXPECT_TRUE(LoadCheckpoint(*admin_, v2_, "correct-horse").ok());
   EXPECT_EQ(ServingVersion(), "swap-v2");
 }

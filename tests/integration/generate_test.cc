@@ -81,7 +81,7 @@ TEST_F(GenerateTest, StreamsEveryMotionInOrderEqualToTheGenerator) {
     EXPECT_FALSE(m.upsampled());
     EXPECT_FLOAT_EQ(m.fps(), 7.5f);
     EXPECT_EQ(m.rotations_size(), m.num_frames() * 2 * 24 * 4);
-    ExpectMotionEquals(m, (*expected)[i]);
+    ExpectMotionEquals(m, (*expected)[i], kRandomNetworkTolerance);
   }
 }
 
@@ -106,7 +106,8 @@ TEST_F(GenerateTest, OutputOptionsMatchTheGenerator) {
     EXPECT_TRUE(result.motions[i].upsampled());
     EXPECT_EQ(result.motions[i].frame(), v1::COORDINATE_FRAME_Y_UP_CENTERED);
     EXPECT_FLOAT_EQ(result.motions[i].fps(), 30.0f);
-    ExpectMotionEquals(result.motions[i], (*expected)[i]);
+    ExpectMotionEquals(result.motions[i], (*expected)[i],
+                       kRandomNetworkTolerance);
   }
   // Without rotations the array is empty and the rest is unchanged.
   request.set_include_rotations(false);
@@ -164,7 +165,8 @@ TEST_F(GenerateTest, ConcurrentCallsGetTheirOwnMotions) {
         reference->GenerateRequest(t * 15, 500 + t, 1 + t, 0, output);
     ASSERT_TRUE(expected.ok());
     for (int i = 0; i <= t; ++i) {
-      ExpectMotionEquals(results[t].motions[i], (*expected)[i]);
+      ExpectMotionEquals(results[t].motions[i], (*expected)[i],
+                         kRandomNetworkTolerance);
     }
   }
 }

@@ -175,16 +175,30 @@ double AwaitSample(int metrics_port, const std::string& name,
 
 namespace {
 
+// The largest absolute difference of two float arrays, and where it is.
+struct Difference {
+  double value = 0;
+  size_t at = 0;
+  double a = 0, b = 0;
+};
+
 template <typename A, typename B>
-double MaxDiff(const A& a, const B& b) {
+Difference MaxDiff(const A& a, const B& b) {
+  Difference worst;
   if (static_cast<size_t>(a.size()) != static_cast<size_t>(b.size())) {
-    return INFINITY;
+    worst.value = INFINITY;
+    return worst;
   }
-  double worst = 0;
   for (size_t i = 0; i < static_cast<size_t>(a.size()); ++i) {
-    worst = std::max(worst, std::abs(static_cast<double>(a[i]) - b[i]));
+    const double d = std::abs(static_cast<double>(a[i]) - b[i]);
+    if (d > worst.value) worst = {d, i, static_cast<double>(a[i]), b[i]};
   }
   return worst;
+}
+
+void ExpectWithin(const char* what, const Difference& d, double tolerance) {
+  EXPECT_LE(d.value, tolerance) << what << " differ most at value " << d.at
+                                << ": streamed " << d.a << ", expected " << d.b;
 }
 
 }  // namespace
@@ -204,9 +218,12 @@ void ExpectMotionEquals(const v1::Motion& streamed, const Motion& expected,
             expected.num_frames * expected.num_people * 24 * 3);
   EXPECT_EQ(streamed.trajectory_size(),
             expected.num_frames * expected.num_people * 3);
-  EXPECT_LE(MaxDiff(streamed.joints(), expected.joints), tolerance);
-  EXPECT_LE(MaxDiff(streamed.trajectory(), expected.trajectory), tolerance);
-  EXPECT_LE(MaxDiff(streamed.rotations(), expected.rotations), tolerance);
+  ExpectWithin("joints", MaxDiff(streamed.joints(), expected.joints),
+               tolerance);
+  ExpectWithin("trajectory",
+               MaxDiff(streamed.trajectory(), expected.trajectory), tolerance);
+  ExpectWithin("rotations", MaxDiff(streamed.rotations(), expected.rotations),
+               tolerance);
 }
 
 }  // namespace mugl::testing

@@ -66,10 +66,24 @@ double AwaitSample(int metrics_port, const std::string& name,
                    const std::vector<std::string>& labels, double expected,
                    absl::Duration timeout = absl::Seconds(5));
 
+// How far a streamed motion may be from the generator's own (mugl-sample's):
+// the same motion, decoded in another batch arrangement, differs only by
+// float rounding in another order.
+// - The published weights: 1e-5, the model's promise (model/generator.h;
+//   2.6e-6 at most measured by tests/model/generator_test.cc).
+// - Randomly initialised test networks: 1e-4. Their 6-D outputs are random,
+//   unnormalised vector pairs; turning a nearly parallel pair into a rotation
+//   magnifies a last-bit difference, and among the thousands of joint
+//   rotations of a test some pairs are nearly parallel: measured up to
+//   1.4e-5 in quaternions with gcc and 3.4e-5 in joints under TSan's clang
+//   build. A wrong motion, option or batch mix-up differs by 1e-2 or more.
+inline constexpr double kPublishedTolerance = 1e-5;
+inline constexpr double kRandomNetworkTolerance = 1e-4;
+
 // Expects a streamed motion to equal the generator's, field by field, arrays
-// within `tolerance`.
+// within `tolerance` (one of the above).
 void ExpectMotionEquals(const v1::Motion& streamed, const Motion& expected,
-                        double tolerance = 1e-5);
+                        double tolerance);
 
 }  // namespace mugl::testing
 

@@ -42,7 +42,7 @@ TEST(PublishedWeightsTest, ServesThePublishedModel) {
   for (size_t i = 0; i < 6; ++i) {
     EXPECT_EQ(result.motions[i].class_name(), "drink water");
     EXPECT_EQ(result.motions[i].model_version(), "mugl-official-199");
-    ExpectMotionEquals(result.motions[i], (*expected)[i]);
+    ExpectMotionEquals(result.motions[i], (*expected)[i], kPublishedTolerance);
   }
 
   // A two-person class by name.

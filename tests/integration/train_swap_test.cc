@@ -84,7 +84,8 @@ TEST(TrainSwapTest, TrainedCheckpointSwapsInAndServes) {
   ASSERT_TRUE(expected.ok());
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(result.motions[i].model_version(), "train-swap-e2-s6");
-    ExpectMotionEquals(result.motions[i], (*expected)[i]);
+    ExpectMotionEquals(result.motions[i], (*expected)[i],
+                       kRandomNetworkTolerance);
   }
   server->Shutdown(absl::Seconds(5));
 }

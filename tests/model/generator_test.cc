@@ -78,6 +78,35 @@ TEST(GeneratorTest, AMotionDoesNotDependOnItsBatch) {
   }
 }
 
+// Every batch size and position a motion can take in the server's batches:
+// 60 motions, each decoded alone and at one position of batches of 2 to 33
+// mixed with other classes, seeds and indices.
+TEST(GeneratorTest, AMotionDoesNotDependOnItsBatchSizeOrPosition) {
+  auto generator = MakeGenerator();
+  OutputOptions output;
+  output.include_rotations = false;
+  for (int t = 0; t < 60; ++t) {
+    MotionSpec target{(t * 7) % 120, t % 3, uint64_t(26 + t), t % 4, output};
+    auto alone = generator->Generate({target});
+    ASSERT_TRUE(alone.ok()) << alone.status();
+    for (int n : {2, 3, 7, 9, 17, 33}) {
+      const int position = (t * 5) % n;
+      std::vector<MotionSpec> batch;
+      for (int i = 0; i < n; ++i) {
+        batch.push_back(i == position
+                            ? target
+                            : MotionSpec{(i * 37 + t) % 120, i % 3,
+                                         uint64_t(900 + i), i % 3, output});
+      }
+      auto motions = generator->Generate(batch);
+      ASSERT_TRUE(motions.ok()) << motions.status();
+      SCOPED_TRACE(::testing::Message() << "motion " << t << ", batch " << n
+                                        << ", position " << position);
+      ExpectSameMotion((*motions)[position], (*alone)[0], kTolerance);
+    }
+  }
+}
+
 TEST(GeneratorTest, ThreadCountDoesNotChangeMotions) {
   auto single = Generator::Create(TestCheckpoint(), {DecodePath::kFast, 1});
   auto triple = Generator::Create(TestCheckpoint(), {DecodePath::kFast, 3});
