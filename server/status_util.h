@@ -8,8 +8,9 @@
 
 #include <grpcpp/support/status.h>
 
+#include <string>
+
 #include "absl/status/status.h"
-#include "absl/strings/string_view.h"
 
 namespace mugl::server {
 
@@ -18,8 +19,8 @@ namespace mugl::server {
 grpc::Status ToGrpcStatus(const absl::Status& status);
 
 // The canonical upper-case name of a gRPC code, e.g. "INVALID_ARGUMENT", as
-// used in metric labels and logs.
-absl::string_view GrpcCodeName(grpc::StatusCode code);
+// used in metric labels and logs; "UNKNOWN" for a number outside gRPC's codes.
+std::string GrpcCodeName(grpc::StatusCode code);
 
 }  // namespace mugl::server
 
