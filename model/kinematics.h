@@ -35,6 +35,17 @@ inline constexpr int kMuglParents[kMuglNumJoints] = {
     -1, 0, 0, 0,  1,  2,  3,  4,  5,  6,  7,  8,
     9,  9, 9, 12, 13, 14, 16, 17, 18, 19, 15, 15};
 
+// The MUGL skeleton's joint names, in the order of every joint array (the
+// SMPL-X body order); the manifest does not carry names. What the server
+// tells clients (ModelInfo.joint_names) and the exporters write.
+inline constexpr const char* kMuglJointNames[kMuglNumJoints] = {
+    "pelvis",        "left_hip",       "right_hip",    "spine1",
+    "left_knee",     "right_knee",     "spine2",       "left_ankle",
+    "right_ankle",   "spine3",         "left_foot",    "right_foot",
+    "neck",          "left_collar",    "right_collar", "head",
+    "left_shoulder", "right_shoulder", "left_elbow",   "right_elbow",
+    "left_wrist",    "right_wrist",    "jaw",          "left_eye"};
+
 // A kinematic tree with its rest pose. Make one with MakeSkeleton, which
 // checks the invariants every function here relies on.
 struct Skeleton {

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "absl/time/time.h"
-#include "server/joint_names.h"
+#include "model/kinematics.h"
 
 namespace mugl::server {
 namespace {
@@ -92,9 +92,8 @@ void ModelInfoToProto(const LoadedModel& model, v1::ModelInfo* out) {
   out->set_length_threshold(manifest.length_threshold);
   out->set_num_viewpoints(manifest.num_viewpoints());
   for (int j = 0; j < manifest.sizes.num_joints; ++j) {
-    out->add_joint_names(static_cast<size_t>(j) < kJointNames.size()
-                             ? kJointNames[j]
-                             : "joint_" + std::to_string(j));
+    out->add_joint_names(j < kMuglNumJoints ? kMuglJointNames[j]
+                                            : "joint_" + std::to_string(j));
   }
   for (int parent : manifest.parents) out->add_parents(parent);
   CopyFloats(manifest.rest_pose, out->mutable_rest_pose());

@@ -1,6 +1,6 @@
-// The names of the MUGL skeleton's 24 joints (the first 24 joints of the
-// SMPL-X tree, in its order; parents in model/kinematics.h kMuglParents), as
-// the exporters write them into JSON, .npz, BVH and HTML files.
+// The names of the MUGL skeleton's 24 joints (model/kinematics.h
+// kMuglJointNames, beside kMuglParents) as strings, the way the exporters
+// write them into JSON, .npz, BVH and HTML files.
 //
 // Any code may call this; the list is built once and is immutable, so it is
 // thread-safe.
