@@ -27,15 +27,15 @@ void Write(const std::string& path, const std::string& bytes) {
 // (`memory_type` elements) stored as `file_type`.
 void WriteDeflated(hid_t file, const char* name, std::vector<hsize_t> dims,
                    hid_t file_type, hid_t memory_type, const void* data) {
-  hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(),
-                                 nullptr);
+  hid_t space =
+      H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
   hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
   std::vector<hsize_t> chunk = dims;
   chunk[0] = 1;
   H5Pset_chunk(plist, static_cast<int>(chunk.size()), chunk.data());
   H5Pset_deflate(plist, 6);
-  hid_t set = H5Dcreate2(file, name, file_type, space, H5P_DEFAULT, plist,
-                         H5P_DEFAULT);
+  hid_t set =
+      H5Dcreate2(file, name, file_type, space, H5P_DEFAULT, plist, H5P_DEFAULT);
   H5Dwrite(set, memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
   H5Dclose(set);
   H5Pclose(plist);
@@ -55,7 +55,8 @@ void WriteCompressedDataset(const std::string& path,
   H5Tenum_insert(boolean, "TRUE", &yes);
   std::vector<signed char> mask(d.mask.begin(), d.mask.end());
   std::vector<signed char> y(n * DatasetDims::kClasses, 0);
-  for (hsize_t i = 0; i < n; ++i) y[i * DatasetDims::kClasses + d.labels[i]] = 1;
+  for (hsize_t i = 0; i < n; ++i)
+    y[i * DatasetDims::kClasses + d.labels[i]] = 1;
   hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   WriteDeflated(file, "rot6d", {n, t, DatasetDims::kPose}, H5T_IEEE_F32LE,
                 H5T_NATIVE_FLOAT, d.rot6d.data());
@@ -67,8 +68,8 @@ void WriteCompressedDataset(const std::string& path,
                 d.root.data());
   WriteDeflated(file, "seq", {n, t}, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT,
                 d.seq.data());
-  WriteDeflated(file, "mean_pose", {n, DatasetDims::kRestPose},
-                H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, d.mean_pose.data());
+  WriteDeflated(file, "mean_pose", {n, DatasetDims::kRestPose}, H5T_IEEE_F32LE,
+                H5T_NATIVE_FLOAT, d.mean_pose.data());
   H5Fclose(file);
   H5Tclose(boolean);
 }
@@ -127,8 +128,7 @@ int main(int argc, char** argv) {
       mugl::ReadMotionDataset(compressed);
   if (!back.ok() || back->labels != dataset.labels ||
       back->mask != dataset.mask) {
-    std::cerr << compressed << " does not read back: " << back.status()
-              << "\n";
+    std::cerr << compressed << " does not read back: " << back.status() << "\n";
     return 1;
   }
 

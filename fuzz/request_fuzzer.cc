@@ -63,8 +63,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     return 0;
   }
-  if (valid->count < 1 || valid->count > limits.max_count ||
-      valid->seed == 0) {
+  if (valid->count < 1 || valid->count > limits.max_count || valid->seed == 0) {
     std::abort();
   }
   absl::StatusOr<std::vector<mugl::Motion>> motions =
