@@ -1,5 +1,6 @@
 #include "server/status_util.h"
 
+#include <array>
 #include <string>
 
 namespace mugl::server {
@@ -65,14 +66,21 @@ grpc::Status ToGrpcStatus(const absl::Status& status) {
   return grpc::Status(code, std::string(status.message()));
 }
 
-std::string GrpcCodeName(grpc::StatusCode code) {
+absl::string_view GrpcCodeName(grpc::StatusCode code) {
   // gRPC's codes are the canonical codes, numbered as absl::StatusCode is.
+  // The names are made once: this runs for every call the server finishes.
+  constexpr int kCodes =
+      static_cast<int>(absl::StatusCode::kUnauthenticated) + 1;
+  static const std::array<std::string, kCodes>* const kNames = [] {
+    auto* names = new std::array<std::string, kCodes>;
+    for (int i = 0; i < kCodes; ++i) {
+      (*names)[i] = absl::StatusCodeToString(static_cast<absl::StatusCode>(i));
+    }
+    return names;
+  }();
   const int value = static_cast<int>(code);
-  if (value < 0 ||
-      value > static_cast<int>(absl::StatusCode::kUnauthenticated)) {
-    return "UNKNOWN";
-  }
-  return absl::StatusCodeToString(static_cast<absl::StatusCode>(value));
+  if (value < 0 || value >= kCodes) return "UNKNOWN";
+  return (*kNames)[value];
 }
 
 }  // namespace mugl::server

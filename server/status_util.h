@@ -8,9 +8,8 @@
 
 #include <grpcpp/support/status.h>
 
-#include <string>
-
 #include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 
 namespace mugl::server {
 
@@ -20,7 +19,7 @@ grpc::Status ToGrpcStatus(const absl::Status& status);
 
 // The canonical upper-case name of a gRPC code, e.g. "INVALID_ARGUMENT", as
 // used in metric labels and logs; "UNKNOWN" for a number outside gRPC's codes.
-std::string GrpcCodeName(grpc::StatusCode code);
+absl::string_view GrpcCodeName(grpc::StatusCode code);
 
 }  // namespace mugl::server
 
