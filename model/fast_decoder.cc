@@ -140,10 +140,11 @@ absl::StatusOr<std::unique_ptr<FastDecoder>> FastDecoder::Create(
 
 void FastDecoder::Decode(int n, const float* z, const int* class_ids,
                          const float* views, float* hidden, float* seq,
-                         float* rot6d, float* root,
-                         DecoderWorkspace* workspace) const {
+                         float* rot6d, float* root, DecoderWorkspace* workspace,
+                         const FrameLimit* limit) const {
   for (int start = 0; start < n; start += kMicroBatch) {
     const int m = std::min(kMicroBatch, n - start);
+    int all_frames[kMicroBatch];
     DecodeMicroBatch(
         m, z + static_cast<size_t>(start) * kLatent, class_ids + start,
         views + static_cast<size_t>(start) * NetDims::kViewDim,
@@ -151,20 +152,22 @@ void FastDecoder::Decode(int n, const float* z, const int* class_ids,
         seq ? seq + static_cast<size_t>(start) * kFrames : nullptr,
         rot6d + static_cast<size_t>(start) * kFrames * kPose,
         root + static_cast<size_t>(start) * kFrames * NetDims::kRootDim,
-        workspace);
+        workspace, limit ? &limit->length_threshold : nullptr,
+        limit ? limit->lengths + start : all_frames);
   }
 }
 
 void FastDecoder::RunBlock(const Block& block, const float* x, int cols,
-                           float* scratch, float* result) const {
+                           int out_rows, float* scratch, float* result) const {
   const int in = block.in, out = block.out;
-  // scratch = [conv1; shortcut] . x, (2 out) x cols.
-  Gemm(2 * out, cols, in, block.w_first.data(), x, scratch);
+  // scratch = [conv1; first out_rows of shortcut] . x, a prefix of w_first's
+  // rows: (out + out_rows) x cols.
+  Gemm(out + out_rows, cols, in, block.w_first.data(), x, scratch);
   for (int o = 0; o < out; ++o) {
     BiasSwish(scratch + static_cast<size_t>(o) * cols, cols, block.b_first[o]);
   }
-  Gemm(out, cols, out, block.w_second.data(), scratch, result);
-  for (int o = 0; o < out; ++o) {
+  Gemm(out_rows, cols, out, block.w_second.data(), scratch, result);
+  for (int o = 0; o < out_rows; ++o) {
     ResidualSwish(result + static_cast<size_t>(o) * cols,
                   scratch + static_cast<size_t>(out + o) * cols, cols,
                   block.b_second[o], block.b_first[out + o]);
@@ -172,7 +175,7 @@ void FastDecoder::RunBlock(const Block& block, const float* x, int cols,
 }
 
 void FastDecoder::RunConv1dSwish(const Conv1d& conv, const float* x, int m,
-                                 int length_in, float* col,
+                                 int length_in, int out_rows, float* col,
                                  float* result) const {
   const int length_out = length_in - conv.kernel + 1;
   const int cols = m * length_out;
@@ -187,8 +190,8 @@ void FastDecoder::RunConv1dSwish(const Conv1d& conv, const float* x, int m,
       }
     }
   }
-  Gemm(conv.out, cols, conv.in * conv.kernel, conv.w.data(), col, result);
-  for (int o = 0; o < conv.out; ++o) {
+  Gemm(out_rows, cols, conv.in * conv.kernel, conv.w.data(), col, result);
+  for (int o = 0; o < out_rows; ++o) {
     BiasSwish(result + static_cast<size_t>(o) * cols, cols, conv.b[o]);
   }
 }
@@ -196,9 +199,15 @@ void FastDecoder::RunConv1dSwish(const Conv1d& conv, const float* x, int m,
 void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
                                    const float* views, float* hidden,
                                    float* seq, float* rot6d, float* root,
-                                   DecoderWorkspace* ws) const {
+                                   DecoderWorkspace* ws,
+                                   const float* length_threshold,
+                                   int* lengths) const {
   const int cols = m * kPlane;
   float* h = hidden ? hidden : ws->Get(0, static_cast<size_t>(m) * kLatent);
+  // The length curve is needed for the lengths even when not asked for.
+  if (!seq && length_threshold) {
+    seq = ws->Get(11, static_cast<size_t>(m) * kFrames);
+  }
 
   // 1. hidden = latent2hidden(cat(z, onehot(y), v)).
   GemmBt(m, kLatent, kLatent, z, w_hidden_z_.data(), h);
@@ -247,6 +256,16 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
       SigmoidArray(si, si, kFrames);
     }
   }
+  // Frames to produce: each motion's own L for the per-frame layers, their
+  // maximum for the layers whose channels are time steps.
+  int max_length = 0;
+  for (int i = 0; i < m; ++i) {
+    lengths[i] = length_threshold
+                     ? LengthFromCurve(seq + static_cast<size_t>(i) * kFrames,
+                                       kFrames, *length_threshold)
+                     : kFrames;
+    max_length = std::max(max_length, lengths[i]);
+  }
 
   // 3. Channel-major input plane x0[c][i][p] = h[i][c * 88 + p].
   float* x0 = ws->Get(1, static_cast<size_t>(4) * cols);
@@ -264,25 +283,42 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
   float* x1 = ws->Get(2, static_cast<size_t>(decode_t_.out) * cols);
   float* x2 = ws->Get(3, static_cast<size_t>(decode_t1_.out) * cols);
   float* x3 = ws->Get(4, static_cast<size_t>(decode_t2_.out) * cols);
-  RunBlock(decode_t_, x0, cols, scratch, x1);
-  RunBlock(decode_t1_, x1, cols, scratch, x2);
-  RunBlock(decode_t2_, x2, cols, scratch, x3);
+  RunBlock(decode_t_, x0, cols, decode_t_.out, scratch, x1);
+  RunBlock(decode_t1_, x1, cols, decode_t1_.out, scratch, x2);
+  // decode_t2's 64 output channels are the time steps: only the first
+  // max_length are needed.
+  RunBlock(decode_t2_, x2, cols, max_length, scratch, x3);
 
-  // 5. The one-channel block on each time step's plane, written motion-major
-  // a[i][t][p] so the pose layer is one matrix product.
-  float* a = ws->Get(6, static_cast<size_t>(m) * kFrames * kPlane);
+  // 5. The one-channel block on each motion's first L time steps, written
+  // motion-major a[i][t][p], motions packed one after the other, so the pose
+  // layer is one matrix product. When every motion keeps all 64 frames the
+  // packed rows are rot6d's rows and the product writes there directly.
+  int packed_rows = 0;
+  int first_row[kMicroBatch];
+  for (int i = 0; i < m; ++i) {
+    first_row[i] = packed_rows;
+    packed_rows += lengths[i];
+  }
+  float* a = ws->Get(6, static_cast<size_t>(packed_rows) * kPlane);
   const float* s = scalar_block_;
-  for (int t = 0; t < kFrames; ++t) {
-    for (int i = 0; i < m; ++i) {
+  for (int i = 0; i < m; ++i) {
+    for (int t = 0; t < lengths[i]; ++t) {
       ScalarResidualBlock(x3 + (static_cast<size_t>(t) * m + i) * kPlane,
-                          a + (static_cast<size_t>(i) * kFrames + t) * kPlane,
+                          a + (static_cast<size_t>(first_row[i]) + t) * kPlane,
                           kPlane, s[0], s[1], s[2], s[3], s[4], s[5]);
     }
   }
-  GemmBt(m * kFrames, kPose, kPlane, a, w_pose_.data(), rot6d);
-  for (int r = 0; r < m * kFrames; ++r) {
-    float* row = rot6d + static_cast<size_t>(r) * kPose;
-    for (int o = 0; o < kPose; ++o) row[o] += b_pose_[o];
+  const bool packed_is_rot6d = packed_rows == m * kFrames;
+  float* pose = packed_is_rot6d
+                    ? rot6d
+                    : ws->Get(12, static_cast<size_t>(packed_rows) * kPose);
+  GemmBt(packed_rows, kPose, kPlane, a, w_pose_.data(), pose);
+  for (int i = 0; i < m; ++i) {
+    for (int t = 0; t < lengths[i]; ++t) {
+      const float* src = pose + (static_cast<size_t>(first_row[i]) + t) * kPose;
+      float* dst = rot6d + (static_cast<size_t>(i) * kFrames + t) * kPose;
+      for (int o = 0; o < kPose; ++o) dst[o] = src[o] + b_pose_[o];
+    }
   }
 
   // 6. Trajectory: four kernel-5 convolutions over the 88-long rows of x0.
@@ -293,15 +329,17 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
   int length = kPlane;
   for (int layer = 0; layer < 4; ++layer) {
     float* output = (layer % 2 == 0) ? ping : pong;
-    RunConv1dSwish(root_[layer], input, m, length, col, output);
+    // root4's 64 output channels are the time steps.
+    const int out_rows = layer == 3 ? max_length : root_[layer].out;
+    RunConv1dSwish(root_[layer], input, m, length, out_rows, col, output);
     length -= root_[layer].kernel - 1;
     input = output;
   }
-  // input: [64 = t][m][72]; root5 over the last axis, rows (t, i).
+  // input: [t < max_length][m][72]; root5 over the last axis, rows (t, i).
   float* r5 = ws->Get(10, static_cast<size_t>(kFrames) * m * NetDims::kRootDim);
-  GemmBt(kFrames * m, NetDims::kRootDim, length, input, w_root5_.data(), r5);
-  for (int t = 0; t < kFrames; ++t) {
-    for (int i = 0; i < m; ++i) {
+  GemmBt(max_length * m, NetDims::kRootDim, length, input, w_root5_.data(), r5);
+  for (int i = 0; i < m; ++i) {
+    for (int t = 0; t < lengths[i]; ++t) {
       const float* src =
           r5 + (static_cast<size_t>(t) * m + i) * NetDims::kRootDim;
       float* dst =

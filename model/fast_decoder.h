@@ -31,12 +31,25 @@ class FastDecoder {
   // Folds the network's (eval-mode) parameters. Fails only if LibTorch does.
   static absl::StatusOr<std::unique_ptr<FastDecoder>> Create(MuglNetImpl& net);
 
+  // Asks Decode for each motion's first L frames only, L being the length
+  // its curve gives (LengthFromCurve with `length_threshold`): the frames a
+  // motion keeps. Most motions keep a quarter of the 64 (the published
+  // weights: 11 to 25 frames), so the pose layer, the last residual block's
+  // time channels and the trajectory's last convolution shrink with L.
+  struct FrameLimit {
+    float length_threshold = 0;
+    int* lengths = nullptr;  // n; receives each motion's L
+  };
+
   // Decodes n motions. z: n x 352; class_ids: n; views: n x 6. Outputs (any
   // may be null except rot6d and root): hidden n x 352, seq n x 64 (the
-  // length curve), rot6d n x 64 x 288, root n x 64 x 6.
+  // length curve), rot6d n x 64 x 288, root n x 64 x 6. Without `limit`, all
+  // 64 frames of rot6d and root are written; with it, frames [0, L) of each
+  // motion, and its rows from L on are left as they were.
   void Decode(int n, const float* z, const int* class_ids, const float* views,
               float* hidden, float* seq, float* rot6d, float* root,
-              DecoderWorkspace* workspace) const;
+              DecoderWorkspace* workspace,
+              const FrameLimit* limit = nullptr) const;
 
   // Motions decoded per inner pass (bounds the workspace to a few MB).
   static constexpr int kMicroBatch = 8;
@@ -58,14 +71,19 @@ class FastDecoder {
   };
 
   FastDecoder() = default;
+  // lengths: m frames to write per motion, each in [1, 64].
   void DecodeMicroBatch(int m, const float* z, const int* class_ids,
                         const float* views, float* hidden, float* seq,
-                        float* rot6d, float* root, DecoderWorkspace* ws) const;
-  // x: in x cols (channel-major); result out x cols in `result`.
-  void RunBlock(const Block& block, const float* x, int cols, float* scratch,
-                float* result) const;
+                        float* rot6d, float* root, DecoderWorkspace* ws,
+                        const float* length_threshold, int* lengths) const;
+  // x: in x cols (channel-major); result: the first out_rows of the block's
+  // out x cols output (the block's output channels are independent given
+  // conv1's, so a prefix costs only its share of conv2 and the shortcut).
+  void RunBlock(const Block& block, const float* x, int cols, int out_rows,
+                float* scratch, float* result) const;
+  // The first out_rows output channels of a swish-activated Conv1d.
   void RunConv1dSwish(const Conv1d& conv, const float* x, int m, int length_in,
-                      float* col, float* result) const;
+                      int out_rows, float* col, float* result) const;
 
   // latent2hidden split by input: z part (352 x 352, row-major, transposed
   // use), per-class column, view columns.

@@ -153,7 +153,7 @@ void Generator::SampleLatent(uint64_t seed, int64_t index, float* latent,
 
 absl::Status Generator::DecodeChunk(int count, const float* latents,
                                     const int* class_ids, const float* views,
-                                    RawDecode* out) const {
+                                    bool all_frames, RawDecode* out) const {
   out->count = count;
   out->hidden.resize(static_cast<size_t>(count) * kLatent);
   out->seq.resize(static_cast<size_t>(count) * kFrames);
@@ -164,9 +164,12 @@ absl::Status Generator::DecodeChunk(int count, const float* latents,
 
   if (impl_->fast) {
     thread_local DecoderWorkspace workspace;
+    FastDecoder::FrameLimit limit{manifest_.length_threshold,
+                                  out->lengths.data()};
     impl_->fast->Decode(count, latents, class_ids, views, out->hidden.data(),
                         out->seq.data(), out->rot6d.data(), out->root.data(),
-                        &workspace);
+                        &workspace, all_frames ? nullptr : &limit);
+    if (!all_frames) return absl::OkStatus();  // lengths are set
   } else {
     MUGL_RETURN_IF_ERROR(RunTorchGuarded("plain decode", [&]() {
       torch::NoGradGuard no_grad;
@@ -218,7 +221,8 @@ absl::StatusOr<RawDecode> Generator::DecodeRaw(
   }
   RawDecode raw;
   MUGL_RETURN_IF_ERROR(DecodeChunk(static_cast<int>(count), latents.data(),
-                                   class_ids.data(), views.data(), &raw));
+                                   class_ids.data(), views.data(),
+                                   /*all_frames=*/true, &raw));
   return raw;
 }
 
@@ -301,8 +305,9 @@ absl::StatusOr<std::vector<Motion>> Generator::Produce(
                   b.views.data() + i * 6);
       b.classes[i] = spec.class_id;
     }
-    absl::Status decoded = DecodeChunk(n, b.latents.data(), b.classes.data(),
-                                       b.views.data(), &b.raw);
+    absl::Status decoded =
+        DecodeChunk(n, b.latents.data(), b.classes.data(), b.views.data(),
+                    /*all_frames=*/false, &b.raw);
     for (int i = 0; i < n; ++i) {
       failures[begin + i] =
           decoded.ok()

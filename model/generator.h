@@ -114,10 +114,12 @@ class Generator {
     RawDecode raw;
   };
 
-  // Decodes `count` motions on the calling thread.
+  // Decodes `count` motions on the calling thread. Unless all_frames, the
+  // fast path writes only each motion's first `lengths[i]` frames of rot6d
+  // and root (the frames its motion keeps); the rest are stale.
   absl::Status DecodeChunk(int count, const float* latents,
                            const int* class_ids, const float* views,
-                           RawDecode* out) const;
+                           bool all_frames, RawDecode* out) const;
   // Kinematics, trajectory, upsampling and frame of one decoded motion.
   absl::Status BuildMotion(const MotionSpec& spec, int length,
                            const float* rot6d, const float* root,

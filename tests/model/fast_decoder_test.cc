@@ -1,5 +1,6 @@
 #include "model/fast_decoder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -121,6 +122,73 @@ TEST(FastDecoderBatchTest, AMotionDoesNotDependOnItsBatch) {
     }
     for (int k = 0; k < 64 * 6; ++k) {
       ASSERT_NEAR(root[k], root_all[i * 64 * 6 + k], 1e-5f) << i;
+    }
+  }
+}
+
+// With a frame limit, each motion's first L frames are those of the full
+// decode, L is the length its curve gives, and the frames from L on are not
+// touched. The threshold is chosen from the curves so the lengths differ
+// within each micro-batch.
+TEST(FastDecoderFrameLimitTest, WritesEachMotionsOwnFramesOnly) {
+  MuglNet net = RandomNet(11);
+  auto fast = FastDecoder::Create(*net);
+  ASSERT_TRUE(fast.ok());
+  const int n = 19;  // two full micro-batches and a partial one
+  torch::manual_seed(5);
+  torch::Tensor z = torch::randn({n, 352}) * 3;
+  torch::Tensor v = torch::randn({n, 6});
+  std::vector<int> cls(n);
+  for (int i = 0; i < n; ++i) cls[i] = (i * 53) % 120;
+  std::vector<float> seq(n * 64), rot_all(n * 64 * 288), root_all(n * 64 * 6);
+  DecoderWorkspace ws;
+  (*fast)->Decode(n, z.data_ptr<float>(), cls.data(), v.data_ptr<float>(),
+                  nullptr, seq.data(), rot_all.data(), root_all.data(), &ws);
+
+  // A threshold at each curve's own value at a frame spread over 1..64:
+  // its median over the motions gives lengths on both sides of it.
+  std::vector<float> at_frame(n);
+  for (int i = 0; i < n; ++i) at_frame[i] = seq[i * 64 + (i * 7) % 64];
+  std::nth_element(at_frame.begin(), at_frame.begin() + n / 2, at_frame.end());
+  const float threshold = at_frame[n / 2];
+  std::vector<int> want(n);
+  for (int i = 0; i < n; ++i) {
+    want[i] = LengthFromCurve(seq.data() + i * 64, 64, threshold);
+  }
+  ASSERT_GT(*std::max_element(want.begin(), want.end()),
+            *std::min_element(want.begin(), want.end()))
+      << "the test needs lengths that differ";
+
+  constexpr float kUntouched = 12345.0f;
+  std::vector<float> rot(n * 64 * 288, kUntouched),
+      root(n * 64 * 6, kUntouched);
+  std::vector<int> lengths(n, -1);
+  FastDecoder::FrameLimit limit{threshold, lengths.data()};
+  (*fast)->Decode(n, z.data_ptr<float>(), cls.data(), v.data_ptr<float>(),
+                  nullptr, nullptr, rot.data(), root.data(), &ws, &limit);
+  for (int i = 0; i < n; ++i) {
+    ASSERT_EQ(lengths[i], want[i]) << "motion " << i;
+    for (int t = 0; t < 64; ++t) {
+      for (int k = 0; k < 288; ++k) {
+        const size_t at = (static_cast<size_t>(i) * 64 + t) * 288 + k;
+        if (t < want[i]) {
+          ASSERT_NEAR(rot[at], rot_all[at],
+                      1e-5f * std::max(1.0f, std::fabs(rot_all[at])))
+              << "motion " << i << " frame " << t;
+        } else {
+          ASSERT_EQ(rot[at], kUntouched) << "motion " << i << " frame " << t;
+        }
+      }
+      for (int k = 0; k < 6; ++k) {
+        const size_t at = (static_cast<size_t>(i) * 64 + t) * 6 + k;
+        if (t < want[i]) {
+          ASSERT_NEAR(root[at], root_all[at],
+                      1e-5f * std::max(1.0f, std::fabs(root_all[at])))
+              << "motion " << i << " frame " << t;
+        } else {
+          ASSERT_EQ(root[at], kUntouched) << "motion " << i << " frame " << t;
+        }
+      }
     }
   }
 }
