@@ -1,21 +1,27 @@
 // Motions per second of the generator, latents to joint positions (forward
 // kinematics and trajectory included), for the plain and the fast decode
-// path, at several batch sizes and thread counts. Run:
+// path, at several batch sizes and thread counts; and, for scale, what one
+// core's OpenBLAS single-precision matrix product reaches (BM_SgemmPeak,
+// GFLOP/s). Run:
 //   build/bench/generator_bench --benchmark_counters_tabular=true
 // It uses the published weights when ../shared/mugl-official is present
 // (MUGL_OFFICIAL_DIR overrides), else a random network of the same shape.
 #include <ATen/Parallel.h>
 #include <benchmark/benchmark.h>
+#include <cblas.h>
 
 #include <cstdlib>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include "model/checkpoint.h"
 #include "model/generator.h"
 #include "model/importer.h"
 #include "model/random_checkpoint.h"
+
+extern "C" void openblas_set_num_threads(int num_threads);
 
 namespace mugl {
 namespace {
@@ -76,6 +82,23 @@ void Sizes(benchmark::internal::Benchmark* b) {
   }
   b->UseRealTime()->MinTime(0.5);
 }
+
+// One thread's sgemm on square n x n matrices: the arithmetic ceiling the
+// decoder's matrix products run against.
+void BM_SgemmPeak(benchmark::State& state) {
+  const int n = state.range(0);
+  openblas_set_num_threads(1);
+  std::vector<float> a(static_cast<size_t>(n) * n, 0.5f), b(a.size(), 0.25f),
+      c(a.size());
+  for (auto _ : state) {
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, n, n, n, 1.0f,
+                a.data(), n, b.data(), n, 0.0f, c.data(), n);
+    benchmark::DoNotOptimize(c.data());
+  }
+  state.counters["GFLOP_per_s"] = benchmark::Counter(
+      2.0 * n * n * n * state.iterations() / 1e9, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SgemmPeak)->Arg(256)->Arg(1024)->UseRealTime()->MinTime(0.5);
 
 BENCHMARK_CAPTURE(BM_Generate, fast, DecodePath::kFast)->Apply(Sizes);
 BENCHMARK_CAPTURE(BM_Generate, plain, DecodePath::kPlain)->Apply(Sizes);
