@@ -42,7 +42,7 @@ mugl_component(mugl_formats torch_file_reader*.cc pickle*.cc)
 target_link_libraries(mugl_formats PUBLIC mugl_npy)
 # The native checkpoint's manifest and checksums; the checkpoint file itself
 # (weights as tensors).
-mugl_component(mugl_manifest NO_TORCH manifest*.cc sha256*.cc)
+mugl_component(mugl_manifest NO_TORCH manifest*.cc sha256*.cc regular_file*.cc)
 mugl_component(mugl_checkpoint checkpoint*.cc)
 target_link_libraries(mugl_checkpoint PUBLIC mugl_manifest mugl_formats)
 # Rotations, forward kinematics, frames and temporal upsampling on plain

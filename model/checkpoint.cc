@@ -1,7 +1,6 @@
 #include "model/checkpoint.h"
 
 #include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,6 +14,7 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
+#include "model/regular_file.h"
 #include "model/sha256.h"
 #include "model/status_macros.h"
 #include "model/torch_guard.h"
@@ -341,26 +341,8 @@ absl::StatusOr<StateDict> Materialize(const Layout& layout) {
 // Reads a whole regular file of at most limits.max_file_bytes.
 absl::StatusOr<std::string> ReadFileBytes(const std::string& path,
                                           const CheckpointLimits& limits) {
-  // O_NONBLOCK so that opening a FIFO does not wait for a writer.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  if (fd < 0) {
-    const int err = errno;
-    return absl::ErrnoToStatus(err, absl::StrCat("cannot open ", path));
-  }
-  struct FdCloser {
-    int fd;
-    ~FdCloser() { ::close(fd); }
-  } closer{fd};
-  struct stat st;
-  if (::fstat(fd, &st) != 0) {
-    const int err = errno;
-    return absl::ErrnoToStatus(err, absl::StrCat("cannot stat ", path));
-  }
-  if (!S_ISREG(st.st_mode)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(path, " is not a regular file"));
-  }
-  const uint64_t size = static_cast<uint64_t>(st.st_size);
+  MUGL_ASSIGN_OR_RETURN(RegularFileReader file, RegularFileReader::Open(path));
+  const uint64_t size = file.size_at_open();
   if (size > limits.max_file_bytes) {
     return absl::InvalidArgumentError(
         absl::StrCat("checkpoint ", path, " is ", size,
@@ -369,24 +351,17 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path,
   std::string bytes(size, '\0');
   size_t done = 0;
   while (done < size) {
-    const ssize_t n = ::read(fd, bytes.data() + done, size - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int err = errno;
-      return absl::ErrnoToStatus(err, absl::StrCat("cannot read ", path));
-    }
+    MUGL_ASSIGN_OR_RETURN(size_t n,
+                          file.Read(bytes.data() + done, size - done));
     if (n == 0) {
       return absl::DataLossError(
           absl::StrCat("checkpoint ", path, " shrank while being read"));
     }
-    done += static_cast<size_t>(n);
+    done += n;
   }
   char extra;
-  ssize_t n;
-  do {
-    n = ::read(fd, &extra, 1);
-  } while (n < 0 && errno == EINTR);
-  if (n > 0) {
+  MUGL_ASSIGN_OR_RETURN(size_t grown, file.Read(&extra, 1));
+  if (grown > 0) {
     return absl::AbortedError(
         absl::StrCat("checkpoint ", path, " grew while being read"));
   }

@@ -1,17 +1,14 @@
 #include "model/sha256.h"
 
-#include <fcntl.h>
 #include <openssl/evp.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "model/regular_file.h"
 
 namespace mugl {
 
@@ -85,36 +82,15 @@ std::string Sha256Hex(absl::string_view bytes) {
 }
 
 absl::StatusOr<std::string> Sha256FileHex(const std::string& path) {
-  // O_NONBLOCK so that opening a FIFO does not wait for a writer.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  if (fd < 0) {
-    const int err = errno;
-    return absl::ErrnoToStatus(err, absl::StrCat("cannot open ", path));
-  }
-  struct FdCloser {
-    int fd;
-    ~FdCloser() { ::close(fd); }
-  } closer{fd};
-  struct stat st;
-  if (::fstat(fd, &st) != 0) {
-    const int err = errno;
-    return absl::ErrnoToStatus(err, absl::StrCat("cannot stat ", path));
-  }
-  if (!S_ISREG(st.st_mode)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(path, " is not a regular file"));
-  }
+  absl::StatusOr<RegularFileReader> file = RegularFileReader::Open(path);
+  if (!file.ok()) return file.status();
   Sha256Hasher hasher;
   std::string buffer(1 << 16, '\0');
   while (true) {
-    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const int err = errno;
-      return absl::ErrnoToStatus(err, absl::StrCat("cannot read ", path));
-    }
-    if (n == 0) break;
-    hasher.Update(absl::string_view(buffer.data(), static_cast<size_t>(n)));
+    absl::StatusOr<size_t> n = file->Read(buffer.data(), buffer.size());
+    if (!n.ok()) return n.status();
+    if (*n == 0) break;
+    hasher.Update(absl::string_view(buffer.data(), *n));
   }
   return hasher.FinishHex();
 }
