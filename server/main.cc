@@ -37,7 +37,9 @@ ABSL_FLAG(std::string, admin_address, "127.0.0.1:50052",
           "host:port of the ModelAdmin service; keep it on loopback or a "
           "private network; port 0 picks a free port");
 ABSL_FLAG(std::string, metrics_host, "0.0.0.0",
-          "host the Prometheus /metrics HTTP endpoint listens on");
+          "host the Prometheus /metrics HTTP endpoint listens on: an IPv4 "
+          "or IPv6 address (\"::\": every IPv6 address, and IPv4 ones where "
+          "the system maps them)");
 ABSL_FLAG(int, metrics_port, 9464,
           "port of the Prometheus /metrics HTTP endpoint; 0 picks a free "
           "port; -1 disables it");

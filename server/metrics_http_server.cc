@@ -52,23 +52,41 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
     return absl::InvalidArgumentError(
         absl::StrCat("metrics: \"", address, "\" is not host:port"));
   }
-  const std::string host = address.substr(0, colon);
-  sockaddr_in bind_address{};
-  bind_address.sin_family = AF_INET;
-  bind_address.sin_port = htons(static_cast<uint16_t>(port));
-  if (host.empty()) {
-    bind_address.sin_addr.s_addr = htonl(INADDR_ANY);
-  } else if (::inet_pton(AF_INET, host.c_str(), &bind_address.sin_addr) != 1) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("metrics: host \"", host, "\" is not an IPv4 address"));
+  std::string host = address.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);  // "[::1]:9464"
   }
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_storage bind_address{};
+  socklen_t address_length = 0;
+  auto* v4 = reinterpret_cast<sockaddr_in*>(&bind_address);
+  auto* v6 = reinterpret_cast<sockaddr_in6*>(&bind_address);
+  if (host.empty()) {
+    v4->sin_family = AF_INET;
+    v4->sin_addr.s_addr = htonl(INADDR_ANY);
+    address_length = sizeof(sockaddr_in);
+  } else if (::inet_pton(AF_INET, host.c_str(), &v4->sin_addr) == 1) {
+    v4->sin_family = AF_INET;
+    address_length = sizeof(sockaddr_in);
+  } else if (::inet_pton(AF_INET6, host.c_str(), &v6->sin6_addr) == 1) {
+    v6->sin6_family = AF_INET6;
+    address_length = sizeof(sockaddr_in6);
+  } else {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "metrics: host \"", host, "\" is not an IPv4 or IPv6 address"));
+  }
+  const int family = bind_address.ss_family;
+  if (family == AF_INET) {
+    v4->sin_port = htons(static_cast<uint16_t>(port));
+  } else {
+    v6->sin6_port = htons(static_cast<uint16_t>(port));
+  }
+  const int fd = ::socket(family, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (fd < 0) return absl::InternalError("metrics: socket() failed");
   const int one = 1;
   ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));
   socklen_t length = sizeof(bind_address);
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&bind_address),
-             sizeof(bind_address)) != 0 ||
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&bind_address), address_length) !=
+          0 ||
       ::listen(fd, 16) != 0 ||
       ::getsockname(fd, reinterpret_cast<sockaddr*>(&bind_address), &length) !=
           0) {
@@ -77,13 +95,15 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
     return absl::UnavailableError(
         absl::StrCat("metrics: cannot listen on \"", address, "\": ", error));
   }
+  const int bound_port =
+      ntohs(family == AF_INET ? v4->sin_port : v6->sin6_port);
   int wake[2];
   if (::pipe2(wake, O_CLOEXEC) != 0) {
     ::close(fd);
     return absl::InternalError("metrics: pipe() failed");
   }
   return std::unique_ptr<MetricsHttpServer>(new MetricsHttpServer(
-      fd, wake[0], wake[1], ntohs(bind_address.sin_port), std::move(registry)));
+      fd, wake[0], wake[1], bound_port, std::move(registry)));
 }
 
 MetricsHttpServer::MetricsHttpServer(

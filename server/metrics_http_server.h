@@ -23,7 +23,9 @@ namespace mugl::server {
 
 class MetricsHttpServer {
  public:
-  // Listens on `address` ("host:port", IPv4 host; port 0 picks a free one).
+  // Listens on `address` ("host:port": an IPv4 or IPv6 address, the latter
+  // bare or in brackets, "[::1]:9464"; an empty host is every IPv4 address;
+  // port 0 picks a free one).
   static absl::StatusOr<std::unique_ptr<MetricsHttpServer>> Start(
       const std::string& address,
       std::shared_ptr<prometheus::Registry> registry);

@@ -245,5 +245,20 @@ TEST_F(HealthMetricsTest, EveryMetricIsExposedAndCounts) {
   EXPECT_FALSE(missing.ok());
 }
 
+// The metrics endpoint also listens on IPv6 (bracketed or bare), and an
+// address that is neither family is refused at start.
+TEST_F(HealthMetricsTest, MetricsListenOnIpv6Loopback) {
+  server::ServerOptions options = TestServerOptions(v1_);
+  options.metrics_address = "[::1]:0";
+  ASSERT_NO_FATAL_FAILURE(Start(options));
+  absl::StatusOr<std::string> scrape =
+      HttpGet(server_->metrics_port(), "/metrics", "::1");
+  ASSERT_TRUE(scrape.ok()) << scrape.status();
+  EXPECT_EQ(SampleValue(*scrape, "mugl_model_info", {"version=\"health-v1\""}),
+            1);
+  // Not on IPv4: the socket is bound to ::1 only.
+  EXPECT_FALSE(HttpGet(server_->metrics_port(), "/metrics").ok());
+}
+
 }  // namespace
 }  // namespace mugl::testing

@@ -83,23 +83,36 @@ grpc::Status LoadCheckpoint(v1::ModelAdmin::Stub& stub, const std::string& path,
   return stub.LoadCheckpoint(&context, request, info ? info : &ignored);
 }
 
-absl::StatusOr<std::string> HttpGet(int port, const std::string& path) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+absl::StatusOr<std::string> HttpGet(int port, const std::string& path,
+                                    const std::string& host) {
+  sockaddr_storage address{};
+  socklen_t address_length = 0;
+  auto* v4 = reinterpret_cast<sockaddr_in*>(&address);
+  auto* v6 = reinterpret_cast<sockaddr_in6*>(&address);
+  if (::inet_pton(AF_INET, host.c_str(), &v4->sin_addr) == 1) {
+    v4->sin_family = AF_INET;
+    v4->sin_port = htons(static_cast<uint16_t>(port));
+    address_length = sizeof(sockaddr_in);
+  } else if (::inet_pton(AF_INET6, host.c_str(), &v6->sin6_addr) == 1) {
+    v6->sin6_family = AF_INET6;
+    v6->sin6_port = htons(static_cast<uint16_t>(port));
+    address_length = sizeof(sockaddr_in6);
+  } else {
+    return absl::InvalidArgumentError(absl::StrCat("bad host ", host));
+  }
+  const int fd = ::socket(address.ss_family, SOCK_STREAM, 0);
   if (fd < 0) return absl::InternalError("socket");
   timeval timeout{10, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
   ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &timeout, sizeof(timeout));
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<uint16_t>(port));
-  ::inet_pton(AF_INET, "127.0.0.1", &address.sin_addr);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) !=
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), address_length) !=
       0) {
     ::close(fd);
-    return absl::UnavailableError(absl::StrCat("cannot connect to ", port));
+    return absl::UnavailableError(
+        absl::StrCat("cannot connect to ", host, " port ", port));
   }
   const std::string request =
-      absl::StrCat("GET ", path, " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n");
+      absl::StrCat("GET ", path, " HTTP/1.0\r\nHost: ", host, "\r\n\r\n");
   if (::send(fd, request.data(), request.size(), 0) !=
       static_cast<ssize_t>(request.size())) {
     ::close(fd);

@@ -49,8 +49,10 @@ grpc::Status LoadCheckpoint(v1::ModelAdmin::Stub& stub, const std::string& path,
                             const std::string& token = "",
                             v1::ModelInfo* info = nullptr);
 
-// HTTP GET http://127.0.0.1:<port><path>; the body of a 200 response.
-absl::StatusOr<std::string> HttpGet(int port, const std::string& path);
+// HTTP GET http://<host>:<port><path>, host an IPv4 or IPv6 address; the
+// body of a 200 response.
+absl::StatusOr<std::string> HttpGet(int port, const std::string& path,
+                                    const std::string& host = "127.0.0.1");
 
 // The value of the sample `name{labels}` (labels as written by prometheus,
 // e.g. `code="OK",method="Generate"`; in the exposition's label order, may be
