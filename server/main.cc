@@ -64,8 +64,11 @@ ABSL_FLAG(std::string, tls_key, "", "PEM private key for --tls_cert");
 ABSL_FLAG(int, max_count, 256,
           "largest GenerateRequest.count accepted (INVALID_ARGUMENT above)");
 ABSL_FLAG(int, max_batch_size, 64, "most motions in one batched model call");
-ABSL_FLAG(int, max_batch_delay_us, 2000,
-          "longest a queued motion waits for its batch to fill, microseconds");
+ABSL_FLAG(int, max_batch_delay_us, 0,
+          "longest a queued motion waits for its batch to fill, "
+          "microseconds; 0: a batch runs as soon as the model is free, with "
+          "whatever queued while the last one ran (measured best for this "
+          "model, docs/benchmarks.md)");
 ABSL_FLAG(int, max_queued_motions, 4096,
           "most motions accepted and not yet written to their clients "
           "(queued, being generated, or waiting for a slow reader); a "

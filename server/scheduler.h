@@ -43,7 +43,10 @@ namespace mugl::server {
 
 struct SchedulerOptions {
   int max_batch_size = 64;  // motions per model call, >= 1
-  absl::Duration max_batch_delay = absl::Microseconds(2000);  // >= 0
+  // >= 0. Zero (the default): a batch fires as soon as the batcher is free
+  // and work is queued, so a batch is what queued during the last model
+  // call, and nothing waits while the model is idle. See docs/benchmarks.md.
+  absl::Duration max_batch_delay = absl::ZeroDuration();
   // Motions accepted and not yet consumed (queued, in a model call, or
   // generated and waiting for the client); >= 1.
   int max_queued_motions = 4096;

@@ -3,7 +3,7 @@
 
 Starts two mugl-server processes on 127.0.0.1 with the published weights, one
 with dynamic batching (the defaults: --max_batch_size=64,
---max_batch_delay_us=2000) and one with --max_batch_size=1, and drives them
+--max_batch_delay_us=0) and one with --max_batch_size=1, and drives them
 with mugl-loadgen over loopback:
 
   1. single-motion requests from 64 concurrent clients (closed loop),
