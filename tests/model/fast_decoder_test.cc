@@ -166,30 +166,26 @@ TEST(FastDecoderFrameLimitTest, WritesEachMotionsOwnFramesOnly) {
   FastDecoder::FrameLimit limit{threshold, lengths.data()};
   (*fast)->Decode(n, z.data_ptr<float>(), cls.data(), v.data_ptr<float>(),
                   nullptr, nullptr, rot.data(), root.data(), &ws, &limit);
-  for (int i = 0; i < n; ++i) {
-    ASSERT_EQ(lengths[i], want[i]) << "motion " << i;
+  // Frames < L of motion i match the full decode; the rest are untouched.
+  auto expect_frames = [&](const std::vector<float>& got,
+                           const std::vector<float>& full, int width, int i) {
     for (int t = 0; t < 64; ++t) {
-      for (int k = 0; k < 288; ++k) {
-        const size_t at = (static_cast<size_t>(i) * 64 + t) * 288 + k;
+      for (int k = 0; k < width; ++k) {
+        const size_t at = (static_cast<size_t>(i) * 64 + t) * width + k;
         if (t < want[i]) {
-          ASSERT_NEAR(rot[at], rot_all[at],
-                      1e-5f * std::max(1.0f, std::fabs(rot_all[at])))
+          ASSERT_NEAR(got[at], full[at],
+                      1e-5f * std::max(1.0f, std::fabs(full[at])))
               << "motion " << i << " frame " << t;
         } else {
-          ASSERT_EQ(rot[at], kUntouched) << "motion " << i << " frame " << t;
-        }
-      }
-      for (int k = 0; k < 6; ++k) {
-        const size_t at = (static_cast<size_t>(i) * 64 + t) * 6 + k;
-        if (t < want[i]) {
-          ASSERT_NEAR(root[at], root_all[at],
-                      1e-5f * std::max(1.0f, std::fabs(root_all[at])))
-              << "motion " << i << " frame " << t;
-        } else {
-          ASSERT_EQ(root[at], kUntouched) << "motion " << i << " frame " << t;
+          ASSERT_EQ(got[at], kUntouched) << "motion " << i << " frame " << t;
         }
       }
     }
+  };
+  for (int i = 0; i < n; ++i) {
+    ASSERT_EQ(lengths[i], want[i]) << "motion " << i;
+    ASSERT_NO_FATAL_FAILURE(expect_frames(rot, rot_all, 288, i));
+    ASSERT_NO_FATAL_FAILURE(expect_frames(root, root_all, 6, i));
   }
 }
 
