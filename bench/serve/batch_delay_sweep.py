@@ -22,8 +22,6 @@ stopped (SIGTERM) when it ends.
 
 import argparse
 import os
-import signal
-import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -46,12 +44,8 @@ def main():
     bench.options_warmup[0] = options.warmup
     delays = [int(d) for d in options.delays.split(",")]
 
-    server_bin = os.path.join(options.build_dir, "server", "mugl-server")
-    loadgen_bin = os.path.join(options.build_dir, "client", "loadgen",
-                               "mugl-loadgen")
-    for path in (server_bin, loadgen_bin, options.checkpoint):
-        if not os.path.exists(path):
-            sys.exit("missing %s (scripts/build, scripts/fetch-weights)" % path)
+    server_bin, loadgen_bin = bench.binaries(options.build_dir,
+                                             options.checkpoint)
 
     timing = ["--duration", str(options.duration),
               "--warmup", str(options.warmup)]
@@ -78,13 +72,7 @@ def main():
                     reports.setdefault((scenario, delay), []).append(
                         bench.loadgen(loadgen_bin, target, args, process))
     finally:
-        for process, _ in servers.values():
-            process.send_signal(signal.SIGTERM)
-        for process, _ in servers.values():
-            try:
-                process.wait(timeout=60)
-            except subprocess.TimeoutExpired:
-                process.kill()
+        bench.stop_servers([process for process, _ in servers.values()])
     load_after = os.getloadavg()
 
     print("max_batch_delay_us sweep: %d x %.0f s per row (medians), loopback, "

@@ -55,6 +55,28 @@ def start_server(binary, checkpoint, extra):
     sys.exit("mugl-server did not start: " + " ".join(args))
 
 
+def binaries(build_dir, checkpoint):
+    """mugl-server and mugl-loadgen under build_dir; exits if anything is
+    missing."""
+    server_bin = os.path.join(build_dir, "server", "mugl-server")
+    loadgen_bin = os.path.join(build_dir, "client", "loadgen", "mugl-loadgen")
+    for path in (server_bin, loadgen_bin, checkpoint):
+        if not os.path.exists(path):
+            sys.exit("missing %s (scripts/build, scripts/fetch-weights)" % path)
+    return server_bin, loadgen_bin
+
+
+def stop_servers(processes):
+    """SIGTERM to each server, then waits (kills one that hangs)."""
+    for process in processes:
+        process.send_signal(signal.SIGTERM)
+    for process in processes:
+        try:
+            process.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            process.kill()
+
+
 def cpu_seconds(pid):
     """User + system CPU seconds a process has used so far."""
     with open("/proc/%d/stat" % pid) as stat:
@@ -142,12 +164,7 @@ def main():
     options = parser.parse_args()
     options_warmup[0] = options.warmup
 
-    server_bin = os.path.join(options.build_dir, "server", "mugl-server")
-    loadgen_bin = os.path.join(options.build_dir, "client", "loadgen",
-                               "mugl-loadgen")
-    for path in (server_bin, loadgen_bin, options.checkpoint):
-        if not os.path.exists(path):
-            sys.exit("missing %s (scripts/build, scripts/fetch-weights)" % path)
+    server_bin, loadgen_bin = binaries(options.build_dir, options.checkpoint)
 
     load_before = os.getloadavg()
     servers = {}
@@ -183,13 +200,7 @@ def main():
                 ["--rate", "%.1f" % half, "--count", "1"] + timing,
                 servers["dynamic"][0]))
     finally:
-        for process, _ in servers.values():
-            process.send_signal(signal.SIGTERM)
-        for process, _ in servers.values():
-            try:
-                process.wait(timeout=60)
-            except subprocess.TimeoutExpired:
-                process.kill()
+        stop_servers([process for process, _ in servers.values()])
     load_after = os.getloadavg()
 
     def row(key):
