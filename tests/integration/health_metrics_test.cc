@@ -245,8 +245,8 @@ TEST_F(HealthMetricsTest, EveryMetricIsExposedAndCounts) {
   EXPECT_FALSE(missing.ok());
 }
 
-// The metrics endpoint also listens on IPv6 (bracketed or bare), and an
-// address that is neither family is refused at start.
+// The metrics endpoint also listens on an IPv6 address (here bracketed), and
+// then only there.
 TEST_F(HealthMetricsTest, MetricsListenOnIpv6Loopback) {
   server::ServerOptions options = TestServerOptions(v1_);
   options.metrics_address = "[::1]:0";
