@@ -33,12 +33,26 @@ find_package(CLI11 CONFIG REQUIRED)
 # fast path calls its CBLAS interface directly on our own buffers.
 find_library(MUGL_OPENBLAS openblas REQUIRED)
 
+# The warnings every project target is built with. With clang, the
+# thread-safety analysis of the ABSL_GUARDED_BY annotations is an error (the
+# sanitizer builds of CI, scripts/asan and scripts/tsan, use clang).
+function(mugl_target_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter
+    "$<$<CXX_COMPILER_ID:Clang>:-Wthread-safety;-Werror=thread-safety>")
+endfunction()
+
 enable_testing()
 include(GoogleTest)
 
-# Folders are added once they have a CMakeLists.txt.
-foreach(folder model proto server client tools tests bench fuzz)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/${folder}/CMakeLists.txt)
-    add_subdirectory(${folder})
-  endif()
-endforeach()
+# Dependency levels first (motion <- model <- train), then the contract, the
+# service and the clients built on them (docs/architecture.md).
+add_subdirectory(motion)
+add_subdirectory(model)
+add_subdirectory(train)
+add_subdirectory(proto)
+add_subdirectory(server)
+add_subdirectory(client)
+add_subdirectory(tools)
+add_subdirectory(tests)
+add_subdirectory(bench)
+add_subdirectory(fuzz)

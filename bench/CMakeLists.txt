@@ -1,8 +1,14 @@
-file(GLOB MUGL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
-foreach(src ${MUGL_BENCH_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE mugl_model benchmark::benchmark)
-  target_compile_definitions(${name} PRIVATE
+# Google Benchmark programs (docs/benchmarks.md); bench/serve/ holds the
+# service benchmark scripts, which run the built server and load generator.
+# generator_bench: motions/s of the generator, plain and fast paths.
+add_executable(generator_bench generator_bench.cc)
+target_link_libraries(generator_bench PRIVATE mugl_model benchmark::benchmark)
+# train_bench: training steps/s, the forward pass and its parts.
+add_executable(train_bench train_bench.cc)
+target_link_libraries(train_bench PRIVATE mugl_train benchmark::benchmark)
+
+foreach(bench generator_bench train_bench)
+  mugl_target_warnings(${bench})
+  target_compile_definitions(${bench} PRIVATE
     MUGL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared/mugl-official")
 endforeach()

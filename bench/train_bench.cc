@@ -2,7 +2,7 @@
 // backward, Adam) on a batch of 100 synthetic samples, 2 threads, for
 // MuglNet's module-by-module forward (which mirrors the published Python
 // trainer layer by layer) and for the training-speed forward
-// (model/train_forward.h); plus the parts that dominate a step.
+// (train/train_forward.h); plus the parts that dominate a step.
 //
 //   build/bench/train_bench --benchmark_counters_tabular=true
 //
@@ -15,10 +15,10 @@
 
 #include <cstdlib>
 
-#include "model/loss.h"
 #include "model/mugl_net.h"
-#include "model/train_adam.h"
-#include "model/train_forward.h"
+#include "train/loss.h"
+#include "train/train_adam.h"
+#include "train/train_forward.h"
 
 extern "C" void openblas_set_num_threads(int num_threads);
 

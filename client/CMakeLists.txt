@@ -1,14 +1,10 @@
-# Client-side code. Each part lives in its own folder and is added here.
+# Client-side code: it builds on mugl_motion and mugl_proto only, never on
+# LibTorch (tests/layout/dependency_rule_test.sh checks the includes and that
+# mugl-client and mugl-loadgen do not link libtorch).
 #
-# export/: the file exporters (JSON, NPY, BVH, HTML) shared by mugl-client and
-# mugl-sample; no gRPC.
+# export/: the file exporters (JSON, NPY, BVH, HTML) shared by mugl-client,
+# mugl-sample and the server; cli/: mugl-client, the gRPC command-line
+# client; loadgen/: mugl-loadgen, the load generator bench/serve runs.
 add_subdirectory(export)
-
-# Further client parts (the gRPC command-line client, the viewer, the load
-# generator) are added below by their owners, e.g.:
-#   add_subdirectory(cli)
-
-# cli/: mugl-client, the gRPC command-line client. loadgen/: mugl-loadgen,
-# the load generator the service benchmark (bench/serve) runs.
 add_subdirectory(cli)
 add_subdirectory(loadgen)

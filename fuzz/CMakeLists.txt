@@ -15,12 +15,12 @@ function(mugl_fuzzer name)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endfunction()
 
-mugl_fuzzer(torch_file_fuzzer mugl_formats)
-mugl_fuzzer(npy_fuzzer mugl_formats)
-mugl_fuzzer(checkpoint_fuzzer mugl_checkpoint)
-mugl_fuzzer(manifest_fuzzer mugl_checkpoint)
+mugl_fuzzer(torch_file_fuzzer mugl_model)
+mugl_fuzzer(npy_fuzzer mugl_motion)
+mugl_fuzzer(checkpoint_fuzzer mugl_model)
+mugl_fuzzer(manifest_fuzzer mugl_motion)
 mugl_fuzzer(request_fuzzer mugl_server)
-mugl_fuzzer(dataset_fuzzer mugl_training)
+mugl_fuzzer(dataset_fuzzer mugl_train)
 
 # Reads the six datasets of an HDF5 file with libhdf5 alone: the reproducer
 # of the libhdf5 bugs in hdf5-known/ (docs/sanitizers.md, "Fuzzing").
@@ -31,4 +31,4 @@ target_link_libraries(hdf5_read_all PRIVATE ${HDF5_C_LIBRARIES})
 
 # Writes small valid inputs of every format as seed corpora (scripts/fuzz).
 add_executable(fuzz_seeds fuzz_seeds.cc)
-target_link_libraries(fuzz_seeds PRIVATE mugl_training mugl_proto)
+target_link_libraries(fuzz_seeds PRIVATE mugl_train mugl_proto)

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "model/checkpoint.h"
-#include "model/sha256.h"
+#include "motion/sha256.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string bytes(reinterpret_cast<const char*>(data), size);

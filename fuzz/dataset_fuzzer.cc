@@ -1,4 +1,4 @@
-// Fuzzes the HDF5 training-data reader (model/dataset.h): the bytes are a
+// Fuzzes the HDF5 training-data reader (train/dataset.h): the bytes are a
 // file handed to mugl-train or mugl-eval. They are written to a private
 // temporary file (the reader takes a path, as HDF5 does) and read back;
 // what is accepted must pass validation again.
@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "model/dataset.h"
+#include "train/dataset.h"
 
 namespace {
 

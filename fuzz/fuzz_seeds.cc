@@ -12,10 +12,10 @@
 #include <vector>
 
 #include "model/checkpoint.h"
-#include "model/dataset.h"
-#include "model/npy.h"
 #include "model/random_checkpoint.h"
+#include "motion/npy.h"
 #include "mugl/v1/motion.pb.h"
+#include "train/dataset.h"
 
 namespace {
 

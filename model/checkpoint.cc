@@ -14,10 +14,10 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
-#include "model/regular_file.h"
-#include "model/sha256.h"
-#include "model/status_macros.h"
 #include "model/torch_guard.h"
+#include "motion/regular_file.h"
+#include "motion/sha256.h"
+#include "motion/status_macros.h"
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
               "tensor data is stored little-endian and copied as is");

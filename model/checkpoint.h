@@ -37,8 +37,8 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "model/manifest.h"
 #include "model/state_dict.h"
+#include "motion/manifest.h"
 
 namespace mugl {
 

@@ -8,13 +8,13 @@
 #include "model/checkpoint.h"
 #include "model/counter_rng.h"
 #include "model/fast_decoder.h"
-#include "model/frame.h"
 #include "model/mugl_net.h"
-#include "model/rotation.h"
-#include "model/status_macros.h"
 #include "model/torch_guard.h"
-#include "model/upsample.h"
 #include "model/worker_pool.h"
+#include "motion/frame.h"
+#include "motion/rotation.h"
+#include "motion/status_macros.h"
+#include "motion/upsample.h"
 
 extern "C" void openblas_set_num_threads(int num_threads);
 
@@ -103,8 +103,9 @@ absl::StatusOr<std::unique_ptr<Generator>> Generator::Create(
     return absl::OkStatus();
   }));
   if (options.path == DecodePath::kFast) {
-    // The fast path runs single-threaded BLAS calls on each of LibTorch's
-    // intra-op threads; OpenBLAS's own threads would only contend.
+    // The fast path runs single-threaded BLAS calls on each thread of the
+    // generator's worker pool (impl->pool); OpenBLAS's own threads would
+    // only contend.
     openblas_set_num_threads(1);
     MUGL_ASSIGN_OR_RETURN(impl->fast, FastDecoder::Create(*impl->net));
   }

@@ -23,9 +23,9 @@
 
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
-#include "model/kinematics.h"
-#include "model/manifest.h"
-#include "model/motion.h"
+#include "motion/kinematics.h"
+#include "motion/manifest.h"
+#include "motion/motion.h"
 
 namespace mugl {
 

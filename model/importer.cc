@@ -9,10 +9,10 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "model/mugl_net.h"
-#include "model/npy.h"
-#include "model/sha256.h"
-#include "model/status_macros.h"
 #include "model/torch_file_reader.h"
+#include "motion/npy.h"
+#include "motion/sha256.h"
+#include "motion/status_macros.h"
 
 namespace mugl {
 namespace {

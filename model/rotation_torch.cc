@@ -2,7 +2,7 @@
 
 #include <ATen/ATen.h>
 
-#include "model/rotation.h"
+#include "motion/rotation.h"
 
 namespace mugl {
 

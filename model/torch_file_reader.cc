@@ -14,10 +14,10 @@
 #include "absl/status/status.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "model/npy.h"
 #include "model/pickle_reader.h"
-#include "model/status_macros.h"
 #include "model/torch_guard.h"
+#include "motion/npy.h"
+#include "motion/status_macros.h"
 
 namespace mugl {
 namespace {

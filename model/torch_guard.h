@@ -1,6 +1,7 @@
 // Turns LibTorch exceptions into absl::Status at the call site. Every function
-// in model/ that calls LibTorch and returns a Status wraps the call in
-// MUGL_TORCH_GUARD so no c10::Error crosses a module boundary. Thread-safe.
+// in model/ and train/ that calls LibTorch and returns a Status wraps the call
+// in RunTorchGuarded so that no c10::Error crosses a module boundary.
+// Thread-safe.
 #ifndef MUGL_MODEL_TORCH_GUARD_H_
 #define MUGL_MODEL_TORCH_GUARD_H_
 

@@ -1,16 +1,32 @@
 # The serving library (services, scheduler, registry, reactor, metrics) and
-# the mugl-server executable. No LibTorch header is included here: the model
-# is reached through model/generator.h's plain C++ types.
+# the mugl-server executable. Builds on mugl_model and mugl_motion, never on
+# mugl_train; no LibTorch header is included here: the model is reached
+# through model/generator.h's plain C++ types (docs/architecture.md).
 find_package(prometheus-cpp CONFIG REQUIRED GLOBAL)
 
-file(GLOB MUGL_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(FILTER MUGL_SERVER_SOURCES EXCLUDE REGEX "/main\\.cc$")
-add_library(mugl_server STATIC ${MUGL_SERVER_SOURCES})
+add_library(mugl_server STATIC
+  admin_service.cc           # ModelAdmin: LoadCheckpoint, token checks
+  bearer_token.cc            # the admin token, compared in constant time
+  call_admission.cc          # admission of Generate calls, the drain
+  checkpoint_path_policy.cc  # which paths the admin service may load
+  generate_reactor.cc        # one streaming Generate call
+  health_state.cc            # grpc.health.v1 serving states
+  log.cc                     # structured one-line events on stderr
+  metrics.cc                 # the Prometheus metrics
+  metrics_http_server.cc     # GET /metrics
+  model_registry.cc          # the served model and hot swap
+  motion_service.cc          # MotionGenerator: Generate, ListActions, ...
+  proto_conversion.cc        # model results -> the public messages
+  request_validation.cc      # GenerateRequest against model and limits
+  scheduler.cc               # the dynamic batcher
+  server.cc                  # the whole server in one object
+  status_util.cc             # absl::Status -> grpc::Status, in one place
+  tls_credentials.cc         # TLS credentials of the ports
+)
 target_include_directories(mugl_server PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(mugl_server PRIVATE -Wall -Wextra -Wno-unused-parameter
-  $<$<CXX_COMPILER_ID:Clang>:-Wthread-safety>)
+mugl_target_warnings(mugl_server)
 target_link_libraries(mugl_server PUBLIC
-  mugl_proto mugl_model
+  mugl_proto mugl_model mugl_motion
   gRPC::grpc++ gRPC::grpc++_reflection
   prometheus-cpp::core
   absl::status absl::statusor absl::strings absl::str_format absl::time
@@ -18,5 +34,6 @@ target_link_libraries(mugl_server PUBLIC
   Threads::Threads)
 
 add_executable(mugl-server main.cc)
+mugl_target_warnings(mugl-server)
 target_link_libraries(mugl-server PRIVATE mugl_server absl::flags
                       absl::flags_parse absl::flags_usage)

@@ -13,8 +13,8 @@
 #include <string>
 
 #include "absl/time/time.h"
-#include "model/class_lookup.h"
 #include "model/generator.h"
+#include "motion/class_lookup.h"
 
 namespace mugl::server {
 

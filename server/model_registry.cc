@@ -6,7 +6,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 #include "server/log.h"
 
 namespace mugl::server {

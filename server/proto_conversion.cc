@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "absl/time/time.h"
-#include "model/kinematics.h"
+#include "motion/kinematics.h"
 
 namespace mugl::server {
 namespace {

@@ -7,7 +7,7 @@
 #ifndef MUGL_SERVER_PROTO_CONVERSION_H_
 #define MUGL_SERVER_PROTO_CONVERSION_H_
 
-#include "model/motion.h"
+#include "motion/motion.h"
 #include "mugl/v1/motion.pb.h"
 #include "server/loaded_model.h"
 

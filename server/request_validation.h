@@ -10,7 +10,7 @@
 
 #include "absl/functional/function_ref.h"
 #include "absl/status/statusor.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 #include "mugl/v1/motion.pb.h"
 #include "server/loaded_model.h"
 

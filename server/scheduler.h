@@ -35,7 +35,7 @@
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 #include "server/loaded_model.h"
 #include "server/metrics.h"
 

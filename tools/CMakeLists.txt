@@ -2,18 +2,18 @@
 add_executable(mugl-import mugl_import_main.cc)
 target_link_libraries(mugl-import PRIVATE mugl_model CLI11::CLI11)
 
-if(TARGET mugl_export AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mugl_sample_main.cc)
-  add_executable(mugl-sample mugl_sample_main.cc)
-  target_link_libraries(mugl-sample PRIVATE mugl_model mugl_training mugl_export
-                        CLI11::CLI11)
-endif()
+# mugl-sample reads data sets (train/) to distil them and writes motions with
+# the client's exporters.
+add_executable(mugl-sample mugl_sample_main.cc)
+target_link_libraries(mugl-sample PRIVATE mugl_model mugl_train mugl_export
+                      CLI11::CLI11)
 
 # Training and evaluation (docs/training.md).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mugl_train_main.cc)
-  add_executable(mugl-train mugl_train_main.cc)
-  target_link_libraries(mugl-train PRIVATE mugl_training CLI11::CLI11)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mugl_eval_main.cc)
-  add_executable(mugl-eval mugl_eval_main.cc)
-  target_link_libraries(mugl-eval PRIVATE mugl_training CLI11::CLI11)
-endif()
+add_executable(mugl-train mugl_train_main.cc)
+target_link_libraries(mugl-train PRIVATE mugl_train CLI11::CLI11)
+add_executable(mugl-eval mugl_eval_main.cc)
+target_link_libraries(mugl-eval PRIVATE mugl_train CLI11::CLI11)
+
+foreach(tool mugl-import mugl-sample mugl-train mugl-eval)
+  mugl_target_warnings(${tool})
+endforeach()

@@ -13,10 +13,10 @@
 #include <vector>
 
 #include "CLI/CLI.hpp"
-#include "model/dataset.h"
-#include "model/eval.h"
-#include "model/eval_plots.h"
 #include "model/generator.h"
+#include "train/dataset.h"
+#include "train/eval.h"
+#include "train/eval_plots.h"
 
 namespace {
 

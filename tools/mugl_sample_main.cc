@@ -19,11 +19,11 @@
 #include "client/export/export_format.h"
 #include "client/export/exporter.h"
 #include "model/checkpoint.h"
-#include "model/class_lookup.h"
-#include "model/dataset.h"
-#include "model/dataset_distill.h"
 #include "model/generator.h"
-#include "model/npy.h"
+#include "motion/class_lookup.h"
+#include "motion/npy.h"
+#include "train/dataset.h"
+#include "train/dataset_distill.h"
 
 namespace {
 

@@ -25,9 +25,9 @@
 #include <string>
 
 #include "CLI/CLI.hpp"
-#include "model/train_options.h"
-#include "model/train_progress.h"
-#include "model/trainer.h"
+#include "train/train_options.h"
+#include "train/train_progress.h"
+#include "train/trainer.h"
 
 namespace {
 

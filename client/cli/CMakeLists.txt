@@ -30,30 +30,32 @@ target_link_libraries(mugl_health_client_proto PUBLIC protobuf::libprotobuf
                       gRPC::grpc++)
 
 # The gRPC basics (channels, call options, exit codes), without the
-# exporters: mugl-loadgen links only these, so it does not load LibTorch.
-set(MUGL_CLIENT_GRPC_SOURCES
-    ${CMAKE_CURRENT_SOURCE_DIR}/channel.cc
-    ${CMAKE_CURRENT_SOURCE_DIR}/call_options.cc
-    ${CMAKE_CURRENT_SOURCE_DIR}/exit_code.cc)
-add_library(mugl_client_grpc STATIC ${MUGL_CLIENT_GRPC_SOURCES})
+# exporters: mugl-loadgen links only these.
+add_library(mugl_client_grpc STATIC
+  call_options.cc  # deadlines and the admin token of a call
+  channel.cc       # plaintext or TLS channels to a server
+  exit_code.cc     # exit codes and the gRPC codes they stand for
+)
 target_include_directories(mugl_client_grpc PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(mugl_client_grpc PRIVATE -Wall -Wextra
-                       -Wno-unused-parameter)
+mugl_target_warnings(mugl_client_grpc)
 target_link_libraries(mugl_client_grpc PUBLIC gRPC::grpc++ absl::status
                       absl::statusor absl::strings)
 
-file(GLOB MUGL_CLIENT_CLI_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(FILTER MUGL_CLIENT_CLI_SOURCES EXCLUDE REGEX "_main\\.cc$")
-list(REMOVE_ITEM MUGL_CLIENT_CLI_SOURCES ${MUGL_CLIENT_GRPC_SOURCES})
-add_library(mugl_client_cli STATIC ${MUGL_CLIENT_CLI_SOURCES})
+add_library(mugl_client_cli STATIC
+  admin_commands.cc     # load-checkpoint
+  generate_command.cc   # generate
+  info_commands.cc      # actions, info, health
+  model_info_text.cc    # human-readable ModelInfo and class lists
+  motion_conversion.cc  # Motion messages -> the exporters' types
+  progress_bar.cc       # the progress bar of long generations
+)
 target_include_directories(mugl_client_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(mugl_client_cli PRIVATE -Wall -Wextra
-                       -Wno-unused-parameter)
+mugl_target_warnings(mugl_client_cli)
 target_link_libraries(mugl_client_cli PUBLIC
-  mugl_client_grpc mugl_proto mugl_health_client_proto mugl_export mugl_names
+  mugl_client_grpc mugl_proto mugl_health_client_proto mugl_export mugl_motion
   gRPC::grpc++ absl::status absl::statusor absl::strings absl::str_format
   absl::time)
 
 add_executable(mugl-client mugl_client_main.cc)
+mugl_target_warnings(mugl-client)
 target_link_libraries(mugl-client PRIVATE mugl_client_cli CLI11::CLI11)

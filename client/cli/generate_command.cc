@@ -18,7 +18,7 @@
 #include "client/cli/progress_bar.h"
 #include "client/export/export_format.h"
 #include "client/export/exporter.h"
-#include "model/class_lookup.h"
+#include "motion/class_lookup.h"
 #include "mugl/v1/motion.grpc.pb.h"
 
 namespace mugl::client {

@@ -6,7 +6,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
-#include "model/kinematics.h"
+#include "motion/kinematics.h"
 
 namespace mugl::client {
 namespace {

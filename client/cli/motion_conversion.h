@@ -11,7 +11,7 @@
 
 #include "absl/status/statusor.h"
 #include "client/export/export_context.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 #include "mugl/v1/motion.pb.h"
 
 namespace mugl::client {

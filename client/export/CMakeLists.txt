@@ -1,13 +1,24 @@
 # mugl_export: writes generated motions as JSON, .npz, BVH and self-contained
-# HTML viewers. Needs only the model's plain components (kinematics, manifest,
-# .npy writer): no gRPC, no generator.
-file(GLOB MUGL_EXPORT_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(FILTER MUGL_EXPORT_SOURCES EXCLUDE REGEX "_(test|main)\\.cc$")
-add_library(mugl_export STATIC ${MUGL_EXPORT_SOURCES})
+# HTML viewers. Builds on mugl_motion alone: no gRPC, no LibTorch.
+add_library(mugl_export STATIC
+  bvh_writer.cc      # BVH, one file per person
+  euler.cc           # rotation matrices -> Euler angles for BVH
+  export_context.cc  # what the writers need beside the motion
+  export_format.cc   # format names and file extensions
+  exporter.cc        # one motion to files in the chosen formats
+  file_io.cc         # atomic file writes
+  file_stem.cc       # file names of a motion's files
+  frame_name.cc      # names of the coordinate frames
+  html_template.cc   # the self-contained viewer page
+  html_writer.cc     # HTML viewer files
+  joint_names.cc     # joint names of the exported skeleton
+  json_writer.cc     # the JSON layout (docs/formats.md)
+  motion_check.cc    # checks of a motion before it is written
+  npz_writer.cc      # the .npz layout
+  yup_motion.cc      # a motion in the y-up, centred frame
+)
 target_include_directories(mugl_export PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(mugl_export PRIVATE -Wall -Wextra -Wno-unused-parameter)
-target_link_libraries(mugl_export PUBLIC
-  mugl_geometry mugl_manifest mugl_npy
+mugl_target_warnings(mugl_export)
+target_link_libraries(mugl_export PUBLIC mugl_motion
   absl::status absl::statusor absl::strings absl::str_format absl::span
   nlohmann_json::nlohmann_json)

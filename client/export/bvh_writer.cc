@@ -14,9 +14,9 @@
 #include "client/export/file_stem.h"
 #include "client/export/motion_check.h"
 #include "client/export/yup_motion.h"
-#include "model/frame.h"
-#include "model/kinematics.h"
-#include "model/motion.h"
+#include "motion/frame.h"
+#include "motion/kinematics.h"
+#include "motion/motion.h"
 
 namespace mugl {
 namespace {

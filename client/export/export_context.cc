@@ -10,8 +10,8 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "client/export/joint_names.h"
-#include "model/kinematics.h"
-#include "model/manifest.h"
+#include "motion/kinematics.h"
+#include "motion/manifest.h"
 
 namespace mugl {
 namespace {

@@ -13,9 +13,9 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "model/kinematics.h"
-#include "model/manifest.h"
-#include "model/motion.h"
+#include "motion/kinematics.h"
+#include "motion/manifest.h"
+#include "motion/motion.h"
 
 namespace mugl {
 

@@ -18,7 +18,7 @@
 #include "client/export/json_writer.h"
 #include "client/export/motion_check.h"
 #include "client/export/npz_writer.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 
 namespace mugl {
 namespace {

@@ -23,7 +23,7 @@
 #include "absl/types/span.h"
 #include "client/export/export_context.h"
 #include "client/export/export_format.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 
 namespace mugl {
 

@@ -8,7 +8,7 @@
 #include "absl/strings/string_view.h"
 #include "absl/types/span.h"
 #include "client/export/export_context.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 
 namespace mugl {
 namespace {

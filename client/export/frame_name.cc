@@ -1,7 +1,7 @@
 #include "client/export/frame_name.h"
 
 #include "absl/strings/string_view.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 
 namespace mugl {
 

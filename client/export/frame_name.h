@@ -4,7 +4,7 @@
 #define MUGL_CLIENT_EXPORT_FRAME_NAME_H_
 
 #include "absl/strings/string_view.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 
 namespace mugl {
 

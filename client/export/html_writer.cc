@@ -11,7 +11,7 @@
 #include "client/export/html_template.h"
 #include "client/export/json_writer.h"
 #include "client/export/yup_motion.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 
 namespace mugl {
 

@@ -12,7 +12,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "client/export/export_context.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 
 namespace mugl {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "model/kinematics.h"
+#include "motion/kinematics.h"
 
 namespace mugl {
 

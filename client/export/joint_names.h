@@ -1,4 +1,4 @@
-// The names of the MUGL skeleton's 24 joints (model/kinematics.h
+// The names of the MUGL skeleton's 24 joints (motion/kinematics.h
 // kMuglJointNames, beside kMuglParents) as strings, the way the exporters
 // write them into JSON, .npz, BVH and HTML files.
 //

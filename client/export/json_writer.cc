@@ -9,9 +9,9 @@
 #include "client/export/export_context.h"
 #include "client/export/frame_name.h"
 #include "client/export/motion_check.h"
-#include "model/frame.h"
-#include "model/kinematics.h"
-#include "model/motion.h"
+#include "motion/frame.h"
+#include "motion/kinematics.h"
+#include "motion/motion.h"
 
 namespace mugl {
 namespace {

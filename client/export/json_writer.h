@@ -17,7 +17,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "client/export/export_context.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 
 namespace mugl {
 

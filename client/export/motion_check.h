@@ -6,7 +6,7 @@
 
 #include "absl/status/status.h"
 #include "client/export/export_context.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 
 namespace mugl {
 

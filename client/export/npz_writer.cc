@@ -15,10 +15,10 @@
 #include "client/export/frame_name.h"
 #include "client/export/json_writer.h"
 #include "client/export/motion_check.h"
-#include "model/frame.h"
-#include "model/kinematics.h"
-#include "model/motion.h"
-#include "model/npy.h"
+#include "motion/frame.h"
+#include "motion/kinematics.h"
+#include "motion/motion.h"
+#include "motion/npy.h"
 
 namespace mugl {
 namespace {

@@ -27,7 +27,7 @@
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
 #include "client/export/export_context.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 
 namespace mugl {
 

@@ -3,8 +3,8 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "client/export/export_context.h"
-#include "model/frame.h"
-#include "model/motion.h"
+#include "motion/frame.h"
+#include "motion/motion.h"
 
 namespace mugl {
 

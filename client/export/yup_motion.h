@@ -6,12 +6,12 @@
 
 #include "absl/status/statusor.h"
 #include "client/export/export_context.h"
-#include "model/kinematics.h"
-#include "model/motion.h"
+#include "motion/kinematics.h"
+#include "motion/motion.h"
 
 namespace mugl {
 
-// A copy of `motion` in kYUpCentered (model/frame.h ConvertMotionFrame; a
+// A copy of `motion` in kYUpCentered (motion/frame.h ConvertMotionFrame; a
 // motion already y-up is copied as it is). Errors as ConvertMotionFrame.
 absl::StatusOr<Motion> MotionInYUp(const Motion& motion,
                                    const ExportContext& context);

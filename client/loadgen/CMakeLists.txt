@@ -1,20 +1,24 @@
 # mugl-loadgen and mugl_loadgen, the library it is made of (options, request
 # plan, the callback-API call, the runner, the report), shared with tests.
-#
-# No LibTorch: only the model's NO_TORCH components (mugl_names), so that
-# it starts at once.
-file(GLOB MUGL_LOADGEN_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(FILTER MUGL_LOADGEN_SOURCES EXCLUDE REGEX "_main\\.cc$")
-add_library(mugl_loadgen STATIC ${MUGL_LOADGEN_SOURCES})
+# Builds on mugl_motion (class names) and the gRPC basics of client/cli: no
+# LibTorch, so that it starts at once.
+add_library(mugl_loadgen STATIC
+  generate_call.cc   # one Generate attempt on the callback API
+  load_options.cc    # what a run does, checked
+  load_report.cc     # the run's summary and JSON report
+  load_runner.cc     # closed- and open-loop driving
+  request_plan.cc    # the run's requests from the plan seed
+  request_record.cc  # what happened to one request
+  timer_queue.cc     # callbacks at given times (open loop)
+)
 target_include_directories(mugl_loadgen PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(mugl_loadgen PRIVATE -Wall -Wextra
-                       -Wno-unused-parameter)
+mugl_target_warnings(mugl_loadgen)
 target_link_libraries(mugl_loadgen PUBLIC
-  mugl_client_grpc mugl_names mugl_proto gRPC::grpc++
+  mugl_client_grpc mugl_motion mugl_proto gRPC::grpc++
   absl::status absl::strings absl::str_format absl::time
   absl::synchronization absl::random_random nlohmann_json::nlohmann_json
   Threads::Threads)
 
 add_executable(mugl-loadgen mugl_loadgen_main.cc)
+mugl_target_warnings(mugl-loadgen)
 target_link_libraries(mugl-loadgen PRIVATE mugl_loadgen CLI11::CLI11)

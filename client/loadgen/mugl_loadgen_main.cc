@@ -21,7 +21,7 @@
 #include "client/loadgen/load_report.h"
 #include "client/loadgen/load_runner.h"
 #include "client/loadgen/request_plan.h"
-#include "model/class_lookup.h"
+#include "motion/class_lookup.h"
 #include "mugl/v1/motion.grpc.pb.h"
 
 namespace {

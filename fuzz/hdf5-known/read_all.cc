@@ -1,5 +1,5 @@
 // Reproducer without any of our code: opens each of the six datasets of an
-// HDF5 file and reads it whole as float, the libhdf5 calls model/dataset.cc
+// HDF5 file and reads it whole as float, the libhdf5 calls train/dataset.cc
 // makes. Built with the sanitizers in build-asan/ (fuzz/CMakeLists.txt), it
 // shows that the files in this folder crash or leak inside libhdf5 itself:
 //   build-asan/fuzz/hdf5_read_all fuzz/hdf5-known/<file>.h5

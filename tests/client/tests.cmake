@@ -3,7 +3,8 @@
 
 # --- client/export: the exporters ------------------------------------------
 # Generators over a random checkpoint and the published weights, compiled
-# once for all exporter tests (the only part that includes LibTorch).
+# once for all exporter tests (the exporters themselves build on mugl_motion
+# alone; the motions they are tested on come from the model).
 add_library(mugl_export_test_support STATIC
             ${CMAKE_CURRENT_SOURCE_DIR}/client/export/test_motions.cc)
 target_include_directories(mugl_export_test_support PUBLIC ${PROJECT_SOURCE_DIR})
@@ -21,21 +22,13 @@ mugl_add_test(client/export/html_writer_test mugl_export_test_support)
 mugl_add_test(client/export/exporter_test mugl_export_test_support)
 
 # The BVH test also reads the files with three.js's BVHLoader under node
-# (tests/client/node, installed by `npm ci --prefix tests/client/node`), and
-# the HTML test decodes Chromium's screenshots with libpng.
-if(TARGET bvh_writer_test)
-  target_compile_definitions(bvh_writer_test PRIVATE
-    MUGL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()
-if(TARGET html_writer_test)
-  find_package(PNG REQUIRED)
-  target_link_libraries(html_writer_test PRIVATE PNG::PNG)
-endif()
-if(TARGET npz_writer_test)
-  find_package(ZLIB REQUIRED)
-  target_link_libraries(npz_writer_test PRIVATE ZLIB::ZLIB)
-endif()
-# ---------------------------------------------------------------------------
-# Further client tests (the CLI, the load generator) go below.
+# (tests/client/node, installed by scripts/setup from its lock file), the
+# HTML test decodes Chromium's screenshots with libpng, and the NPZ test
+# inflates with zlib.
+find_package(PNG REQUIRED)
+target_link_libraries(html_writer_test PRIVATE PNG::PNG)
+find_package(ZLIB REQUIRED)
+target_link_libraries(npz_writer_test PRIVATE ZLIB::ZLIB)
 
+# --- client/cli and client/loadgen ------------------------------------------
 include(${CMAKE_CURRENT_LIST_DIR}/tests_cli.cmake)

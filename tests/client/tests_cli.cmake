@@ -13,13 +13,9 @@ target_compile_definitions(mugl_client_test_support PRIVATE
 
 mugl_add_test(client/cli/mugl_client_test mugl_client_test_support
               mugl_server)
-if(TARGET mugl_client_test)
-  add_dependencies(mugl_client_test mugl-client mugl-sample)
-endif()
+add_dependencies(mugl_client_test mugl-client mugl-sample)
 
 mugl_add_test(client/loadgen/load_accounting_test mugl_loadgen)
 mugl_add_test(client/loadgen/loadgen_test mugl_client_test_support
               mugl_server)
-if(TARGET loadgen_test)
-  add_dependencies(loadgen_test mugl-loadgen mugl-server)
-endif()
+add_dependencies(loadgen_test mugl-loadgen mugl-server)

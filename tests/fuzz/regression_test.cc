@@ -13,16 +13,16 @@
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "model/checkpoint.h"
-#include "model/dataset.h"
 #include "model/generator.h"
-#include "model/manifest.h"
-#include "model/npy.h"
 #include "model/random_checkpoint.h"
 #include "model/torch_file_reader.h"
+#include "motion/manifest.h"
+#include "motion/npy.h"
 #include "mugl/v1/motion.pb.h"
 #include "server/loaded_model.h"
 #include "server/proto_conversion.h"
 #include "server/request_validation.h"
+#include "train/dataset.h"
 
 namespace mugl {
 namespace {

@@ -14,7 +14,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 #include "mugl/v1/admin.grpc.pb.h"
 #include "mugl/v1/motion.grpc.pb.h"
 #include "server/server.h"

@@ -6,12 +6,12 @@
 
 #include "absl/strings/match.h"
 #include "gtest/gtest.h"
-#include "model/dataset.h"
-#include "model/dataset_distill.h"
 #include "model/generator.h"
-#include "model/trainer.h"
 #include "tests/integration/integration_support.h"
 #include "tests/server/test_checkpoints.h"
+#include "train/dataset.h"
+#include "train/dataset_distill.h"
+#include "train/trainer.h"
 
 namespace mugl::testing {
 namespace {

@@ -20,8 +20,8 @@
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "model/manifest.h"
-#include "model/sha256.h"
+#include "motion/manifest.h"
+#include "motion/sha256.h"
 
 // Records the largest single operator-new request while enabled, so tests can
 // check that hostile files cause no large allocation. Not under sanitizers,

@@ -7,9 +7,9 @@
 #include "gtest/gtest.h"
 #include "model/generator.h"
 #include "model/importer.h"
-#include "model/kinematics.h"
 #include "model/mugl_net.h"
 #include "model/torch_file_reader.h"
+#include "motion/kinematics.h"
 #include "tests/common/shared_data.h"
 
 namespace mugl {

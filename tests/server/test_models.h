@@ -10,7 +10,7 @@
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "model/generator.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 #include "server/loaded_model.h"
 #include "tests/server/test_checkpoints.h"
 

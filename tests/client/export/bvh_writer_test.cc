@@ -21,8 +21,8 @@
 #include "client/export/file_stem.h"
 #include "client/export/joint_names.h"
 #include "gtest/gtest.h"
-#include "model/kinematics.h"
-#include "model/motion.h"
+#include "motion/kinematics.h"
+#include "motion/motion.h"
 #include "tests/client/export/bvh_test_reader.h"
 #include "tests/client/export/test_motions.h"
 #include "tests/common/shared_data.h"
@@ -38,7 +38,7 @@ constexpr double kTolerance = 1e-4;  // metres
 
 // The motion's joints of `person` in frame t, y-up: as they are for a y-up
 // motion; for a camera-frame one, (x, -y, -z) minus that of person 1's root
-// in frame 0 (ARCHITECTURE.md, model/motion.h).
+// in frame 0 (ARCHITECTURE.md, motion/motion.h).
 std::vector<Vec3> ExpectedYUp(const Motion& m, int t, int person) {
   const int joints = kMuglNumJoints;
   std::vector<Vec3> out(joints);

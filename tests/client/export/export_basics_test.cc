@@ -10,9 +10,9 @@
 #include "client/export/joint_names.h"
 #include "client/export/motion_check.h"
 #include "gtest/gtest.h"
-#include "model/kinematics.h"
-#include "model/manifest.h"
-#include "model/motion.h"
+#include "motion/kinematics.h"
+#include "motion/manifest.h"
+#include "motion/motion.h"
 
 namespace mugl {
 namespace {

@@ -15,7 +15,7 @@
 #include "client/export/export_format.h"
 #include "client/export/file_stem.h"
 #include "gtest/gtest.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 #include "tests/client/export/test_motions.h"
 
 namespace mugl {

@@ -20,7 +20,7 @@
 #include "client/export/html_template.h"
 #include "client/export/yup_motion.h"
 #include "gtest/gtest.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 #include "tests/client/export/test_motions.h"
 #include "tests/common/shared_data.h"
 

@@ -9,7 +9,7 @@
 #include "client/export/export_context.h"
 #include "client/export/joint_names.h"
 #include "gtest/gtest.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 #include "tests/client/export/fk_reference.h"
 #include "tests/client/export/test_motions.h"
 

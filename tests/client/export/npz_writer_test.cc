@@ -18,9 +18,9 @@
 #include "client/export/export_context.h"
 #include "client/export/exporter.h"
 #include "gtest/gtest.h"
-#include "model/frame.h"
-#include "model/motion.h"
-#include "model/npy.h"
+#include "motion/frame.h"
+#include "motion/motion.h"
+#include "motion/npy.h"
 #include "tests/client/export/test_motions.h"
 
 namespace mugl {

@@ -13,7 +13,7 @@
 
 #include "client/export/export_context.h"
 #include "model/generator.h"
-#include "model/motion.h"
+#include "motion/motion.h"
 
 namespace mugl::testing {
 

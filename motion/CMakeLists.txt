@@ -1,0 +1,21 @@
+# mugl_motion: motion value types and formats with no LibTorch, gRPC or HDF5
+# (the bottom dependency level; docs/architecture.md, "Dependency rule").
+# Clients, exporters, the server and the model all build on it, so the
+# programs that link only this (mugl-client, mugl-loadgen) never load
+# LibTorch; tests/layout/dependency_rule_test.sh checks that.
+add_library(mugl_motion STATIC
+  class_lookup.cc   # classes by id or case-insensitive name
+  frame.cc          # camera <-> y-up person-centred frames
+  kinematics.cc     # skeleton, forward kinematics on plain arrays
+  manifest.cc       # the native checkpoint's JSON manifest
+  npy.cc            # numpy .npy read/write, stored .npz writer
+  regular_file.cc   # opening operator-given files safely
+  rotation.cc       # 6-D <-> matrix <-> quaternion, slerp
+  sha256.cc         # SHA-256 of buffers and files (OpenSSL)
+  upsample.cc       # 4x temporal upsampling
+)
+target_include_directories(mugl_motion PUBLIC ${PROJECT_SOURCE_DIR})
+mugl_target_warnings(mugl_motion)
+target_link_libraries(mugl_motion PUBLIC
+  absl::status absl::statusor absl::strings absl::span absl::flat_hash_map
+  absl::flat_hash_set nlohmann_json::nlohmann_json OpenSSL::Crypto)

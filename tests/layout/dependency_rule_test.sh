@@ -1,0 +1,138 @@
+#!/usr/bin/env bash
+# The dependency rule of docs/architecture.md, checked on the sources and the
+# built clients:
+#
+#   motion/  includes nothing of model/, train/, server/, client/, LibTorch
+#            (<torch/...>, <ATen/...>, <c10/...>), gRPC, protobuf or HDF5;
+#   model/   nothing of train/, server/, client/, gRPC or HDF5;
+#   train/   nothing of server/ or client/;
+#   client/  nothing of model/, train/, server/ or LibTorch (motion/ and the
+#            proto/ messages only);
+#   server/  nothing of train/, client/ or LibTorch;
+#   mugl-client and mugl-loadgen need no libtorch or libc10 (readelf -d).
+#
+# Usage: dependency_rule_test.sh SOURCE_DIR [BINARY...]
+#        dependency_rule_test.sh --self-test
+# Prints every violation (file:line: the include, and the rule it breaks)
+# and exits 1 if there is any.
+set -euo pipefail
+
+# check_includes ROOT: prints the violations under ROOT; returns 1 if any.
+check_includes() {
+  local root=$1 status=0
+  # folder | what its files must not include (an extended regex matched
+  # against the text between the include's quotes or brackets)
+  local rules=(
+    'motion|^(model|train|server|client)/|^(torch|ATen|c10)/|^grpc|^google/protobuf/|^mugl/v1/|^hdf5|^H5'
+    'model|^(train|server|client)/|^grpc|^google/protobuf/|^mugl/v1/|^hdf5|^H5'
+    'train|^(server|client)/'
+    'client|^(model|train|server)/|^(torch|ATen|c10)/'
+    'server|^(train|client)/|^(torch|ATen|c10)/'
+  )
+  local rule folder banned file line number included
+  for rule in "${rules[@]}"; do
+    folder=${rule%%|*}
+    banned=${rule#*|}
+    [ -d "$root/$folder" ] || continue
+    while IFS= read -r file; do
+      number=0
+      while IFS= read -r line; do
+        number=$((number + 1))
+        [[ $line =~ ^[[:space:]]*#[[:space:]]*include[[:space:]]*[\"\<]([^\"\>]+)[\"\>] ]] || continue
+        included=${BASH_REMATCH[1]}
+        if [[ $included =~ $banned ]]; then
+          echo "${file#"$root"/}:$number: includes <$included>, which $folder/ may not use"
+          status=1
+        fi
+      done < "$file"
+    done < <(find "$root/$folder" -type f \( -name '*.h' -o -name '*.cc' \) \
+               -not -path '*/node_modules/*' | sort)
+  done
+  return $status
+}
+
+# check_binary FILE: prints an error and returns 1 if FILE needs LibTorch.
+check_binary() {
+  local binary=$1
+  if [ ! -f "$binary" ]; then
+    echo "$binary: not built"
+    return 1
+  fi
+  local needed
+  needed=$(readelf -d "$binary" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p')
+  if [ -z "$needed" ]; then
+    echo "$binary: readelf -d shows no NEEDED entries"
+    return 1
+  fi
+  if grep -E '^lib(torch|c10)' <<< "$needed"; then
+    echo "$(basename "$binary") links LibTorch (above); clients may use motion/ and proto/ only"
+    return 1
+  fi
+  return 0
+}
+
+# A small tree with one violation of each kind must be refused with the
+# file and line named, and the same tree without them accepted.
+self_test() {
+  local tree
+  tree=$(mktemp -d)
+  trap 'rm -rf "$tree"' RETURN
+  mkdir -p "$tree"/{motion,model,train,server,client/cli}
+  printf '#include "motion/rotation.h"\n#include <vector>\n' > "$tree/motion/ok.h"
+  printf '#include "motion/ok.h"\n#include <torch/torch.h>\n' > "$tree/model/ok.cc"
+  printf '#include "model/ok.h"\n' > "$tree/train/ok.cc"
+  printf '#include "model/generator.h"\n' > "$tree/server/ok.cc"
+  printf '#include "motion/ok.h"\n#include "mugl/v1/motion.pb.h"\n' > "$tree/client/cli/ok.cc"
+  if ! check_includes "$tree" > /dev/null; then
+    echo "self-test: a tree that keeps the rule was refused"
+    return 1
+  fi
+  printf '// x\n#include "model/generator.h"\n' > "$tree/motion/bad.h"
+  printf '#include <ATen/ATen.h>\n' > "$tree/client/cli/bad.cc"
+  printf '  #  include "train/trainer.h"\n' > "$tree/server/bad.cc"
+  printf '#include "server/log.h"\n' > "$tree/model/bad.cc"
+  local out
+  if out=$(check_includes "$tree"); then
+    echo "self-test: broken includes were not found"
+    return 1
+  fi
+  local want
+  for want in "motion/bad.h:2: includes <model/generator.h>" \
+              "client/cli/bad.cc:1: includes <ATen/ATen.h>" \
+              "server/bad.cc:1: includes <train/trainer.h>" \
+              "model/bad.cc:1: includes <server/log.h>"; do
+    if ! grep -qF "$want" <<< "$out"; then
+      echo "self-test: missing '$want' in:"
+      echo "$out"
+      return 1
+    fi
+  done
+  if check_binary /bin/true > /dev/null 2>&1 && [ -n "$(readelf -d /bin/true | grep NEEDED)" ]; then
+    :  # a binary without LibTorch passes
+  else
+    echo "self-test: /bin/true was refused"
+    return 1
+  fi
+  echo "self-test: ok"
+}
+
+if [ "${1:-}" = "--self-test" ]; then
+  self_test
+  exit
+fi
+if [ $# -lt 1 ]; then
+  echo "usage: $0 SOURCE_DIR [BINARY...] | --self-test" >&2
+  exit 2
+fi
+source_dir=$1
+shift
+failed=0
+check_includes "$source_dir" || failed=1
+for binary in "$@"; do
+  check_binary "$binary" || failed=1
+done
+if [ $failed -ne 0 ]; then
+  echo "dependency rule broken (docs/architecture.md, \"Dependency rule\")"
+  exit 1
+fi
+echo "dependency rule kept: $(find "$source_dir"/{motion,model,train,server,client} -name '*.h' -o -name '*.cc' | grep -vc node_modules) files, $# binaries"

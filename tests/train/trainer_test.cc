@@ -1,0 +1,172 @@
+// mugl-train's engine on a tiny generated data file: the loss falls, a
+// stopped and resumed run ends bit for bit where an uninterrupted one does,
+// and its checkpoints load in the Generator with "trained" provenance.
+#include "train/trainer.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
+
+#include "model/checkpoint.h"
+#include "model/generator.h"
+#include "model/random_checkpoint.h"
+#include "train/dataset_distill.h"
+
+namespace mugl {
+namespace {
+
+std::string Dir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "/trainer_test_" +
+                          std::to_string(getpid()) + "_" + name;
+  return dir;
+}
+
+const std::string& DataFile() {
+  static const std::string* path = [] {
+    Checkpoint teacher = *MakeRandomCheckpoint(SyntheticManifest("teacher"), 3);
+    GeneratorOptions g;
+    g.num_threads = 1;
+    std::unique_ptr<Generator> generator = *Generator::Create(teacher, g);
+    DistillOptions o;
+    o.per_class = 8;
+    o.seed = 5;
+    o.classes = {0, 19, 56};
+    DistilledData data = *DistillDataset(*generator, o);
+    auto* p = new std::string(Dir("data.h5"));
+    EXPECT_TRUE(WriteMotionDataset(*p, data.train).ok());
+    return p;
+  }();
+  return *path;
+}
+
+TrainOptions Tiny(const std::string& out) {
+  TrainOptions o;
+  o.data_path = DataFile();
+  o.out_dir = out;
+  o.batch_size = 8;
+  o.epochs = 3;
+  o.threads = 1;
+  o.seed = 17;
+  o.lr = 0.003;
+  o.save_every = 0;
+  return o;
+}
+
+std::vector<nlohmann::json> ReadLog(const std::string& dir) {
+  std::ifstream in(dir + "/train.jsonl");
+  std::vector<nlohmann::json> lines;
+  for (std::string line; std::getline(in, line);) {
+    lines.push_back(nlohmann::json::parse(line));
+  }
+  return lines;
+}
+
+TEST(TrainerTest, LossFallsAndTheCheckpointLoads) {
+  TrainOptions o = Tiny(Dir("falls"));
+  o.epochs = 6;
+  auto trainer = Trainer::Create(o);
+  ASSERT_TRUE(trainer.ok()) << trainer.status();
+  int reports = 0;
+  absl::StatusOr<TrainSummary> summary =
+      (*trainer)->Run(nullptr, [&](const StepReport& r) {
+        ++reports;
+        EXPECT_EQ(r.steps_per_epoch, 3);
+      });
+  ASSERT_TRUE(summary.ok()) << summary.status();
+  EXPECT_EQ(reports, 18);
+  EXPECT_EQ(summary->epochs_done, 6);
+  std::vector<nlohmann::json> log = ReadLog(o.out_dir);
+  ASSERT_EQ(log.size(), 6u);
+  const double first =
+      log[0]["l3d"].get<double>() + log[0]["l6d"].get<double>();
+  const double last = log[5]["l3d"].get<double>() + log[5]["l6d"].get<double>();
+  EXPECT_LT(last, 0.8 * first);
+  EXPECT_LT(log[5]["loss"].get<double>(), log[0]["loss"].get<double>());
+
+  EXPECT_EQ(summary->last_checkpoint, o.out_dir + "/final.mugl");
+  absl::StatusOr<std::unique_ptr<Generator>> generator =
+      Generator::Load(summary->last_checkpoint);
+  ASSERT_TRUE(generator.ok()) << generator.status();
+  const Manifest& m = (*generator)->manifest();
+  EXPECT_EQ(m.model_version, "mugl-trained-e6-s18");
+  EXPECT_EQ(m.provenance.kind, "trained");
+  EXPECT_EQ(m.provenance.source_sha256.size(), 64u);
+  EXPECT_EQ(m.provenance.details["epoch"], 6);
+  EXPECT_EQ(m.provenance.details["options"]["batch_size"], 8);
+  EXPECT_TRUE((*generator)->GenerateRequest(0, 1, 2, 0, {}).ok());
+}
+
+TEST(TrainerTest, ResumeRepeatsAnUninterruptedRun) {
+  TrainOptions straight = Tiny(Dir("straight"));
+  auto a = Trainer::Create(straight);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE((*a)->Run(nullptr, {}).ok());
+
+  TrainOptions first = Tiny(Dir("stopped"));
+  first.max_steps = 4;  // stops inside epoch 2
+  auto b = Trainer::Create(first);
+  ASSERT_TRUE(b.ok());
+  absl::StatusOr<TrainSummary> stopped = (*b)->Run(nullptr, {});
+  ASSERT_TRUE(stopped.ok()) << stopped.status();
+  EXPECT_TRUE(stopped->stopped_early);
+  EXPECT_EQ(stopped->last_checkpoint,
+            first.out_dir + "/stopped-e0001-s000001.mugl");
+  b->reset();
+
+  absl::StatusOr<TrainOptions> resumed =
+      ReadResumeOptions(stopped->last_checkpoint);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_EQ(resumed->batch_size, 8);
+  auto c = Trainer::Create(*resumed);
+  ASSERT_TRUE(c.ok()) << c.status();
+  ASSERT_TRUE((*c)->Run(nullptr, {}).ok());
+
+  Checkpoint x = *ReadCheckpoint(straight.out_dir + "/final.mugl");
+  Checkpoint y = *ReadCheckpoint(first.out_dir + "/final.mugl");
+  EXPECT_EQ(x.manifest.model_version, y.manifest.model_version);
+  ASSERT_EQ(x.weights.size(), y.weights.size());
+  for (size_t i = 0; i < x.weights.size(); ++i) {
+    EXPECT_TRUE(torch::equal(x.weights[i].second, y.weights[i].second))
+        << x.weights[i].first;
+  }
+  std::vector<nlohmann::json> lx = ReadLog(straight.out_dir);
+  std::vector<nlohmann::json> ly = ReadLog(first.out_dir);
+  ASSERT_EQ(lx.size(), 3u);
+  ASSERT_EQ(ly.size(), 3u);
+  for (int e = 0; e < 3; ++e) EXPECT_EQ(lx[e]["loss"], ly[e]["loss"]) << e;
+}
+
+TEST(TrainerTest, FineTunesFromACheckpointAndRefusesBadInput) {
+  const std::string dir = Dir("init");
+  ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
+  Checkpoint init = *MakeRandomCheckpoint(SyntheticManifest("base-v1"), 9);
+  ASSERT_TRUE(WriteCheckpoint(dir + "/base.mugl", init).ok());
+  TrainOptions o = Tiny(dir);
+  o.init_checkpoint = dir + "/base.mugl";
+  o.max_steps = 0;  // saves the starting point as it is
+  auto t = Trainer::Create(o);
+  ASSERT_TRUE(t.ok()) << t.status();
+  absl::StatusOr<TrainSummary> s = (*t)->Run(nullptr, {});
+  ASSERT_TRUE(s.ok());
+  Checkpoint out = *ReadCheckpoint(s->last_checkpoint);
+  EXPECT_EQ(out.manifest.class_names, init.manifest.class_names);
+  EXPECT_EQ(out.manifest.provenance.details["init_model_version"], "base-v1");
+  for (size_t i = 0; i < init.weights.size(); ++i) {
+    EXPECT_TRUE(torch::equal(out.weights[i].second, init.weights[i].second))
+        << init.weights[i].first;
+  }
+  TrainOptions bad = Tiny(dir);
+  bad.data_path = dir + "/absent.h5";
+  EXPECT_EQ(Trainer::Create(bad).status().code(), absl::StatusCode::kNotFound);
+  bad = Tiny(dir);
+  bad.balance = "maybe";
+  EXPECT_EQ(Trainer::Create(bad).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  // A resume whose sidecar is missing.
+  EXPECT_FALSE(ReadResumeOptions(dir + "/base.mugl").ok());
+}
+
+}  // namespace
+}  // namespace mugl

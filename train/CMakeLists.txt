@@ -1,0 +1,28 @@
+# mugl_train: training and evaluation, the top dependency level: training
+# data (HDF5, Debian's libhdf5-dev), the training step and its losses,
+# distillation data sets, MMD evaluation and plots. Builds on mugl_model;
+# nothing in serving depends on it (docs/architecture.md, "Dependency rule").
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(mugl_train STATIC
+  dataset.cc            # the published HDF5 training layout
+  dataset_distill.cc    # data sets generated from a checkpoint
+  eval.cc               # MMD evaluation of a checkpoint against data
+  eval_plots.cc         # the charts mugl-eval draws
+  loss.cc               # the training loss
+  mmd.cc                # maximum mean discrepancy
+  svg_plot.cc           # small hand-written SVG charts
+  train_adam.cc         # Adam with L2 weight decay, as torch.optim.Adam
+  train_forward.cc      # the training forward pass
+  train_kinematics.cc   # forward kinematics with a hand-written backward
+  train_options.cc      # training options and their checks
+  train_progress.cc     # the progress bar of mugl-train
+  train_sampler.cc      # the order an epoch visits the samples
+  train_schedule.cc     # learning-rate and KL schedules
+  trainer.cc            # the training loop, checkpoints, resume
+)
+target_include_directories(mugl_train PUBLIC ${PROJECT_SOURCE_DIR}
+                           ${HDF5_INCLUDE_DIRS})
+mugl_target_warnings(mugl_train)
+target_link_libraries(mugl_train PUBLIC mugl_model ${HDF5_C_LIBRARIES}
+  absl::status absl::statusor absl::strings absl::str_format absl::span
+  nlohmann_json::nlohmann_json)

@@ -1,0 +1,129 @@
+#include "train/loss.h"
+
+#include <cmath>
+
+#include "model/kinematics_torch.h"
+#include "model/rotation_torch.h"
+#include "motion/kinematics.h"
+#include "train/train_kinematics.h"
+
+namespace mugl {
+namespace {
+
+constexpr double kMaskEps = 1e-7;  // the published 10e-8
+constexpr int kJoints = 24;
+
+torch::Tensor MaskedMean(const torch::Tensor& error, const torch::Tensor& m) {
+  return (error.abs() * m).sum() / (m.sum() + kMaskEps);
+}
+
+}  // namespace
+
+torch::Tensor PositionsFromRot6d(const torch::Tensor& rot6d,
+                                 const torch::Tensor& mean_pose,
+                                 bool reference_kinematics) {
+  const int64_t b = rot6d.size(0), t = rot6d.size(1);
+  const std::vector<int> parents(kMuglParents, kMuglParents + kMuglNumJoints);
+  // Both people at once: (B, T, 2, 24) frames of joints.
+  torch::Tensor rotmats =
+      Rot6dToRotmatTorch(rot6d.reshape({b * t * 2, kJoints, 6}));
+  torch::Tensor rest = mean_pose.reshape({b, 1, 2, kJoints, 3})
+                           .expand({b, t, 2, kJoints, 3})
+                           .reshape({b * t * 2, kJoints, 3});
+  torch::Tensor positions = reference_kinematics
+                                ? ForwardKinematicsTorch(rotmats, rest, parents)
+                                : FastForwardKinematics(rotmats, rest, parents);
+  return positions.reshape({b, t, 144});
+}
+
+torch::Tensor LogNormal(const torch::Tensor& z, const torch::Tensor& mean,
+                        const torch::Tensor& var) {
+  const double constant = -0.5 * z.size(-1) * std::log(2.0 * M_PI);
+  return constant - 0.5 * var.log().sum(-1) -
+         0.5 * ((z - mean).pow(2) / var).sum(-1);
+}
+
+torch::Tensor MixtureKlDirect(const torch::Tensor& z, const torch::Tensor& mean,
+                              const torch::Tensor& var,
+                              const torch::Tensor& prior_means,
+                              const torch::Tensor& prior_vars) {
+  torch::Tensor log_p =
+      torch::logsumexp(LogNormal(z.unsqueeze(1), prior_means.unsqueeze(0),
+                                 prior_vars.unsqueeze(0)),
+                       1) -
+      std::log(static_cast<double>(prior_means.size(0)));
+  return (LogNormal(z, mean, var) - log_p).mean();
+}
+
+torch::Tensor MixtureKl(const torch::Tensor& z, const torch::Tensor& mean,
+                        const torch::Tensor& var,
+                        const torch::Tensor& prior_means,
+                        const torch::Tensor& prior_vars) {
+  torch::Tensor log_q = LogNormal(z, mean, var);  // (B)
+  // log N(z; m_k, v_k) for every sample and component, (B, K), expanded as
+  // sum(z^2 / v_k) - 2 sum(z m_k / v_k) + sum(m_k^2 / v_k) so that it is
+  // three small matrix products; in double, since the three sums cancel.
+  const torch::Tensor zd = z.to(torch::kFloat64);
+  const torch::Tensor inv = prior_vars.to(torch::kFloat64).reciprocal();
+  const torch::Tensor md = prior_means.to(torch::kFloat64);
+  const double constant = -0.5 * z.size(-1) * std::log(2.0 * M_PI);
+  torch::Tensor quadratic = torch::mm(zd * zd, inv.t()) -
+                            2.0 * torch::mm(zd, (md * inv).t()) +
+                            (md * md * inv).sum(1).unsqueeze(0);
+  torch::Tensor log_components =
+      constant + 0.5 * inv.log().sum(1).unsqueeze(0) - 0.5 * quadratic;
+  torch::Tensor log_p = torch::logsumexp(log_components, 1) -
+                        std::log(static_cast<double>(prior_means.size(0)));
+  return (log_q - log_p.to(z.scalar_type())).mean();
+}
+
+LossTerms MuglLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
+                   const torch::Tensor& seq, const torch::Tensor& kl,
+                   const LossTargets& targets, const LossWeights& w,
+                   double kl_weight) {
+  const int64_t b = rot6d.size(0), t = rot6d.size(1);
+  LossTerms out;
+  const torch::Tensor& mask = targets.mask;
+  torch::Tensor positions =
+      PositionsFromRot6d(rot6d, targets.mean_pose, w.reference_kinematics);
+  torch::Tensor error3d = positions - targets.positions;
+  out.l3d = MaskedMean(error3d.slice(2, 0, 72), mask.slice(2, 0, 72)) +
+            MaskedMean(error3d.slice(2, 72, 144), mask.slice(2, 72, 144));
+
+  // Each position-mask entry covers two 6-D numbers, in order.
+  torch::Tensor mask6 =
+      mask.unsqueeze(3).expand({b, t, 144, 2}).reshape({b, t, 288});
+  torch::Tensor error6 = (rot6d - targets.rot6d).abs();
+  out.l6d = (error6 * mask6).sum() / (mask6.sum() + kMaskEps);
+
+  std::vector<int64_t> legs;
+  for (int p = 0; p < 2; ++p) {
+    for (int j : w.leg_joints) legs.push_back(p * kJoints + j);
+  }
+  torch::Tensor leg_index = torch::tensor(legs, torch::kInt64);
+  torch::Tensor leg_error =
+      (error6 * mask6).view({b, t, 48, 6}).index_select(2, leg_index);
+  torch::Tensor leg_mask = mask6.view({b, t, 48, 6}).index_select(2, leg_index);
+  torch::Tensor per_sample =
+      leg_error.sum({1, 2, 3}) / (leg_mask.sum({1, 2, 3}) + kMaskEps);
+  torch::Tensor is_leg = torch::zeros({b}, rot6d.options());
+  {
+    auto labels = targets.labels.accessor<int64_t, 1>();
+    auto flag = is_leg.accessor<float, 1>();
+    for (int64_t i = 0; i < b; ++i) {
+      for (int c : w.leg_classes) {
+        if (labels[i] == c) flag[i] = 1.0f;
+      }
+    }
+  }
+  out.leg = (per_sample * is_leg).mean();
+
+  out.root = MaskedMean(root - targets.root, mask.slice(2, 0, 6));
+  out.seq = (seq - targets.seq).abs().mean();
+  out.kl = kl;
+  out.total = w.local * (out.l3d + w.rot6d * out.l6d + w.leg * out.leg) +
+              kl_weight * kl + w.root * out.root + w.seq * out.seq;
+  return out;
+}
+
+}  // namespace mugl

@@ -1,0 +1,71 @@
+// Every choice of a training run, with the published recipe's values as
+// defaults (ARCHITECTURE.md, "Training recipe"; the published trainer's
+// pose.py and utils/util.py), and its JSON form for provenance and resume.
+// Plain value type; any code may use it; no LibTorch.
+#ifndef MUGL_TRAIN_TRAIN_OPTIONS_H_
+#define MUGL_TRAIN_TRAIN_OPTIONS_H_
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+namespace mugl {
+
+struct TrainOptions {
+  // Inputs and outputs.
+  std::string data_path;        // HDF5 training file (dataset.h)
+  std::string out_dir = ".";    // checkpoints and train.jsonl go here
+  std::string init_checkpoint;  // fine-tune from these weights; empty:
+                                // from scratch
+  std::string manifest_from;    // manifest (classes, skeleton, viewpoints)
+                                // from this checkpoint; default: the init
+                                // checkpoint's, else a synthetic one with
+                                // the data's first rest pose
+  std::string resume;           // a checkpoint written by a run, with its
+                                // .state sidecar: continue that run exactly
+  std::string model_version = "mugl-trained";  // prefix; "-e<E>-s<S>" added
+
+  // Reproducibility and resources.
+  uint64_t seed = 0;
+  int threads = 2;
+
+  // The published recipe.
+  int epochs = 200;
+  int batch_size = 100;
+  double lr = 0.015;
+  double weight_decay = 0.001;
+  double beta1 = 0.9, beta2 = 0.999, adam_eps = 1e-8;
+  int lr_decay_after = 20;  // StepLR stepped after each epoch e > this
+  int lr_step = 10;
+  double lr_gamma = 0.5;
+  double kl_start = 0.0, kl_stop = 0.1;  // cyclical KL weight, per epoch
+  int kl_cycles = 8;
+  double kl_ratio = 0.6;
+  double w_local = 10.0, w_6d = 10.0, w_leg = 30.0, w_root = 1.0, w_seq = 2.0;
+  std::vector<int> leg_classes = {56, 57, 58, 59, 98, 99, 101};
+  std::vector<int> leg_joints = {1, 2, 4, 5, 7, 8, 10, 11};
+  std::string balance = "oversample";  // or "none"
+  // z_pre of a from-scratch run is standard normal times this (the
+  // published Model's 1 / sqrt(K * Z)).
+  double z_pre_scale = 0.0048656184010095185;
+
+  // Mechanics.
+  std::string forward = "fast";  // "fast" (train_forward.h) or "modules"
+  int save_every = 10;           // epochs between checkpoints (0: only the
+                                 // end)
+  int64_t max_steps = -1;        // stop (and save) after this many steps of
+                                 // this invocation; -1: no limit
+};
+
+nlohmann::json TrainOptionsToJson(const TrainOptions& options);
+// Reads TrainOptionsToJson's form; missing keys keep their defaults.
+absl::StatusOr<TrainOptions> TrainOptionsFromJson(const nlohmann::json& json);
+// InvalidArgument naming the first bad field.
+absl::Status ValidateTrainOptions(const TrainOptions& options);
+
+}  // namespace mugl
+
+#endif  // MUGL_TRAIN_TRAIN_OPTIONS_H_

@@ -1,0 +1,518 @@
+#include "train/trainer.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <sys/stat.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "model/checkpoint.h"
+#include "model/mugl_net.h"
+#include "model/random_checkpoint.h"
+#include "model/torch_guard.h"
+#include "motion/sha256.h"
+#include "motion/status_macros.h"
+#include "train/dataset.h"
+#include "train/loss.h"
+#include "train/train_adam.h"
+#include "train/train_forward.h"
+#include "train/train_sampler.h"
+#include "train/train_schedule.h"
+
+extern "C" void openblas_set_num_threads(int num_threads);
+
+namespace mugl {
+namespace {
+
+constexpr int kT = DatasetDims::kFrames;
+constexpr int64_t kPrecomputeChunk = 256;
+
+using Clock = std::chrono::steady_clock;
+
+std::string NowUtc() {
+  std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+// SplitMix64 of (seed, counter): the noise of one step.
+uint64_t MixSeed(uint64_t seed, uint64_t counter) {
+  uint64_t x = seed + 0x9e3779b97f4a7c15ull * (counter + 1);
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+nlohmann::json LossJson(const LossValues& v) {
+  return {{"loss", v.total}, {"l3d", v.l3d},   {"l6d", v.l6d}, {"leg", v.leg},
+          {"kl", v.kl},      {"root", v.root}, {"seq", v.seq}};
+}
+
+LossValues LossFromJson(const nlohmann::json& j) {
+  LossValues v;
+  v.total = j.value("loss", 0.0);
+  v.l3d = j.value("l3d", 0.0);
+  v.l6d = j.value("l6d", 0.0);
+  v.leg = j.value("leg", 0.0);
+  v.kl = j.value("kl", 0.0);
+  v.root = j.value("root", 0.0);
+  v.seq = j.value("seq", 0.0);
+  return v;
+}
+
+void AddScaled(const LossValues& v, double scale, LossValues* sum) {
+  sum->total += v.total * scale;
+  sum->l3d += v.l3d * scale;
+  sum->l6d += v.l6d * scale;
+  sum->leg += v.leg * scale;
+  sum->kl += v.kl * scale;
+  sum->root += v.root * scale;
+  sum->seq += v.seq * scale;
+}
+
+absl::Status EnsureDir(const std::string& path) {
+  struct stat info;
+  if (stat(path.c_str(), &info) == 0) {
+    if (S_ISDIR(info.st_mode)) return absl::OkStatus();
+    return absl::InvalidArgumentError(
+        absl::StrCat("--out-dir ", path, " is not a directory"));
+  }
+  if (mkdir(path.c_str(), 0755) != 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("cannot create --out-dir ", path));
+  }
+  return absl::OkStatus();
+}
+
+torch::Tensor FromVector(std::vector<float>& v, std::vector<int64_t> shape) {
+  return torch::from_blob(v.data(), shape, torch::kFloat32);
+}
+
+}  // namespace
+
+std::string TrainStatePath(const std::string& checkpoint_path) {
+  return checkpoint_path + ".state";
+}
+
+struct Trainer::Impl {
+  TrainOptions options;
+  MotionDataset data;
+  std::string data_sha256;
+  std::vector<float> root_target;  // N x 64 x 6
+  std::vector<float> positions;    // N x 64 x 144
+  torch::Tensor t_rot6d, t_mask, t_labels, t_root, t_seq, t_mean_pose,
+      t_positions;
+  Manifest manifest;
+  MuglNet net;
+  std::unique_ptr<AdamOptimizer> adam;
+  LossWeights weights;
+  nlohmann::json init_info = nlohmann::json::object();
+
+  // The run's position: the next step to take.
+  int epoch = 0;
+  int64_t step = 0;
+  int64_t global_step = 0;
+  LossValues sums;  // this epoch so far, weighted by batch size
+  int64_t samples_in_epoch = 0;
+
+  absl::Status PrepareData();
+  absl::Status Initialise();
+  absl::Status RestoreFrom(const std::string& path);
+  absl::StatusOr<std::string> Save(const std::string& name);
+  LossValues TrainStep(const std::vector<int64_t>& order, int64_t begin,
+                       int64_t count, double lr, double kl_weight);
+  std::string VersionString() const {
+    return absl::StrCat(options.model_version, "-e", epoch, "-s", global_step);
+  }
+};
+
+Trainer::Trainer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Trainer::~Trainer() = default;
+const TrainOptions& Trainer::options() const { return impl_->options; }
+int64_t Trainer::data_size() const { return impl_->data.size; }
+
+absl::Status Trainer::Impl::PrepareData() {
+  MUGL_ASSIGN_OR_RETURN(data, ReadMotionDataset(options.data_path));
+  if (data.size < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(options.data_path, ": no samples"));
+  }
+  MUGL_ASSIGN_OR_RETURN(data_sha256, Sha256FileHex(options.data_path));
+  const int64_t n = data.size;
+  // The encoder's and the loss's root targets: person 1's root, and person
+  // 2's displacement from it.
+  root_target.resize(static_cast<size_t>(n) * kT * 6);
+  for (size_t i = 0; i < root_target.size() / 6; ++i) {
+    const float* r = data.root.data() + i * 6;
+    float* out = root_target.data() + i * 6;
+    for (int a = 0; a < 3; ++a) {
+      out[a] = r[a];
+      out[3 + a] = r[3 + a] - r[a];
+    }
+  }
+  positions.resize(static_cast<size_t>(n) * kT * 144);
+  std::vector<int64_t> labels(data.labels.begin(), data.labels.end());
+  return RunTorchGuarded("preparing the training data", [&]() {
+    t_rot6d = FromVector(data.rot6d, {n, kT, 288});
+    t_mask = FromVector(data.mask, {n, kT, 144});
+    t_root = FromVector(root_target, {n, kT, 6});
+    t_seq = FromVector(data.seq, {n, kT, 1});
+    t_mean_pose = FromVector(data.mean_pose, {n, 144});
+    t_positions = FromVector(positions, {n, kT, 144});
+    t_labels = torch::tensor(labels, torch::kInt64);
+    // The 3-D targets are fixed: forward kinematics of the data, once.
+    torch::NoGradGuard no_grad;
+    for (int64_t b = 0; b < n; b += kPrecomputeChunk) {
+      const int64_t e = std::min(n, b + kPrecomputeChunk);
+      t_positions.slice(0, b, e).copy_(PositionsFromRot6d(
+          t_rot6d.slice(0, b, e), t_mean_pose.slice(0, b, e)));
+    }
+    return absl::OkStatus();
+  });
+}
+
+absl::Status Trainer::Impl::Initialise() {
+  // The manifest of the checkpoints this run writes.
+  if (!options.manifest_from.empty()) {
+    MUGL_ASSIGN_OR_RETURN(Checkpoint source,
+                          ReadCheckpoint(options.manifest_from));
+    manifest = source.manifest;
+  }
+  if (!options.init_checkpoint.empty()) {
+    MUGL_ASSIGN_OR_RETURN(Checkpoint init,
+                          ReadCheckpoint(options.init_checkpoint));
+    if (options.manifest_from.empty()) manifest = init.manifest;
+    MUGL_RETURN_IF_ERROR(net->LoadStateDict(init.weights));
+    init_info = {{"init", "checkpoint"},
+                 {"init_checkpoint", options.init_checkpoint},
+                 {"init_checkpoint_sha256", ContentChecksum(init)},
+                 {"init_model_version", init.manifest.model_version}};
+  } else {
+    if (options.manifest_from.empty()) {
+      manifest = SyntheticManifest(options.model_version);
+      manifest.rest_pose.assign(data.mean_pose.begin(),
+                                data.mean_pose.begin() + 72);
+    }
+    MUGL_ASSIGN_OR_RETURN(Checkpoint random,
+                          MakeRandomCheckpoint(manifest, options.seed));
+    MUGL_RETURN_IF_ERROR(net->LoadStateDict(random.weights));
+    MUGL_RETURN_IF_ERROR(RunTorchGuarded("scaling z_pre", [&]() {
+      torch::NoGradGuard no_grad;
+      net->z_pre.mul_(options.z_pre_scale);
+      return absl::OkStatus();
+    }));
+    init_info = {{"init", "random"}, {"init_seed", options.seed}};
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::Impl::RestoreFrom(const std::string& path) {
+  MUGL_ASSIGN_OR_RETURN(Checkpoint main, ReadCheckpoint(path));
+  MUGL_ASSIGN_OR_RETURN(Checkpoint state, ReadCheckpoint(TrainStatePath(path)));
+  const nlohmann::json& details = state.manifest.provenance.details;
+  if (!details.contains("trainer_state")) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(TrainStatePath(path), ": not a training state file"));
+  }
+  const nlohmann::json& s = details["trainer_state"];
+  if (s.value("checkpoint_sha256", "") != ContentChecksum(main)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        TrainStatePath(path), " belongs to another checkpoint than ", path));
+  }
+  if (s.value("data_sha256", "") != data_sha256) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--resume: ", options.data_path,
+                     " is not the data file the run was trained on"));
+  }
+  manifest = main.manifest;
+  MUGL_RETURN_IF_ERROR(net->LoadStateDict(main.weights));
+  MUGL_RETURN_IF_ERROR(adam->ImportState(state.weights));
+  epoch = s.at("epoch").get<int>();
+  step = s.at("step").get<int64_t>();
+  global_step = s.at("global_step").get<int64_t>();
+  sums = LossFromJson(s.at("sums"));
+  samples_in_epoch = s.at("samples_in_epoch").get<int64_t>();
+  if (s.contains("init_info")) init_info = s["init_info"];
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::string> Trainer::Impl::Save(const std::string& name) {
+  const std::string path = absl::StrCat(options.out_dir, "/", name);
+  Checkpoint c;
+  c.manifest = manifest;
+  c.manifest.model_version = VersionString();
+  Provenance& p = c.manifest.provenance;
+  p.kind = "trained";
+  p.source_file = options.data_path;
+  p.source_sha256 = data_sha256;
+  p.created_utc = NowUtc();
+  p.details = {{"options", TrainOptionsToJson(options)},
+               {"epoch", epoch},
+               {"step", step},
+               {"global_step", global_step},
+               {"data_samples", data.size},
+               {"threads", options.threads}};
+  p.details.update(init_info);
+  MUGL_RETURN_IF_ERROR(RunTorchGuarded("exporting the weights", [&]() {
+    c.weights = net->ExportStateDict();
+    return absl::OkStatus();
+  }));
+  MUGL_RETURN_IF_ERROR(WriteCheckpoint(path, c));
+
+  Checkpoint state;
+  state.manifest = c.manifest;
+  state.manifest.provenance.details["trainer_state"] = {
+      {"checkpoint_sha256", ContentChecksum(c)},
+      {"data_sha256", data_sha256},
+      {"epoch", epoch},
+      {"step", step},
+      {"global_step", global_step},
+      {"sums", LossJson(sums)},
+      {"samples_in_epoch", samples_in_epoch},
+      {"init_info", init_info},
+      {"options", TrainOptionsToJson(options)}};
+  MUGL_RETURN_IF_ERROR(RunTorchGuarded("exporting the optimizer state", [&]() {
+    state.weights = adam->ExportState();
+    return absl::OkStatus();
+  }));
+  MUGL_RETURN_IF_ERROR(WriteCheckpoint(TrainStatePath(path), state));
+  return path;
+}
+
+LossValues Trainer::Impl::TrainStep(const std::vector<int64_t>& order,
+                                    int64_t begin, int64_t count, double lr,
+                                    double kl_weight) {
+  torch::Tensor index =
+      torch::from_blob(const_cast<int64_t*>(order.data() + begin), {count},
+                       torch::kInt64)
+          .clone();
+  LossTargets t;
+  t.rot6d = t_rot6d.index_select(0, index);
+  t.mask = t_mask.index_select(0, index);
+  t.labels = t_labels.index_select(0, index);
+  t.root = t_root.index_select(0, index);
+  t.seq = t_seq.index_select(0, index);
+  t.mean_pose = t_mean_pose.index_select(0, index);
+  t.positions = t_positions.index_select(0, index);
+  torch::Tensor y =
+      torch::one_hot(t.labels, NetDims::kClasses).to(torch::kFloat32);
+  // The viewpoint input: person 1's root rotation in the first frame.
+  torch::Tensor v = t.rot6d.select(1, 0).slice(1, 0, 6).contiguous();
+
+  const bool fast = options.forward == "fast";
+  EncoderOutput enc = fast ? FastEncode(*net, t.rot6d, y, v, t.root, t.seq)
+                           : net->Encode(t.rot6d, y, v, t.root, t.seq);
+  at::Generator generator = at::make_generator<at::CPUGeneratorImpl>(
+      MixSeed(options.seed, static_cast<uint64_t>(global_step)));
+  torch::Tensor noise =
+      torch::randn(enc.mean.sizes(), generator, torch::kFloat32);
+  torch::Tensor z = enc.mean + enc.variance.sqrt() * noise;
+  torch::Tensor kl = MixtureKl(z, enc.mean, enc.variance, net->PriorMeans(),
+                               net->PriorVariances());
+  DecoderOutput dec = fast ? FastDecode(*net, z, y, v) : net->Decode(z, y, v);
+  LossTerms terms =
+      MuglLoss(dec.rot6d, dec.root, dec.seq, kl, t, weights, kl_weight);
+  adam->ZeroGrad();
+  terms.total.backward();
+  adam->Step(lr);
+  LossValues v_out;
+  v_out.total = terms.total.item<double>();
+  v_out.l3d = terms.l3d.item<double>();
+  v_out.l6d = terms.l6d.item<double>();
+  v_out.leg = terms.leg.item<double>();
+  v_out.kl = terms.kl.item<double>();
+  v_out.root = terms.root.item<double>();
+  v_out.seq = terms.seq.item<double>();
+  return v_out;
+}
+
+absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(
+    const TrainOptions& options) {
+  MUGL_RETURN_IF_ERROR(ValidateTrainOptions(options));
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  at::set_num_threads(options.threads);
+  openblas_set_num_threads(options.threads);
+  MUGL_RETURN_IF_ERROR(EnsureDir(options.out_dir));
+  MUGL_RETURN_IF_ERROR(impl->PrepareData());
+  impl->weights.local = options.w_local;
+  impl->weights.rot6d = options.w_6d;
+  impl->weights.leg = options.w_leg;
+  impl->weights.root = options.w_root;
+  impl->weights.seq = options.w_seq;
+  impl->weights.leg_classes = options.leg_classes;
+  impl->weights.leg_joints = options.leg_joints;
+  if (options.resume.empty()) MUGL_RETURN_IF_ERROR(impl->Initialise());
+  MUGL_RETURN_IF_ERROR(RunTorchGuarded("setting up the optimizer", [&]() {
+    impl->net->train();
+    std::vector<std::pair<std::string, torch::Tensor>> params;
+    for (auto& item : impl->net->named_parameters(/*recurse=*/true)) {
+      if (item.value().requires_grad()) {
+        params.emplace_back(item.key(), item.value());
+      }
+    }
+    AdamConfig config;
+    config.beta1 = options.beta1;
+    config.beta2 = options.beta2;
+    config.eps = options.adam_eps;
+    config.weight_decay = options.weight_decay;
+    impl->adam = std::make_unique<AdamOptimizer>(std::move(params), config);
+    return absl::OkStatus();
+  }));
+  if (!options.resume.empty()) {
+    MUGL_RETURN_IF_ERROR(impl->RestoreFrom(options.resume));
+  }
+  return std::unique_ptr<Trainer>(new Trainer(std::move(impl)));
+}
+
+absl::StatusOr<TrainSummary> Trainer::Run(
+    const std::atomic<bool>* stop,
+    const std::function<void(const StepReport&)>& on_step) {
+  Impl& m = *impl_;
+  const TrainOptions& o = m.options;
+  const Balance balance =
+      o.balance == "none" ? Balance::kNone : Balance::kOversample;
+  KlSchedule kl_schedule{o.kl_start, o.kl_stop, o.kl_cycles, o.kl_ratio};
+  LrSchedule lr_schedule{o.lr, o.lr_decay_after, o.lr_step, o.lr_gamma};
+  const std::string log_path = absl::StrCat(o.out_dir, "/train.jsonl");
+  std::ofstream log(log_path, std::ios::app);
+  if (!log) {
+    return absl::InternalError(absl::StrCat("cannot open ", log_path));
+  }
+  TrainSummary summary;
+  const Clock::time_point started = Clock::now();
+  Clock::time_point epoch_started = started;
+  int64_t steps_this_run = 0, samples_this_run = 0;
+
+  auto stopped = [&]() -> absl::StatusOr<TrainSummary> {
+    MUGL_ASSIGN_OR_RETURN(
+        summary.last_checkpoint,
+        m.Save(absl::StrFormat("stopped-e%04d-s%06d.mugl", m.epoch, m.step)));
+    summary.stopped_early = true;
+    summary.epochs_done = m.epoch;
+    summary.global_step = m.global_step;
+    return summary;
+  };
+
+  while (m.epoch < o.epochs) {
+    const std::vector<int64_t> order =
+        EpochOrder(m.data.labels, balance, o.seed, m.epoch);
+    const int64_t total = static_cast<int64_t>(order.size());
+    const int64_t steps = (total + o.batch_size - 1) / o.batch_size;
+    const std::vector<double> kl_weights =
+        CyclicalKlWeights(static_cast<int>(steps), kl_schedule);
+    const double lr = LearningRate(m.epoch, lr_schedule);
+    while (m.step < steps) {
+      if ((stop != nullptr && stop->load()) ||
+          (o.max_steps >= 0 && steps_this_run >= o.max_steps)) {
+        summary.samples_per_second =
+            samples_this_run /
+            std::max(
+                1e-9,
+                std::chrono::duration<double>(Clock::now() - started).count());
+        return stopped();
+      }
+      const int64_t begin = m.step * o.batch_size;
+      const int64_t count = std::min<int64_t>(o.batch_size, total - begin);
+      MUGL_ASSIGN_OR_RETURN(
+          LossValues values,
+          RunTorchGuarded("training step", [&]() -> absl::StatusOr<LossValues> {
+            return m.TrainStep(order, begin, count, lr, kl_weights[m.step]);
+          }));
+      if (!std::isfinite(values.total)) {
+        return absl::InternalError(
+            absl::StrCat("the loss is not finite at epoch ", m.epoch, " step ",
+                         m.step, " (try a lower --lr)"));
+      }
+      AddScaled(values, static_cast<double>(count), &m.sums);
+      m.samples_in_epoch += count;
+      ++m.step;
+      ++m.global_step;
+      ++steps_this_run;
+      samples_this_run += count;
+      if (on_step) {
+        const double elapsed =
+            std::chrono::duration<double>(Clock::now() - started).count();
+        StepReport r;
+        r.epoch = m.epoch;
+        r.epochs = o.epochs;
+        r.step = m.step;
+        r.steps_per_epoch = steps;
+        r.global_step = m.global_step;
+        r.lr = lr;
+        r.kl_weight = kl_weights[m.step - 1];
+        r.loss = values;
+        r.samples_per_second = samples_this_run / std::max(1e-9, elapsed);
+        const int64_t remaining =
+            (steps - m.step) +
+            static_cast<int64_t>(o.epochs - m.epoch - 1) * steps;
+        r.eta_seconds = elapsed / steps_this_run * remaining;
+        on_step(r);
+      }
+    }
+    // The epoch is done: its means, one log line, maybe a checkpoint.
+    const double n =
+        static_cast<double>(std::max<int64_t>(1, m.samples_in_epoch));
+    LossValues mean;
+    AddScaled(m.sums, 1.0 / n, &mean);
+    const double seconds =
+        std::chrono::duration<double>(Clock::now() - epoch_started).count();
+    nlohmann::json line = LossJson(mean);
+    line["epoch"] = m.epoch;
+    line["epochs"] = o.epochs;
+    line["steps"] = steps;
+    line["global_step"] = m.global_step;
+    line["samples"] = m.samples_in_epoch;
+    line["lr"] = lr;
+    line["seconds"] = seconds;
+    line["samples_per_second"] = m.samples_in_epoch / std::max(1e-9, seconds);
+    log << line.dump() << "\n";
+    log.flush();
+    summary.last_epoch = mean;
+    ++m.epoch;
+    m.step = 0;
+    m.sums = LossValues();
+    m.samples_in_epoch = 0;
+    epoch_started = Clock::now();
+    if (m.epoch < o.epochs && o.save_every > 0 && m.epoch % o.save_every == 0) {
+      MUGL_ASSIGN_OR_RETURN(
+          summary.last_checkpoint,
+          m.Save(absl::StrFormat("epoch-%04d.mugl", m.epoch)));
+    }
+  }
+  MUGL_ASSIGN_OR_RETURN(summary.last_checkpoint, m.Save("final.mugl"));
+  summary.epochs_done = m.epoch;
+  summary.global_step = m.global_step;
+  summary.samples_per_second =
+      samples_this_run /
+      std::max(1e-9,
+               std::chrono::duration<double>(Clock::now() - started).count());
+  return summary;
+}
+
+absl::StatusOr<TrainOptions> ReadResumeOptions(const std::string& checkpoint) {
+  MUGL_ASSIGN_OR_RETURN(Checkpoint state,
+                        ReadCheckpoint(TrainStatePath(checkpoint)));
+  const nlohmann::json& details = state.manifest.provenance.details;
+  if (!details.contains("trainer_state") ||
+      !details["trainer_state"].contains("options")) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(TrainStatePath(checkpoint), ": no training state"));
+  }
+  MUGL_ASSIGN_OR_RETURN(
+      TrainOptions options,
+      TrainOptionsFromJson(details["trainer_state"]["options"]));
+  options.resume = checkpoint;
+  options.max_steps = -1;
+  return options;
+}
+
+}  // namespace mugl
