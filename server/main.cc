@@ -1,7 +1,7 @@
 // mugl-server: flags and signals over MuglServer (server/server.h).
 //
-//   mugl-server --checkpoint=/models/mugl-official-199.mugl \
-//       --address=0.0.0.0:50051 --admin_address=127.0.0.1:50052 \
+//   mugl-server --checkpoint=/models/mugl-official-199.mugl
+//       --address=0.0.0.0:50051 --admin_address=127.0.0.1:50052
 //       --admin_token_file=/run/secrets/mugl-admin --metrics_port=9464
 //
 // SIGTERM or SIGINT starts a graceful shutdown (health NOT_SERVING, new calls

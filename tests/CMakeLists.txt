@@ -30,6 +30,10 @@ mugl_add_test(motion/upsample_test mugl_motion)
 
 # model/: the network, the generator, checkpoints.
 mugl_add_test(model/checkpoint_test mugl_model)
+# Its allocation counter replaces operator new/delete with malloc/free, a
+# pairing GCC's -Wmismatched-new-delete cannot see through.
+target_compile_options(checkpoint_test PRIVATE
+                       $<$<CXX_COMPILER_ID:GNU>:-Wno-mismatched-new-delete>)
 mugl_add_test(model/counter_rng_test mugl_model)
 mugl_add_test(model/fast_decoder_test mugl_model)
 mugl_add_test(model/generator_test mugl_model)

@@ -4,7 +4,7 @@
 // optional SVG charts (MMD per class, and a training run's loss curve).
 //
 //   mugl-eval --checkpoint runs/a/final.mugl --data d.heldout.h5
-//   mugl-eval --checkpoint A --checkpoint B --name published --name trained \
+//   mugl-eval --checkpoint A --checkpoint B --name published --name trained
 //       --data d.heldout.h5 --json --svg-mmd mmd.svg
 //   mugl-eval --loss-log runs/a/train.jsonl --svg-loss loss.svg
 #include <fstream>

@@ -3,10 +3,10 @@
 // exporters as mugl-client (JSON, NPY, BVH, HTML). For scripting and for
 // checking the port.
 //
-//   mugl-sample --checkpoint weights/mugl-official-199.mugl \
+//   mugl-sample --checkpoint weights/mugl-official-199.mugl
 //       --class hugging --count 4 --seed 7 --format json --out out/
 //   mugl-sample --checkpoint C --latents z.npy --class 3 --format npy --out o/
-//   mugl-sample --checkpoint C --dataset data.h5 --per-class 50 --seed 1 \
+//   mugl-sample --checkpoint C --dataset data.h5 --per-class 50 --seed 1
 //       --held-out-fraction 0.2     # writes data.train.h5, data.heldout.h5
 #include <iostream>
 #include <string>

@@ -3,7 +3,7 @@
 //
 //   mugl-train --data data.train.h5 --out-dir runs/a --threads 2 --seed 1
 //   mugl-train --resume runs/a/stopped-e0003-s000120.mugl   # continue
-//   mugl-train --data d.h5 --init-checkpoint weights/mugl-official-199.mugl \
+//   mugl-train --data d.h5 --init-checkpoint weights/mugl-official-199.mugl
 //       --epochs 5 --out-dir runs/finetune
 //
 // Ctrl-C saves a checkpoint (with its .state sidecar) and exits; a second

@@ -1,6 +1,6 @@
 // mugl-client: the command-line client of mugl-server.
 //
-//   mugl-client generate --class hugging --count 4 --seed 7 \
+//   mugl-client generate --class hugging --count 4 --seed 7
 //       --format bvh --out out/
 //   mugl-client actions | info | health
 //   mugl-client load-checkpoint /models/new.mugl --token-file /run/secret

@@ -391,7 +391,9 @@ TEST_F(SchedulerTest, FlowControlledJobsAreGeneratedAWindowAhead) {
       scheduler.Consumed(*id, have - consumed);
       consumed = have;
     }
-    if (consumed < 20) ASSERT_TRUE(sink->WaitFor(consumed + 1));
+    if (consumed < 20) {
+      ASSERT_TRUE(sink->WaitFor(consumed + 1));
+    }
   }
   const std::vector<Motion> expected = Expected(spec);
   const std::vector<Motion> got = sink->motions();
