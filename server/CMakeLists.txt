@@ -9,6 +9,7 @@ add_library(mugl_server STATIC
   bearer_token.cc            # the admin token, compared in constant time
   call_admission.cc          # admission of Generate calls, the drain
   checkpoint_path_policy.cc  # which paths the admin service may load
+  generate_call_state.cc     # a Generate call's states and legal moves
   generate_reactor.cc        # one streaming Generate call
   health_state.cc            # grpc.health.v1 serving states
   log.cc                     # structured one-line events on stderr
