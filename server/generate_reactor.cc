@@ -36,12 +36,14 @@ GenerateReactor::GenerateReactor(const GenerateDependencies& deps,
     : deps_(deps), context_(context), started_at_(absl::Now()) {}
 
 void GenerateReactor::Refuse(const absl::Status& status) {
+  const grpc::Status refusal = ToGrpcStatus(status);
   {
     absl::MutexLock lock(&mu_);
-    finished_ = true;
-    final_code_ = ToGrpcStatus(status).error_code();
+    // Begin refuses before anything else reaches the call, in kStreaming,
+    // where Refuse is always legal.
+    state_.Refuse(refusal.error_code()).IgnoreError();
   }
-  Finish(ToGrpcStatus(status));
+  Finish(refusal);
 }
 
 void GenerateReactor::Begin(const v1::GenerateRequest& request) {
@@ -75,6 +77,7 @@ void GenerateReactor::Begin(const v1::GenerateRequest& request) {
   job.flow_controlled = true;
   // Hold mu_ across Enqueue so that a delivery racing with it sees job_.
   absl::ReleasableMutexLock lock(&mu_);
+  state_.set_motion_count(request_.count);
   absl::StatusOr<JobId> id = deps_.scheduler->Enqueue(std::move(job));
   if (!id.ok()) {
     lock.Release();
@@ -87,7 +90,7 @@ void GenerateReactor::Begin(const v1::GenerateRequest& request) {
 void GenerateReactor::OnMotions(std::vector<Motion> motions) {
   {
     absl::MutexLock lock(&mu_);
-    if (finished_ || cancelled_) return;
+    if (!state_.AcceptsMotions()) return;  // cancelled or finished
     for (Motion& motion : motions) ready_.push_back(std::move(motion));
   }
   Pump();
@@ -96,8 +99,7 @@ void GenerateReactor::OnMotions(std::vector<Motion> motions) {
 void GenerateReactor::OnGenerationFailed(const absl::Status& status) {
   {
     absl::MutexLock lock(&mu_);
-    if (finished_ || cancelled_ || failure_.has_value()) return;
-    failure_ = status;
+    if (!state_.RecordFailure(status).ok()) return;
     job_.reset();  // the scheduler has forgotten it
   }
   Pump();
@@ -106,11 +108,10 @@ void GenerateReactor::OnGenerationFailed(const absl::Status& status) {
 void GenerateReactor::OnStalled(const absl::Status& status) {
   {
     absl::MutexLock lock(&mu_);
-    if (finished_ || cancelled_) return;
-    stalled_ = true;
-    cancelled_ = true;
-    cancelling_ = true;
-    final_code_ = ToGrpcStatus(status).error_code();
+    // Refused once the call is cancelled or finished.
+    if (!state_.StartCancelling(ToGrpcStatus(status).error_code()).ok()) {
+      return;
+    }
     job_.reset();  // the scheduler has forgotten it
     ready_.clear();
   }
@@ -119,61 +120,52 @@ void GenerateReactor::OnStalled(const absl::Status& status) {
   context_->TryCancel();
   {
     absl::MutexLock lock(&mu_);
-    cancelling_ = false;
+    // Only this returns from kCancelling(Writing), so it is always legal.
+    state_.TryCancelReturned().IgnoreError();
   }
   Pump();
 }
 
 void GenerateReactor::Pump() {
   absl::ReleasableMutexLock lock(&mu_);
-  if (write_in_flight_ || finished_ || cancelling_) return;
-  if (cancelled_) {
-    finished_ = true;
-    if (final_code_ == grpc::StatusCode::OK) {
-      final_code_ = grpc::StatusCode::CANCELLED;
+  const GenerateCallState::Step step = state_.NextStep(!ready_.empty());
+  switch (step.action) {
+    case GenerateCallState::Step::Action::kWait:
+      return;
+    case GenerateCallState::Step::Action::kFinish:
+      lock.Release();
+      Finish(step.status);
+      return;
+    case GenerateCallState::Step::Action::kWrite: {
+      Motion motion = std::move(ready_.front());
+      ready_.pop_front();
+      // After the last motion job_ stays: OnDone tells the scheduler the
+      // call is over.
+      lock.Release();
+      Write(motion, step);
+      return;
     }
-    const grpc::Status status(final_code_, "the call was cancelled");
-    lock.Release();
-    Finish(status);
-    return;
   }
-  if (!ready_.empty()) {
-    Motion motion = std::move(ready_.front());
-    ready_.pop_front();
-    const bool first = sent_ == 0;
-    const bool last = ++sent_ == request_.count;
-    write_in_flight_ = true;
-    if (last) {
-      finished_ = true;
-      final_code_ = grpc::StatusCode::OK;
-      // job_ stays: OnDone tells the scheduler the call is over.
-    }
-    lock.Release();
-    MotionToProto(motion, *model_, request_.viewpoint, request_.options,
-                  &message_);
-    if (first && deps_.metrics != nullptr) {
-      deps_.metrics->RecordTimeToFirstMotion(absl::Now() - started_at_);
-    }
-    // gRPC serializes message_ in StartWrite and is done with it before
-    // OnWriteDone or OnDone, after which the next Pump rewrites it or the
-    // reactor is freed: an ordering TSan cannot see (tsan_annotations.h).
-    MUGL_TSAN_RELEASE(&message_);
-    MUGL_TSAN_IGNORE_READS_BEGIN();
-    if (last) {
-      StartWriteAndFinish(&message_, grpc::WriteOptions(), grpc::Status::OK);
-    } else {
-      StartWrite(&message_);
-    }
-    MUGL_TSAN_IGNORE_READS_END();
-    return;
+}
+
+void GenerateReactor::Write(const Motion& motion,
+                            const GenerateCallState::Step& step) {
+  MotionToProto(motion, *model_, request_.viewpoint, request_.options,
+                &message_);
+  if (step.first_motion && deps_.metrics != nullptr) {
+    deps_.metrics->RecordTimeToFirstMotion(absl::Now() - started_at_);
   }
-  if (failure_.has_value()) {
-    const grpc::Status status = ToGrpcStatus(*failure_);
-    finished_ = true;
-    final_code_ = status.error_code();
-    lock.Release();
-    Finish(status);
+  // gRPC serializes message_ in StartWrite and is done with it before
+  // OnWriteDone or OnDone, after which the next Pump rewrites it or the
+  // reactor is freed: an ordering TSan cannot see (tsan_annotations.h).
+  MUGL_TSAN_RELEASE(&message_);
+  MUGL_TSAN_IGNORE_READS_BEGIN();
+  if (step.last_motion) {
+    StartWriteAndFinish(&message_, grpc::WriteOptions(), step.status);
+  } else {
+    StartWrite(&message_);
   }
+  MUGL_TSAN_IGNORE_READS_END();
 }
 
 void GenerateReactor::OnWriteDone(bool ok) {
@@ -181,9 +173,10 @@ void GenerateReactor::OnWriteDone(bool ok) {
   std::optional<JobId> consumed;
   {
     absl::MutexLock lock(&mu_);
-    write_in_flight_ = false;
-    // A failed write means the stream is gone (client cancelled or left).
-    if (!ok) cancelled_ = true;
+    // A failed write means the stream is gone (client cancelled or left):
+    // kCancelled. Refused (nothing changes) only with no write in flight,
+    // which gRPC never reports: StartWriteAndFinish ends in OnDone alone.
+    state_.WriteDone(ok).IgnoreError();
     if (ok) consumed = job_;
   }
   if (consumed.has_value()) deps_.scheduler->Consumed(*consumed, 1);
@@ -204,12 +197,11 @@ void GenerateReactor::CancelWork() {
 void GenerateReactor::OnCancel() {
   {
     absl::MutexLock lock(&mu_);
-    cancelled_ = true;
-    if (!finished_ && !stalled_) {
-      final_code_ = absl::Now() >= DeadlineOf(*context_)
-                        ? grpc::StatusCode::DEADLINE_EXCEEDED
-                        : grpc::StatusCode::CANCELLED;
-    }
+    // Recorded unless the call already has its code (finished, or stalled:
+    // RESOURCE_EXHAUSTED).
+    state_.ClientCancelled(absl::Now() >= DeadlineOf(*context_)
+                               ? grpc::StatusCode::DEADLINE_EXCEEDED
+                               : grpc::StatusCode::CANCELLED);
   }
   CancelWork();
   {
@@ -227,7 +219,7 @@ void GenerateReactor::OnDone() {
   grpc::StatusCode code;
   {
     absl::MutexLock lock(&mu_);
-    code = final_code_;
+    code = state_.final_code();
   }
   if (admitted_) deps_.admission->Release();
   if (deps_.metrics != nullptr) {
@@ -235,7 +227,7 @@ void GenerateReactor::OnDone() {
                                  GrpcCodeName(code), absl::Now() - started_at_);
   }
   // The scheduler may still hold a reference until its running batch is
-  // delivered; the reactor is inert by now (finished_).
+  // delivered; the reactor is inert by now (kFinished).
   std::shared_ptr<GenerateReactor> self = std::move(self_);
 }
 

@@ -7,6 +7,23 @@
 // consumed with the scheduler, which generates at most a window ahead of the
 // client and drops the call if the client stops reading (OnStalled).
 //
+// Where the call is lives in one GenerateCallState (generate_call_state.h has
+// the states and every legal move). In short:
+//
+//   kStreaming <-> kWriting   one write in flight; OnWriteDone pumps the next
+//       |                     motion
+//       +--> kFinished        the last motion (StartWriteAndFinish), or a
+//                             failure once the delivered motions are written
+//   OnCancel, failed write:   -> kCancelled, or kCancelledWriting until the
+//                             write in flight is done; then Finish
+//   OnStalled:                -> kCancelling(Writing) while TryCancel runs
+//                             (Finish waits), then as OnCancel; the call
+//                             ends RESOURCE_EXHAUSTED
+//
+// Every event (a gRPC reaction or a scheduler delivery) updates the state
+// under mu_ and then calls Pump, which asks the state for the next step
+// (write a motion, finish with a status, or wait) and takes it outside mu_.
+//
 // Who may call it: the motion service creates one per call (Start) and hands
 // it to gRPC. Thread-safe: gRPC callbacks and the scheduler's deliveries may
 // arrive on different threads; the state they share is behind mu_. The object
@@ -28,6 +45,7 @@
 #include "absl/time/time.h"
 #include "mugl/v1/motion.pb.h"
 #include "server/call_admission.h"
+#include "server/generate_call_state.h"
 #include "server/loaded_model.h"
 #include "server/metrics.h"
 #include "server/model_registry.h"
@@ -77,8 +95,11 @@ class GenerateReactor final
   void Begin(const v1::GenerateRequest& request);
   // Finishes at once with `status` (before anything was queued).
   void Refuse(const absl::Status& status);
-  // Starts the next write, or the final Finish, if nothing is in flight.
+  // Takes the state's next step: the next write, the final Finish, or
+  // nothing (something is in flight).
   void Pump();
+  // Converts and starts writing `motion` (StartWriteAndFinish for the last).
+  void Write(const Motion& motion, const GenerateCallState::Step& step);
   void CancelWork();
 
   const GenerateDependencies deps_;
@@ -94,19 +115,13 @@ class GenerateReactor final
   absl::Mutex mu_;
   std::optional<JobId> job_ ABSL_GUARDED_BY(mu_);
   std::deque<Motion> ready_ ABSL_GUARDED_BY(mu_);  // delivered, not yet sent
-  int sent_ ABSL_GUARDED_BY(mu_) = 0;
-  bool write_in_flight_ ABSL_GUARDED_BY(mu_) = false;
-  bool finished_ ABSL_GUARDED_BY(mu_) = false;  // Finish (or WriteAndFinish)
-  bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
-  bool stalled_ ABSL_GUARDED_BY(mu_) = false;
-  // OnStalled is calling TryCancel: Finish (and so OnDone, after which the
-  // context is gone) must wait until it returns.
-  bool cancelling_ ABSL_GUARDED_BY(mu_) = false;
-  std::optional<absl::Status> failure_ ABSL_GUARDED_BY(mu_);
-  grpc::StatusCode final_code_ ABSL_GUARDED_BY(mu_) = grpc::StatusCode::OK;
+  // Streaming, writing, cancelling (TryCancel running: Finish, and so
+  // OnDone, after which the context is gone, must wait), cancelled or
+  // finished; the final code and a pending failure.
+  GenerateCallState state_ ABSL_GUARDED_BY(mu_);
 
   // The message being written; touched only by the one writer at a time
-  // (write_in_flight_ passes it from Pump to OnWriteDone).
+  // (a writing state passes it from Pump to OnWriteDone).
   v1::Motion message_;
 };
 
