@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "server/server.h"
 #include "tests/client/cli/client_test_support.h"
 
@@ -163,6 +165,68 @@ TEST_F(MuglClientTest, UnknownClassSuggestsTheClosestAndExits3) {
   EXPECT_TRUE(ListFiles(*dir_ + "/none").empty());
 }
 
+TEST_F(MuglClientTest, PrintsEachPathWrittenInOrderAndNothingElse) {
+  const std::string out = *dir_ + "/in-order";
+  CommandResult result = Client({"generate", "--class", "class_003", "--count",
+                                 "3", "--seed", "7", "--out", out});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_EQ(result.err, "");
+  const std::vector<std::string> names = ListFiles(out);
+  ASSERT_EQ(names.size(), 3u);
+  std::string expected;
+  for (const std::string& name : names) {
+    absl::StrAppend(&expected, out, "/", name, "\n");
+  }
+  EXPECT_EQ(result.out, expected);
+}
+
+TEST_F(MuglClientTest, PickedSeedIsTheOneInTheFileNames) {
+  const std::string out = *dir_ + "/picked-named";
+  CommandResult result = Client({"generate", "--class", "0", "--out", out});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const std::string prefix = "mugl-client: the server picked seed ";
+  ASSERT_EQ(result.err.rfind(prefix, 0), 0u) << result.err;
+  const std::string seed = result.err.substr(
+      prefix.size(), result.err.find(' ', prefix.size()) - prefix.size());
+  EXPECT_EQ(result.err, absl::StrCat(prefix, seed, " (pass --seed ", seed,
+                                     " to repeat)\n"));
+  const std::vector<std::string> names = ListFiles(out);
+  ASSERT_EQ(names.size(), 1u);
+  EXPECT_NE(names[0].find(absl::StrCat("_seed", seed, "_")), std::string::npos)
+      << names[0];
+}
+
+TEST_F(MuglClientTest, UnknownClassSaysWhatEachSideKnowsOnTwoLines) {
+  CommandResult result =
+      Client({"generate", "--class", " clas_003 ", "--out", *dir_ + "/none"});
+  EXPECT_EQ(result.exit_code, 3);
+  EXPECT_EQ(result.out, "");
+  const std::vector<std::string> lines = absl::StrSplit(result.err, '\n');
+  ASSERT_EQ(lines.size(), 3u) << result.err;  // two lines, then ""
+  EXPECT_TRUE(absl::StartsWith(
+      lines[0],
+      "mugl-client: --class: no class is called \"clas_003\"; did you mean "
+      "\"class_003\""))
+      << lines[0];
+  EXPECT_TRUE(absl::EndsWith(lines[0], " (mugl-client actions lists them all)"))
+      << lines[0];
+  EXPECT_TRUE(
+      absl::StartsWith(lines[1], "mugl-client: the server says: class_name"))
+      << lines[1];
+  EXPECT_EQ(lines[2], "");
+}
+
+TEST_F(MuglClientTest, UnknownClassIdSaysItIsOutOfRangeThenWhatTheServerSays) {
+  CommandResult result =
+      Client({"generate", "--class", "120", "--out", *dir_ + "/none"});
+  EXPECT_EQ(result.exit_code, 3);
+  EXPECT_EQ(result.out, "");
+  EXPECT_EQ(result.err.rfind("mugl-client: --class", 0), 0u) << result.err;
+  EXPECT_NE(result.err.find("\nmugl-client: the server says: "),
+            std::string::npos)
+      << result.err;
+}
+
 TEST_F(MuglClientTest, BadRequestsExit3) {
   CommandResult id = Client({"generate", "--class", "120", "--out", *dir_});
   EXPECT_EQ(id.exit_code, 3) << id.err;
@@ -190,6 +254,69 @@ TEST_F(MuglClientTest, UsageErrorsExit2) {
   CommandResult help = Client({"--help"});
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.out.find("Exit codes"), std::string::npos);
+}
+
+TEST_F(MuglClientTest, CountOutOfRangeIsAUsageError) {
+  for (const char* count : {"0", "-1", "1048577"}) {
+    CommandResult result = Client({"generate", "--class", "1", "--count", count,
+                                   "--out", *dir_ + "/none"});
+    EXPECT_EQ(result.exit_code, 2) << count << ": " << result.err;
+    EXPECT_EQ(result.out, "") << count;
+  }
+  EXPECT_TRUE(ListFiles(*dir_ + "/none").empty());
+}
+
+TEST_F(MuglClientTest, EmptyClassIsAUsageError) {
+  CommandResult result = Client({"generate", "--class", "", "--out", *dir_});
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_EQ(result.err, "mugl-client: --class: give a class id or name\n");
+  EXPECT_EQ(result.out, "");
+}
+
+TEST_F(MuglClientTest, UsageErrorsAreFoundBeforeTheServerIsAsked) {
+  // Nothing listens there: a usage error must not depend on the server.
+  const std::string nowhere = absl::StrCat("127.0.0.1:", UnusedPort());
+  CommandResult bvh =
+      Client({"generate", "--class", "1", "--format", "bvh", "--no-rotations"},
+             nowhere);
+  EXPECT_EQ(bvh.exit_code, 2);
+  EXPECT_EQ(bvh.err,
+            "mugl-client: --no-rotations: BVH files are made of rotations; "
+            "leave it out with --format bvh\n");
+  CommandResult ca = Client({"--ca-cert", *dir_ + "/no-such-ca.pem", "generate",
+                             "--class", "1", "--out", *dir_},
+                            nowhere);
+  EXPECT_EQ(ca.exit_code, 2) << ca.err;
+  EXPECT_EQ(ca.err.rfind("mugl-client: ", 0), 0u) << ca.err;
+  EXPECT_EQ(ca.err.find("cannot reach"), std::string::npos) << ca.err;
+}
+
+TEST_F(MuglClientTest, UnwritableOutputExits1AndPrintsNoPath) {
+  const std::string file = *dir_ + "/a-file";
+  {
+    FILE* f = fopen(file.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    fclose(f);
+  }
+  CommandResult result = Client(
+      {"generate", "--class", "1", "--seed", "3", "--out", file + "/sub"});
+  EXPECT_EQ(result.exit_code, 1) << result.err;
+  EXPECT_EQ(result.err.rfind("mugl-client: cannot write the files: ", 0), 0u)
+      << result.err;
+  EXPECT_EQ(result.out, "");
+}
+
+TEST_F(MuglClientTest, ServerDownExits4AndPrintsOneLine) {
+  const std::string nowhere = absl::StrCat("127.0.0.1:", UnusedPort());
+  CommandResult generate =
+      Client({"generate", "--class", "1", "--out", *dir_ + "/none"}, nowhere);
+  EXPECT_EQ(generate.exit_code, 4);
+  EXPECT_EQ(generate.out, "");
+  EXPECT_EQ(
+      generate.err.rfind("mugl-client: cannot reach a server at " + nowhere, 0),
+      0u)
+      << generate.err;
+  EXPECT_EQ(generate.err.find('\n'), generate.err.size() - 1) << generate.err;
 }
 
 TEST_F(MuglClientTest, ServerDownExits4) {
