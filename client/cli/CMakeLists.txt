@@ -43,6 +43,7 @@ target_link_libraries(mugl_client_grpc PUBLIC gRPC::grpc++ absl::status
 
 add_library(mugl_client_cli STATIC
   admin_commands.cc     # load-checkpoint
+  command_failure.cc    # a command's failure as a Status with its exit code
   generate_command.cc   # generate
   info_commands.cc      # actions, info, health
   model_info_text.cc    # human-readable ModelInfo and class lists
