@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -10,21 +11,49 @@
 #include <utility>
 #include <vector>
 
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "client/cli/command_failure.h"
 #include "client/cli/exit_code.h"
 #include "client/cli/motion_conversion.h"
 #include "client/cli/progress_bar.h"
+#include "client/export/export_context.h"
 #include "client/export/export_format.h"
 #include "client/export/exporter.h"
 #include "motion/class_lookup.h"
+#include "motion/motion.h"
+#include "motion/status_macros.h"
 #include "mugl/v1/motion.grpc.pb.h"
 
 namespace mugl::client {
 namespace {
 
 constexpr int kSuggestions = 3;
+
+// The generation service of one server, and how to call it.
+struct GenerateSession {
+  std::string target;
+  std::unique_ptr<v1::MotionGenerator::Stub> stub;
+  CallOptions call;  // without the admin token
+};
+
+// The request for the motions, with what the client knows about its class.
+struct ResolvedRequest {
+  v1::GenerateRequest request;
+  // Set when `--class` names none of the model's classes: why, in plain
+  // words. The request then carries the class as given, so the server has
+  // the last word; if it refuses too, both are said.
+  std::optional<std::string> unknown_class;
+};
+
+// The motions of one Generate call, in index order, all from one model.
+struct StreamedMotions {
+  std::vector<Motion> motions;
+  std::string model_version;
+};
 
 bool AllDigits(absl::string_view text) {
   return !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
@@ -48,67 +77,64 @@ std::string UnknownClassMessage(const ClassLookup& classes,
   return message;
 }
 
-int Fail(std::ostream& err, ExitCode code, absl::string_view message) {
-  err << "mugl-client: " << message << "\n";
-  return code;
-}
-
-int FailCall(std::ostream& err, absl::string_view call,
-             absl::string_view target, const grpc::Status& status) {
-  return Fail(err, ExitCodeFor(status.error_code()),
-              DescribeFailure(call, target, status));
-}
-
-}  // namespace
-
-int RunGenerate(const ClientOptions& client, const GenerateOptions& options,
-                std::ostream& out, std::ostream& err) {
+// 1. The options the server cannot check: the export format it gives.
+absl::StatusOr<ExportFormat> ValidateOptions(const GenerateOptions& options) {
   absl::StatusOr<ExportFormat> format = ParseExportFormat(options.format);
   if (!format.ok()) {
-    return Fail(err, kExitUsage,
-                absl::StrCat("--format: ", format.status().message()));
+    return UsageFailure(absl::StrCat("--format: ", format.status().message()));
   }
   if (*format == ExportFormat::kBvh && options.no_rotations) {
-    return Fail(err, kExitUsage,
-                "--no-rotations: BVH files are made of rotations; leave it "
-                "out with --format bvh");
+    return UsageFailure(
+        "--no-rotations: BVH files are made of rotations; leave it out with "
+        "--format bvh");
   }
   if (options.class_text.empty()) {
-    return Fail(err, kExitUsage, "--class: give a class id or name");
+    return UsageFailure("--class: give a class id or name");
   }
+  return *format;
+}
+
+// 2. The channel to the generation service (it connects on the first call).
+absl::StatusOr<GenerateSession> Connect(const ClientOptions& client) {
   absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
       MakeChannel(client.main);
-  if (!channel.ok()) {
-    return Fail(err, kExitUsage, channel.status().message());
-  }
-  const std::string& target = client.main.target;
-  auto stub = v1::MotionGenerator::NewStub(*channel);
-  CallOptions call = client.call;
-  call.token.clear();  // the admin token is for the admin service only
+  if (!channel.ok()) return UsageFailure(channel.status().message());
+  GenerateSession session;
+  session.target = client.main.target;
+  session.stub = v1::MotionGenerator::NewStub(*channel);
+  session.call = client.call;
+  session.call.token.clear();  // the admin token is for the admin service only
+  return session;
+}
 
-  // 1. The model: classes and skeleton.
+// The model being served: its classes and skeleton.
+absl::StatusOr<v1::ModelInfo> FetchModelInfo(const GenerateSession& session) {
+  grpc::ClientContext context;
+  ConfigureContext(session.call, &context);
   v1::ModelInfo info;
-  {
-    grpc::ClientContext context;
-    ConfigureContext(call, &context);
-    grpc::Status status =
-        stub->GetModelInfo(&context, v1::GetModelInfoRequest(), &info);
-    if (!status.ok()) return FailCall(err, "GetModelInfo", target, status);
-  }
+  grpc::Status status =
+      session.stub->GetModelInfo(&context, v1::GetModelInfoRequest(), &info);
+  if (!status.ok()) return CallFailure("GetModelInfo", session.target, status);
+  return info;
+}
+
+// 3. The request, its class resolved against the model's classes.
+ResolvedRequest ResolveRequest(const GenerateOptions& options,
+                               const v1::ModelInfo& info) {
   std::vector<std::string> names;
   for (const v1::Action& action : info.actions())
     names.push_back(action.name());
-  ClassLookup classes(std::move(names));
+  const ClassLookup classes(std::move(names));
 
-  v1::GenerateRequest request;
+  ResolvedRequest resolved;
+  v1::GenerateRequest& request = resolved.request;
   const std::string class_text(absl::StripAsciiWhitespace(options.class_text));
   absl::StatusOr<int> class_id = classes.Resolve(class_text, "--class");
-  std::optional<std::string> local_refusal;
   if (class_id.ok()) {
     request.set_class_id(*class_id);
   } else {
-    // Say what we know, then let the server have the last word.
-    local_refusal = UnknownClassMessage(classes, class_text, class_id.status());
+    resolved.unknown_class =
+        UnknownClassMessage(classes, class_text, class_id.status());
     if (AllDigits(class_text) && class_text.size() < 10) {
       request.set_class_id(std::stoi(class_text));
     } else {
@@ -122,104 +148,175 @@ int RunGenerate(const ClientOptions& client, const GenerateOptions& options,
                                             : v1::COORDINATE_FRAME_CAMERA);
   request.set_upsample(options.upsample);
   request.set_include_rotations(!options.no_rotations);
+  return resolved;
+}
 
-  // 2. The motions.
-  std::vector<Motion> motions;
-  std::string motions_version;
+// Why `message` cannot follow the `received` motions of one call, or OK.
+absl::Status CheckNextMotion(const v1::Motion& message,
+                             const StreamedMotions& received,
+                             const absl::StatusOr<Motion>& motion) {
+  if (!motion.ok()) return motion.status();
+  if (message.index() != static_cast<int64_t>(received.motions.size())) {
+    return absl::DataLossError(
+        absl::StrCat("motion ", message.index(), " arrived where ",
+                     received.motions.size(), " was due"));
+  }
+  if (!received.motions.empty() &&
+      message.model_version() != received.model_version) {
+    return absl::DataLossError("the motions of one call came from two models");
+  }
+  return absl::OkStatus();
+}
+
+// The failed Generate call, after `received` motions, in plain words.
+absl::Status GenerateFailure(const GenerateSession& session,
+                             const ResolvedRequest& resolved, int received,
+                             const grpc::Status& status) {
+  const auto code = static_cast<absl::StatusCode>(status.error_code());
+  if (resolved.unknown_class.has_value()) {
+    return absl::Status(
+        code, absl::StrCat(*resolved.unknown_class, "\n", kMessagePrefix,
+                           "the server says: ", status.error_message()));
+  }
+  std::string what = DescribeFailure("Generate", session.target, status);
+  if (received > 0) {
+    absl::StrAppend(&what, " (after ", received, " of ",
+                    resolved.request.count(), " motions; nothing was written)");
+  }
+  return absl::Status(code, what);
+}
+
+// 4. The motions, streamed, with a progress bar on a terminal when
+// `progress`. All or nothing: a call that ends early is a failure.
+absl::StatusOr<StreamedMotions> StreamMotions(const GenerateSession& session,
+                                              const ResolvedRequest& resolved,
+                                              bool progress) {
+  const int count = resolved.request.count();
+  StreamedMotions received;
+  absl::Status unusable;
   grpc::Status status;
   {
     grpc::ClientContext context;
-    ConfigureContext(call, &context);
-    ProgressBar bar(stderr, options.progress && isatty(STDERR_FILENO) != 0,
-                    options.count, "motions");
+    ConfigureContext(session.call, &context);
+    ProgressBar bar(stderr, progress && isatty(STDERR_FILENO) != 0, count,
+                    "motions");
     std::unique_ptr<grpc::ClientReader<v1::Motion>> reader =
-        stub->Generate(&context, request);
+        session.stub->Generate(&context, resolved.request);
     v1::Motion message;
-    std::optional<std::string> bad_message;
     while (reader->Read(&message)) {
       absl::StatusOr<Motion> motion = MotionFromProto(message);
-      if (!motion.ok()) {
-        bad_message = std::string(motion.status().message());
-      } else if (message.index() != static_cast<int64_t>(motions.size())) {
-        bad_message =
-            absl::StrCat("motion ", message.index(), " arrived where ",
-                         motions.size(), " was due");
-      } else if (!motions.empty() &&
-                 message.model_version() != motions_version) {
-        bad_message = "the motions of one call came from two models";
-      }
-      if (bad_message.has_value()) {
+      unusable = CheckNextMotion(message, received, motion);
+      if (!unusable.ok()) {
         context.TryCancel();
         break;
       }
-      motions_version = message.model_version();
-      motions.push_back(*std::move(motion));
-      bar.Update(static_cast<int>(motions.size()));
+      received.model_version = message.model_version();
+      received.motions.push_back(*std::move(motion));
+      bar.Update(static_cast<int>(received.motions.size()));
     }
     status = reader->Finish();
     bar.Finish();
-    if (bad_message.has_value()) {
-      return Fail(err, kExitOther,
-                  absl::StrCat("the server sent a motion this client cannot "
-                               "use: ",
-                               *bad_message));
-    }
   }
+  if (!unusable.ok()) {
+    return WithExitCode(
+        absl::Status(unusable.code(),
+                     absl::StrCat("the server sent a motion this client "
+                                  "cannot use: ",
+                                  unusable.message())),
+        kExitOther);
+  }
+  const int received_count = static_cast<int>(received.motions.size());
   if (!status.ok()) {
-    if (local_refusal.has_value()) {
-      err << "mugl-client: " << *local_refusal << "\n";
-      err << "mugl-client: the server says: " << status.error_message() << "\n";
-      return ExitCodeFor(status.error_code());
-    }
-    std::string what = DescribeFailure("Generate", target, status);
-    if (!motions.empty()) {
-      absl::StrAppend(&what, " (after ", motions.size(), " of ", options.count,
-                      " motions; nothing was written)");
-    }
-    return Fail(err, ExitCodeFor(status.error_code()), what);
+    return GenerateFailure(session, resolved, received_count, status);
   }
-  if (static_cast<int>(motions.size()) != options.count) {
-    return Fail(
-        err, kExitOther,
-        absl::StrCat("the server ended the call after ", motions.size(), " of ",
-                     options.count, " motions; nothing was written"));
+  if (received_count != count) {
+    return WithExitCode(absl::DataLossError(absl::StrCat(
+                            "the server ended the call after ", received_count,
+                            " of ", count, " motions; nothing was written")),
+                        kExitOther);
   }
+  return received;
+}
 
-  // 3. The files. A checkpoint swapped in between the two calls gives
-  // motions of another model: describe that one instead.
-  if (motions_version != info.model_version()) {
-    grpc::ClientContext context;
-    ConfigureContext(call, &context);
-    v1::ModelInfo again;
-    grpc::Status again_status =
-        stub->GetModelInfo(&context, v1::GetModelInfoRequest(), &again);
-    if (!again_status.ok()) {
-      return FailCall(err, "GetModelInfo", target, again_status);
-    }
-    if (again.model_version() != motions_version) {
-      return Fail(err, kExitOther,
-                  "the server changed models during the call; try again");
-    }
-    info = std::move(again);
+// The description of the model that made the motions: `info`, or, when a
+// checkpoint was swapped in between the two calls, the server's new one.
+absl::StatusOr<v1::ModelInfo> ModelInfoOfMotions(
+    const GenerateSession& session, v1::ModelInfo info,
+    const std::string& motions_version) {
+  if (motions_version == info.model_version()) return info;
+  MUGL_ASSIGN_OR_RETURN(v1::ModelInfo again, FetchModelInfo(session));
+  if (again.model_version() != motions_version) {
+    return WithExitCode(
+        absl::AbortedError(
+            "the server changed models during the call; try again"),
+        kExitOther);
   }
-  absl::StatusOr<ExportContext> context = ExportContextFromModelInfo(info);
+  return again;
+}
+
+// 5. What the exporters need to know about the model that made the motions.
+absl::StatusOr<ExportContext> ExportContextOfMotions(
+    const GenerateSession& session, v1::ModelInfo info,
+    const std::string& motions_version) {
+  MUGL_ASSIGN_OR_RETURN(
+      const v1::ModelInfo model,
+      ModelInfoOfMotions(session, std::move(info), motions_version));
+  absl::StatusOr<ExportContext> context = ExportContextFromModelInfo(model);
   if (!context.ok()) {
-    return Fail(err, kExitOther,
-                absl::StrCat("the server's description of its model is "
-                             "unusable: ",
-                             context.status().message()));
+    return WithExitCode(
+        absl::Status(context.status().code(),
+                     absl::StrCat("the server's description of its model is "
+                                  "unusable: ",
+                                  context.status().message())),
+        kExitOther);
   }
-  if (options.seed == 0) {
-    err << "mugl-client: the server picked seed " << motions.front().seed
-        << " (pass --seed " << motions.front().seed << " to repeat)\n";
-  }
+  return context;
+}
+
+// The files of `motions` in `out_dir`; the paths written, in order.
+absl::StatusOr<std::vector<std::string>> WriteFiles(
+    const std::vector<Motion>& motions, ExportFormat format,
+    const std::string& out_dir, const ExportContext& context) {
   absl::StatusOr<std::vector<std::string>> written =
-      ExportMotions(motions, *format, options.out_dir, *context);
+      ExportMotions(motions, format, out_dir, context);
   if (!written.ok()) {
-    return Fail(
-        err, kExitOther,
-        absl::StrCat("cannot write the files: ", written.status().message()));
+    return WithExitCode(absl::Status(written.status().code(),
+                                     absl::StrCat("cannot write the files: ",
+                                                  written.status().message())),
+                        kExitOther);
   }
+  return written;
+}
+
+// validate -> connect -> resolve the class -> stream -> export. Says on
+// `err` which seed the server picked, if it did.
+absl::StatusOr<std::vector<std::string>> GenerateFiles(
+    const ClientOptions& client, const GenerateOptions& options,
+    std::ostream& err) {
+  MUGL_ASSIGN_OR_RETURN(const ExportFormat format, ValidateOptions(options));
+  MUGL_ASSIGN_OR_RETURN(const GenerateSession session, Connect(client));
+  MUGL_ASSIGN_OR_RETURN(v1::ModelInfo info, FetchModelInfo(session));
+  const ResolvedRequest resolved = ResolveRequest(options, info);
+  MUGL_ASSIGN_OR_RETURN(const StreamedMotions streamed,
+                        StreamMotions(session, resolved, options.progress));
+  MUGL_ASSIGN_OR_RETURN(
+      const ExportContext context,
+      ExportContextOfMotions(session, std::move(info), streamed.model_version));
+  if (options.seed == 0) {
+    const uint64_t seed = streamed.motions.front().seed;
+    err << kMessagePrefix << "the server picked seed " << seed
+        << " (pass --seed " << seed << " to repeat)\n";
+  }
+  return WriteFiles(streamed.motions, format, options.out_dir, context);
+}
+
+}  // namespace
+
+int RunGenerate(const ClientOptions& client, const GenerateOptions& options,
+                std::ostream& out, std::ostream& err) {
+  absl::StatusOr<std::vector<std::string>> written =
+      GenerateFiles(client, options, err);
+  if (!written.ok()) return ReportFailure(err, written.status());
   for (const std::string& path : *written) out << path << "\n";
   return kExitOk;
 }
