@@ -5,25 +5,25 @@
 // It makes no gRPC call: GenerateReactor (generate_reactor.h) reports each
 // event to it and does what NextStep says, outside its lock.
 //
-//   State               Meaning                              Next states
-//   kStreaming          queued; no write in flight           kWriting,
-//   kFinished,
-//                                                            kCancelled,
-//                                                            kCancelling
-//   kWriting            one StartWrite in flight             kStreaming,
-//   kCancelled,
-//                                                            kCancelledWriting,
-//                                                            kCancellingWriting
-//   kCancelling         OnStalled is calling TryCancel:      kCancelled
-//                       Finish must wait until it returns
-//   kCancellingWriting  kCancelling, with a write in flight  kCancelling,
-//                                                            kCancelledWriting
-//   kCancelledWriting   cancelled; Finish waits for the      kCancelled
-//                       write in flight (OnWriteDone)
-//   kCancelled          cancelled; nothing in flight:        kFinished
-//                       the next step is Finish
-//   kFinished           Finish or StartWriteAndFinish        (none)
-//                       issued; the final code is fixed
+//   State               Meaning
+//     -> legal next states
+//   kStreaming          queued; no write in flight
+//     -> kWriting, kFinished, kCancelled, kCancelling
+//   kWriting            one StartWrite in flight
+//     -> kStreaming, kCancelled, kCancelledWriting, kCancellingWriting
+//   kCancelling         OnStalled is calling TryCancel: Finish must wait
+//                       until it returns
+//     -> kCancelled
+//   kCancellingWriting  kCancelling, with a write in flight
+//     -> kCancelling, kCancelledWriting
+//   kCancelledWriting   cancelled; Finish waits for the write in flight
+//                       (OnWriteDone)
+//     -> kCancelled
+//   kCancelled          cancelled; nothing in flight: the next step is Finish
+//     -> kFinished
+//   kFinished           Finish or StartWriteAndFinish issued; the final code
+//                       is fixed
+//     -> (none)
 //
 //   Event                    Moves
 //   NextStep (Pump)          kStreaming -> kWriting (a motion, not the last)
