@@ -209,7 +209,7 @@ int main(int argc, char** argv) {
       absl::Microseconds(absl::GetFlag(FLAGS_max_batch_delay_us));
   options.scheduler.max_queued_motions =
       absl::GetFlag(FLAGS_max_queued_motions);
-  options.scheduler.max_ahead_per_job =
+  options.scheduler.max_motions_ahead_per_call =
       absl::GetFlag(FLAGS_max_motions_ahead_per_call);
   options.scheduler.stall_timeout =
       absl::Seconds(absl::GetFlag(FLAGS_stall_timeout_s));

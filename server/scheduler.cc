@@ -216,7 +216,8 @@ int BatchScheduler::TakeableLocked(const Job& job) const {
   const int remaining = job.spec.count - job.next_index;
   if (!job.spec.flow_controlled) return remaining;
   const int ahead = job.next_index - job.consumed;
-  return std::max(0, std::min(remaining, options_.max_ahead_per_job - ahead));
+  return std::max(
+      0, std::min(remaining, options_.max_motions_ahead_per_call - ahead));
 }
 
 const BatchScheduler::Job* BatchScheduler::FirstTakeableLocked() const {

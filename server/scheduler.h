@@ -8,12 +8,12 @@
 // served.
 //
 // Flow control (jobs with `flow_controlled`): a job's motions are generated
-// at most `max_ahead_per_job` ahead of what its sink has consumed (Consumed),
-// and a job whose sink consumes nothing for `stall_timeout` while motions
-// wait for it is dropped (OnStalled). Every accepted motion counts against
-// `max_queued_motions` until it is consumed (or its job is cancelled or
-// fails), so the memory held for clients that read slowly or not at all is
-// bounded by that limit, whatever the number of calls.
+// at most `max_motions_ahead_per_call` ahead of what its sink has consumed
+// (Consumed), and a job whose sink consumes nothing for `stall_timeout`
+// while motions wait for it is dropped (OnStalled). Every accepted motion
+// counts against `max_queued_motions` until it is consumed (or its job is
+// cancelled or fails), so the memory held for clients that read slowly or
+// not at all is bounded by that limit, whatever the number of calls.
 //
 // Who may call it: the motion service (Enqueue), the Generate reactors
 // (Cancel) and the server (Stop). Thread-safe. MotionSink methods are called
@@ -50,8 +50,9 @@ struct SchedulerOptions {
   // Motions accepted and not yet consumed (queued, in a model call, or
   // generated and waiting for the client); >= 1.
   int max_queued_motions = 4096;
-  // Flow-controlled jobs: motions generated ahead of consumption, >= 1.
-  int max_ahead_per_job = 128;
+  // Flow-controlled jobs (one per Generate call): motions generated ahead of
+  // consumption, >= 1.
+  int max_motions_ahead_per_call = 128;
   // Flow-controlled jobs: a job with motions waiting for its sink and
   // nothing consumed for this long is dropped (OnStalled); > 0.
   absl::Duration stall_timeout = absl::Seconds(30);

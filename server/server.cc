@@ -54,7 +54,7 @@ absl::StatusOr<std::unique_ptr<MuglServer>> MuglServer::Start(
 absl::Status MuglServer::Init() {
   if (options_.scheduler.max_batch_size < 1 ||
       options_.scheduler.max_queued_motions < 1 ||
-      options_.scheduler.max_ahead_per_job < 1 ||
+      options_.scheduler.max_motions_ahead_per_call < 1 ||
       options_.scheduler.stall_timeout <= absl::ZeroDuration() ||
       options_.scheduler.max_batch_delay < absl::ZeroDuration() ||
       options_.limits.max_count < 1 || options_.max_receive_message_bytes < 1) {
@@ -148,7 +148,7 @@ absl::Status MuglServer::Init() {
              absl::ToInt64Microseconds(options_.scheduler.max_batch_delay)},
             {"max_queued_motions", options_.scheduler.max_queued_motions},
             {"max_motions_ahead_per_call",
-             options_.scheduler.max_ahead_per_job},
+             options_.scheduler.max_motions_ahead_per_call},
             {"stall_timeout_s",
              absl::ToDoubleSeconds(options_.scheduler.stall_timeout)},
             {"max_count", options_.limits.max_count}});

@@ -56,7 +56,7 @@ v1::GenerateRequest BigMotions(int count, uint64_t seed) {
 TEST_F(AbuseTest, StreamsThatNeverReadAreBoundedThenDropped) {
   server::ServerOptions options = TestServerOptions(path_);
   options.scheduler.max_queued_motions = 128;
-  options.scheduler.max_ahead_per_job = 4;
+  options.scheduler.max_motions_ahead_per_call = 4;
   options.scheduler.stall_timeout = absl::Seconds(1);
   ASSERT_NO_FATAL_FAILURE(Start(options));
 
@@ -132,7 +132,7 @@ TEST_F(AbuseTest, StreamsThatNeverReadAreBoundedThenDropped) {
 
 TEST_F(AbuseTest, ASlowReaderGetsEverythingAWindowAtATime) {
   server::ServerOptions options = TestServerOptions(path_);
-  options.scheduler.max_ahead_per_job = 3;
+  options.scheduler.max_motions_ahead_per_call = 3;
   options.scheduler.stall_timeout = absl::Seconds(5);
   ASSERT_NO_FATAL_FAILURE(Start(options));
   grpc::ClientContext context;

@@ -364,7 +364,7 @@ TEST_F(SchedulerTest, FlowControlledJobsAreGeneratedAWindowAhead) {
   SchedulerOptions options;
   options.max_batch_size = 64;
   options.max_batch_delay = absl::ZeroDuration();
-  options.max_ahead_per_job = 4;
+  options.max_motions_ahead_per_call = 4;
   ServerMetrics metrics(64);
   BatchScheduler scheduler(options, &metrics);
   auto sink = std::make_shared<RecordingSink>(20);
@@ -409,7 +409,7 @@ TEST_F(SchedulerTest, UnconsumedMotionsCountAgainstTheQueueLimit) {
   SchedulerOptions options;
   options.max_batch_delay = absl::ZeroDuration();
   options.max_queued_motions = 10;
-  options.max_ahead_per_job = 8;
+  options.max_motions_ahead_per_call = 8;
   BatchScheduler scheduler(options, nullptr);
   auto slow = std::make_shared<RecordingSink>(8);
   GenerationJobSpec spec = Job(model_a(), 1, 5, 8, slow);
@@ -440,7 +440,7 @@ TEST_F(SchedulerTest, UnconsumedMotionsCountAgainstTheQueueLimit) {
 TEST_F(SchedulerTest, AStalledJobIsDroppedAndDoesNotHoldUpOthers) {
   SchedulerOptions options;
   options.max_batch_delay = absl::ZeroDuration();
-  options.max_ahead_per_job = 2;
+  options.max_motions_ahead_per_call = 2;
   options.stall_timeout = absl::Seconds(2);
   BatchScheduler scheduler(options, nullptr);
   auto stuck = std::make_shared<RecordingSink>(50);
