@@ -12,6 +12,7 @@ add_library(mugl_server STATIC
   generate_call_state.cc     # a Generate call's states and legal moves
   generate_reactor.cc        # one streaming Generate call
   health_state.cc            # grpc.health.v1 serving states
+  job_queue.cc               # the batcher's jobs and their accounting
   log.cc                     # structured one-line events on stderr
   metrics.cc                 # the Prometheus metrics
   metrics_http_server.cc     # GET /metrics

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <iterator>
 #include <utility>
+#include <variant>
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
@@ -10,39 +12,46 @@
 
 namespace mugl::server {
 
-struct BatchScheduler::Job {
-  JobId id = 0;
-  GenerationJobSpec spec;
-  absl::Time enqueued_at;
-  // Guarded by the scheduler's mu_: the first motion not yet taken into a
-  // batch; motions consumed (delivered, or for flow-controlled jobs
-  // acknowledged by the sink); when the job last made progress (enqueued,
-  // taken into a batch, or consumed).
-  int next_index = 0;
-  int consumed = 0;
-  absl::Time last_progress;
-  // Set by Cancel or a failure; read by the delivery thread before it
-  // delivers motions.
-  std::atomic<bool> cancelled{false};
-};
-
 struct BatchScheduler::Delivery {
-  std::shared_ptr<Job> job;
-  std::vector<Motion> motions;  // delivered if `failure` is OK
-  absl::Status failure;
-  bool stalled = false;  // OnStalled(failure) instead of OnGenerationFailed
+  struct Motions {  // OnMotions, unless the job was cancelled meanwhile
+    std::vector<Motion> motions;
+  };
+  struct Failed {  // OnGenerationFailed
+    absl::Status status;
+  };
+  struct Stalled {  // OnStalled
+    absl::Status status;
+  };
+
+  std::shared_ptr<QueuedJob> job;
+  std::variant<Motions, Failed, Stalled> what;
 };
 
-struct BatchScheduler::Slice {
-  std::shared_ptr<Job> job;
-  int first = 0;
-  int count = 0;
-  bool last = false;  // the job has no motions after these
+struct BatchScheduler::BatcherWork {
+  std::vector<BatchSlice> batch;  // of one model; may be empty
+  // Jobs dropped under the lock, to be told outside it.
+  std::vector<std::shared_ptr<QueuedJob>> expired;  // deadline passed
+  std::vector<std::shared_ptr<QueuedJob>> stalled;  // consumer stalled
+  std::vector<std::shared_ptr<QueuedJob>> refused;  // queued at Stop
+  bool stop = false;
 };
+
+namespace {
+
+JobQueue::Limits JobQueueLimits(const SchedulerOptions& options) {
+  JobQueue::Limits limits;
+  limits.max_batch_size = options.max_batch_size;
+  limits.max_queued_motions = options.max_queued_motions;
+  limits.max_motions_ahead_per_call = options.max_motions_ahead_per_call;
+  limits.stall_timeout = options.stall_timeout;
+  return limits;
+}
+
+}  // namespace
 
 BatchScheduler::BatchScheduler(const SchedulerOptions& options,
                                ServerMetrics* metrics)
-    : options_(options), metrics_(metrics) {
+    : options_(options), metrics_(metrics), jobs_(JobQueueLimits(options)) {
   deliverer_ = std::thread([this] { DeliveryLoop(); });
   batcher_ = std::thread([this] { BatcherLoop(); });
 }
@@ -54,67 +63,36 @@ absl::StatusOr<JobId> BatchScheduler::Enqueue(GenerationJobSpec spec) {
     return absl::InvalidArgumentError(
         "scheduler: a job needs a model, a sink and count >= 1");
   }
-  auto job = std::make_shared<Job>();
-  job->spec = std::move(spec);
-  job->enqueued_at = absl::Now();
-  job->last_progress = job->enqueued_at;
-  const int count = job->spec.count;
+  // Made before the lock, and (if refused) freed after it.
+  auto job = std::make_shared<QueuedJob>(std::move(spec), absl::Now());
   absl::MutexLock lock(&mu_);
   if (stopping_) {
     return absl::UnavailableError("the server is shutting down");
   }
-  if (count > options_.max_queued_motions - outstanding_motions_) {
-    return absl::ResourceExhaustedError(absl::StrCat(
-        "queue full: ", outstanding_motions_,
-        " motions queued or not yet sent, ", count,
-        " more would pass the limit of ", options_.max_queued_motions,
-        "; retry later"));
-  }
-  job->id = next_id_++;
-  const bool was_empty = queue_.empty();
-  queue_.push_back(job);
-  queued_by_id_[job->id] = std::prev(queue_.end());
-  live_[job->id] = job;
-  queued_motions_ += count;
-  outstanding_motions_ += count;
+  const bool was_empty = !jobs_.has_queued_jobs();
+  absl::StatusOr<JobId> id = jobs_.Add(job);
+  if (!id.ok()) return id.status();
   PublishQueuedLocked();
   // The batcher waits for a full batch or the delay of the oldest job it
   // can take from; it only needs waking when either may have changed.
-  if (was_empty || queued_motions_ >= options_.max_batch_size ||
-      FirstTakeableLocked() == job.get()) {
+  if (was_empty || jobs_.queued_motions() >= options_.max_batch_size ||
+      jobs_.OldestTakeable() == job.get()) {
     work_available_.Signal();
   }
-  return job->id;
+  return id;
 }
 
 bool BatchScheduler::Cancel(JobId id) {
   absl::MutexLock lock(&mu_);
-  auto live = live_.find(id);
-  if (live == live_.end()) return false;
-  live->second->cancelled.store(true, std::memory_order_release);
-  ForgetLocked(id);
+  if (!jobs_.Drop(id)) return false;
+  PublishQueuedLocked();
   return true;
 }
 
 void BatchScheduler::Consumed(JobId id, int motions) {
+  const absl::Time now = absl::Now();
   absl::MutexLock lock(&mu_);
-  ConsumedLocked(id, motions);
-}
-
-void BatchScheduler::ConsumedLocked(JobId id, int motions) {
-  auto live = live_.find(id);
-  if (live == live_.end() || motions <= 0) return;
-  Job& job = *live->second;
-  const bool was_blocked = TakeableLocked(job) == 0;
-  motions = std::min(motions, job.next_index - job.consumed);
-  job.consumed += motions;
-  job.last_progress = absl::Now();
-  outstanding_motions_ -= motions;
-  if (job.consumed == job.spec.count) {
-    live_.erase(live);
-  } else if (was_blocked && job.next_index < job.spec.count) {
-    work_available_.Signal();  // its window opened
-  }
+  if (jobs_.Consume(id, motions, now)) work_available_.Signal();
   PublishQueuedLocked();
 }
 
@@ -158,232 +136,134 @@ void BatchScheduler::DeliveryLoop() {
     // delivered.
     std::vector<std::pair<JobId, int>> delivered;
     for (Delivery& delivery : work) {
-      Job& job = *delivery.job;
-      if (delivery.stalled) {
-        job.spec.sink->OnStalled(delivery.failure);
-      } else if (!delivery.failure.ok()) {
-        job.spec.sink->OnGenerationFailed(delivery.failure);
-      } else {
-        const int n = static_cast<int>(delivery.motions.size());
+      QueuedJob& job = *delivery.job;
+      MotionSink& sink = *job.spec.sink;
+      if (auto* motions = std::get_if<Delivery::Motions>(&delivery.what)) {
+        const int n = static_cast<int>(motions->motions.size());
         if (!job.cancelled.load(std::memory_order_acquire)) {
-          job.spec.sink->OnMotions(std::move(delivery.motions));
+          sink.OnMotions(std::move(motions->motions));
         }
         if (!job.spec.flow_controlled) delivered.emplace_back(job.id, n);
+      } else if (auto* failed = std::get_if<Delivery::Failed>(&delivery.what)) {
+        sink.OnGenerationFailed(failed->status);
+      } else {
+        sink.OnStalled(std::get<Delivery::Stalled>(delivery.what).status);
       }
     }
     if (!delivered.empty()) {
+      const absl::Time now = absl::Now();
       absl::MutexLock lock(&mu_);
-      for (const auto& [id, n] : delivered) ConsumedLocked(id, n);
+      for (const auto& [id, n] : delivered) jobs_.Consume(id, n, now);
+      PublishQueuedLocked();
     }
   }
 }
 
 int BatchScheduler::queued_motions() const {
   absl::MutexLock lock(&mu_);
-  return queued_motions_;
+  return jobs_.queued_motions();
 }
 
 int BatchScheduler::outstanding_motions() const {
   absl::MutexLock lock(&mu_);
-  return outstanding_motions_;
-}
-
-void BatchScheduler::ForgetLocked(JobId id) {
-  auto queued = queued_by_id_.find(id);
-  if (queued != queued_by_id_.end()) {
-    const Job& job = **queued->second;
-    queued_motions_ -= job.spec.count - job.next_index;
-    queue_.erase(queued->second);
-    queued_by_id_.erase(queued);
-  }
-  auto live = live_.find(id);
-  if (live != live_.end()) {
-    const Job& job = *live->second;
-    outstanding_motions_ -= job.spec.count - job.consumed;
-    live_.erase(live);
-  }
-  PublishQueuedLocked();
+  return jobs_.outstanding_motions();
 }
 
 void BatchScheduler::PublishQueuedLocked() {
   if (metrics_ != nullptr) {
-    metrics_->SetQueuedMotions(queued_motions_);
-    metrics_->SetOutstandingMotions(outstanding_motions_);
+    metrics_->SetQueuedMotions(jobs_.queued_motions());
+    metrics_->SetOutstandingMotions(jobs_.outstanding_motions());
   }
-}
-
-int BatchScheduler::TakeableLocked(const Job& job) const {
-  const int remaining = job.spec.count - job.next_index;
-  if (!job.spec.flow_controlled) return remaining;
-  const int ahead = job.next_index - job.consumed;
-  return std::max(
-      0, std::min(remaining, options_.max_motions_ahead_per_call - ahead));
-}
-
-const BatchScheduler::Job* BatchScheduler::FirstTakeableLocked() const {
-  for (const std::shared_ptr<Job>& job : queue_) {
-    if (TakeableLocked(*job) > 0) return job.get();
-  }
-  return nullptr;
-}
-
-int BatchScheduler::CountTakeableFor(const LoadedModel* model,
-                                     int limit) const {
-  int count = 0;
-  for (const std::shared_ptr<Job>& job : queue_) {
-    if (job->spec.model.get() != model) continue;
-    count += TakeableLocked(*job);
-    if (count >= limit) break;
-  }
-  return count;
-}
-
-void BatchScheduler::SweepStalledLocked(
-    absl::Time now, std::vector<std::shared_ptr<Job>>* stalled) {
-  std::vector<JobId> ids;
-  for (const auto& [id, job] : live_) {
-    if (job->spec.flow_controlled && job->next_index > job->consumed &&
-        now - job->last_progress >= options_.stall_timeout) {
-      ids.push_back(id);
-      stalled->push_back(job);
-    }
-  }
-  for (JobId id : ids) {
-    live_[id]->cancelled.store(true, std::memory_order_release);
-    ForgetLocked(id);
-  }
-}
-
-void BatchScheduler::TakeBatch(absl::Time now, std::vector<Slice>* batch,
-                               std::vector<std::shared_ptr<Job>>* expired) {
-  const LoadedModel* model = nullptr;
-  int space = options_.max_batch_size;
-  for (auto it = queue_.begin(); it != queue_.end() && space > 0;) {
-    std::shared_ptr<Job> job = *it;
-    ++it;  // `job` may be removed below
-    if (job->spec.deadline <= now) {
-      job->cancelled.store(true, std::memory_order_release);
-      ForgetLocked(job->id);
-      expired->push_back(std::move(job));
-      continue;
-    }
-    const int takeable = TakeableLocked(*job);
-    if (takeable == 0) continue;  // waiting for its client
-    if (model == nullptr) model = job->spec.model.get();
-    if (job->spec.model.get() != model) continue;
-    const int take = std::min(space, takeable);
-    Slice slice{job, job->next_index, take, false};
-    space -= take;
-    job->next_index += take;
-    job->last_progress = now;
-    queued_motions_ -= take;
-    if (job->next_index == job->spec.count) {
-      slice.last = true;
-      queue_.erase(queued_by_id_[job->id]);
-      queued_by_id_.erase(job->id);
-    }
-    batch->push_back(std::move(slice));
-  }
-  PublishQueuedLocked();
 }
 
 void BatchScheduler::BatcherLoop() {
   while (true) {
-    std::vector<Slice> batch;
-    std::vector<std::shared_ptr<Job>> expired;
-    std::vector<std::shared_ptr<Job>> refused;
-    std::vector<std::shared_ptr<Job>> stalled;
-    bool stop = false;
-    {
-      absl::MutexLock lock(&mu_);
-      // Waits for a batch to fire: the oldest takeable job's delay passed
-      // or a full batch of its model is takeable. Wakes at least every
-      // sweep interval, to drop stalled jobs and jobs whose deadline passed
-      // while they waited for their client.
-      const absl::Duration sweep_every =
-          std::min(absl::Seconds(1), options_.stall_timeout / 4);
-      while (true) {
-        if (stopping_) break;
-        const absl::Time now = absl::Now();
-        if (now - last_sweep_ >= sweep_every) {
-          last_sweep_ = now;
-          SweepStalledLocked(now, &stalled);
-          for (auto it = queue_.begin(); it != queue_.end();) {
-            std::shared_ptr<Job> job = *it++;
-            if (job->spec.deadline <= now) {
-              job->cancelled.store(true, std::memory_order_release);
-              ForgetLocked(job->id);
-              expired.push_back(std::move(job));
-            }
-          }
-          if (!stalled.empty() || !expired.empty()) break;
-        }
-        const Job* head = FirstTakeableLocked();
-        if (head == nullptr) {
-          work_available_.WaitWithTimeout(&mu_, sweep_every);
-          continue;
-        }
-        const absl::Time fire = head->enqueued_at + options_.max_batch_delay;
-        if (now >= fire || now >= head->spec.deadline ||
-            CountTakeableFor(head->spec.model.get(), options_.max_batch_size) >=
-                options_.max_batch_size) {
-          TakeBatch(now, &batch, &expired);
-          break;
-        }
-        work_available_.WaitWithDeadline(
-            &mu_, std::min({fire, head->spec.deadline, now + sweep_every}));
-      }
-      if (stopping_) {
-        stop = true;
-        for (std::shared_ptr<Job>& job : queue_) {
-          job->cancelled.store(true, std::memory_order_release);
-          refused.push_back(job);
-        }
-        for (const std::shared_ptr<Job>& job : refused) ForgetLocked(job->id);
-        PublishQueuedLocked();
-      }
-    }
-    std::vector<Delivery> failures;
-    for (std::shared_ptr<Job>& job : expired) {
-      failures.push_back(
-          Delivery{std::move(job),
-                   {},
-                   absl::DeadlineExceededError(
-                       "the deadline passed while the request was queued"),
-                   false});
-    }
-    for (std::shared_ptr<Job>& job : refused) {
-      failures.push_back(
-          Delivery{std::move(job),
-                   {},
-                   absl::UnavailableError("the server is shutting down"),
-                   false});
-    }
-    for (std::shared_ptr<Job>& job : stalled) {
-      LogEvent(LogLevel::kWarning, "slow_client_dropped",
-               {{"job", job->id},
-                {"motions_waiting", job->next_index - job->consumed},
-                {"stall_timeout_s",
-                 absl::ToDoubleSeconds(options_.stall_timeout)}});
-      failures.push_back(Delivery{
-          std::move(job),
-          {},
-          absl::ResourceExhaustedError(absl::StrCat(
-              "the client read no motion for ",
-              absl::FormatDuration(options_.stall_timeout),
-              " while motions waited for it; the call is dropped")),
-          true});
-    }
-    Post(std::move(failures));
-    if (stop) return;
-    if (!batch.empty()) RunBatch(std::move(batch));
+    BatcherWork work = AwaitWork();
+    Post(FailuresOf(work));
+    if (work.stop) return;
+    if (!work.batch.empty()) RunBatch(std::move(work.batch));
   }
 }
 
-void BatchScheduler::RunBatch(std::vector<Slice> batch) {
+BatchScheduler::BatcherWork BatchScheduler::AwaitWork() {
+  BatcherWork work;
+  absl::MutexLock lock(&mu_);
+  // A batch fires when the oldest takeable job's delay or deadline passed,
+  // or a full batch of its model is takeable. Wakes at least every sweep
+  // interval, to drop stalled jobs and jobs whose deadline passed while
+  // they waited for their client.
+  const absl::Duration sweep_every =
+      std::min(absl::Seconds(1), options_.stall_timeout / 4);
+  while (!stopping_) {
+    const absl::Time now = absl::Now();
+    if (now - last_sweep_ >= sweep_every) {
+      last_sweep_ = now;
+      work.stalled = jobs_.DropStalled(now);
+      work.expired = jobs_.DropExpired(now);
+      if (!work.stalled.empty() || !work.expired.empty()) {
+        PublishQueuedLocked();
+        return work;
+      }
+    }
+    const QueuedJob* head = jobs_.OldestTakeable();
+    if (head == nullptr) {
+      work_available_.WaitWithTimeout(&mu_, sweep_every);
+      continue;
+    }
+    const absl::Time fire = head->enqueued_at + options_.max_batch_delay;
+    if (now >= fire || now >= head->spec.deadline ||
+        jobs_.CountTakeableFor(head->spec.model.get(),
+                               options_.max_batch_size) >=
+            options_.max_batch_size) {
+      TakenBatch taken = jobs_.TakeBatch(now);
+      PublishQueuedLocked();
+      work.batch = std::move(taken.slices);
+      work.expired = std::move(taken.expired);
+      return work;
+    }
+    work_available_.WaitWithDeadline(
+        &mu_, std::min({fire, head->spec.deadline, now + sweep_every}));
+  }
+  work.stop = true;
+  work.refused = jobs_.DrainQueued();
+  PublishQueuedLocked();
+  return work;
+}
+
+std::vector<BatchScheduler::Delivery> BatchScheduler::FailuresOf(
+    BatcherWork& work) const {
+  std::vector<Delivery> failures;
+  for (std::shared_ptr<QueuedJob>& job : work.expired) {
+    failures.push_back(
+        Delivery{std::move(job),
+                 Delivery::Failed{absl::DeadlineExceededError(
+                     "the deadline passed while the request was queued")}});
+  }
+  for (std::shared_ptr<QueuedJob>& job : work.refused) {
+    failures.push_back(
+        Delivery{std::move(job), Delivery::Failed{absl::UnavailableError(
+                                     "the server is shutting down")}});
+  }
+  for (std::shared_ptr<QueuedJob>& job : work.stalled) {
+    LogEvent(
+        LogLevel::kWarning, "slow_client_dropped",
+        {{"job", job->id},
+         {"motions_waiting", job->next_index - job->consumed},
+         {"stall_timeout_s", absl::ToDoubleSeconds(options_.stall_timeout)}});
+    failures.push_back(
+        Delivery{std::move(job),
+                 Delivery::Stalled{absl::ResourceExhaustedError(absl::StrCat(
+                     "the client read no motion for ",
+                     absl::FormatDuration(options_.stall_timeout),
+                     " while motions waited for it; the call is dropped"))}});
+  }
+  return failures;
+}
+
+void BatchScheduler::RunBatch(std::vector<BatchSlice> batch) {
   const absl::Time start = absl::Now();
   std::vector<MotionSpec> specs;
-  for (const Slice& slice : batch) {
+  for (const BatchSlice& slice : batch) {
     if (metrics_ != nullptr) {
       metrics_->RecordQueueWait(start - slice.job->enqueued_at, slice.count);
     }
@@ -394,9 +274,10 @@ void BatchScheduler::RunBatch(std::vector<Slice> batch) {
                                  job.options});
     }
   }
-  // Every slice is of the same model (TakeBatch).
-  const Generator& generator = *batch.front().job->spec.model->generator;
-  absl::StatusOr<std::vector<Motion>> motions = generator.Generate(specs);
+  // Every slice is of the same model (JobQueue::TakeBatch).
+  const LoadedModel& model = *batch.front().job->spec.model;
+  absl::StatusOr<std::vector<Motion>> motions =
+      model.generator->Generate(specs);
   if (metrics_ != nullptr) {
     metrics_->RecordModelCall(absl::Now() - start,
                               static_cast<int>(specs.size()));
@@ -404,23 +285,20 @@ void BatchScheduler::RunBatch(std::vector<Slice> batch) {
 
   if (!motions.ok()) {
     LogEvent(LogLevel::kError, "model_call_failed",
-             {{"model_version", generator.model_version()},
+             {{"model_version", model.model_version()},
               {"batch_size", specs.size()},
               {"error", motions.status().ToString()}});
+    const absl::Status failure = absl::InternalError(
+        absl::StrCat("the model failed: ", motions.status().message()));
     std::vector<Delivery> failed;
     {
       absl::MutexLock lock(&mu_);
-      for (const Slice& slice : batch) {
-        Job& job = *slice.job;
-        if (job.cancelled.exchange(true)) continue;  // already told or gone
-        ForgetLocked(job.id);
-        failed.push_back(
-            Delivery{slice.job,
-                     {},
-                     absl::InternalError(absl::StrCat(
-                         "the model failed: ", motions.status().message())),
-                     false});
+      for (const BatchSlice& slice : batch) {
+        // Jobs already dropped (cancelled, stalled) are not told again.
+        if (!jobs_.Drop(slice.job->id)) continue;
+        failed.push_back(Delivery{slice.job, Delivery::Failed{failure}});
       }
+      PublishQueuedLocked();
     }
     Post(std::move(failed));
     return;
@@ -432,14 +310,14 @@ void BatchScheduler::RunBatch(std::vector<Slice> batch) {
   std::vector<Delivery> deliveries;
   deliveries.reserve(batch.size());
   size_t offset = 0;
-  for (Slice& slice : batch) {
+  for (BatchSlice& slice : batch) {
     const size_t begin = offset;
     offset += slice.count;
-    deliveries.push_back(Delivery{
-        std::move(slice.job),
-        std::vector<Motion>(std::make_move_iterator(motions->begin() + begin),
-                            std::make_move_iterator(motions->begin() + offset)),
-        absl::OkStatus(), false});
+    deliveries.push_back(
+        Delivery{std::move(slice.job),
+                 Delivery::Motions{std::vector<Motion>(
+                     std::make_move_iterator(motions->begin() + begin),
+                     std::make_move_iterator(motions->begin() + offset))}});
   }
   Post(std::move(deliveries));
 }

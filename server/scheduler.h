@@ -5,7 +5,8 @@
 // with the call's seed and the motion's index, so batching never changes a
 // motion), and hands each call its motions as soon as their batch is done.
 // Large calls are split across batches; calls are served first come, first
-// served.
+// served. The jobs and their accounting are kept by a JobQueue (job_queue.h)
+// under the scheduler's mutex.
 //
 // Flow control (jobs with `flow_controlled`): a job's motions are generated
 // at most `max_motions_ahead_per_call` ahead of what its sink has consumed
@@ -23,19 +24,18 @@
 #ifndef MUGL_SERVER_SCHEDULER_H_
 #define MUGL_SERVER_SCHEDULER_H_
 
-#include <cstdint>
-#include <list>
 #include <memory>
 #include <thread>
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
-#include "absl/container/flat_hash_map.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "motion/motion.h"
+#include "server/generation_job.h"
+#include "server/job_queue.h"
 #include "server/loaded_model.h"
 #include "server/metrics.h"
 
@@ -57,43 +57,6 @@ struct SchedulerOptions {
   // nothing consumed for this long is dropped (OnStalled); > 0.
   absl::Duration stall_timeout = absl::Seconds(30);
 };
-
-// Where a job's motions go.
-class MotionSink {
- public:
-  virtual ~MotionSink() = default;
-  // The job's next motions, consecutive indices in increasing order (those
-  // of one batch). The last call carries motion count - 1.
-  virtual void OnMotions(std::vector<Motion> motions) = 0;
-  // The job ended before all its motions were delivered: the model failed
-  // (INTERNAL), its deadline passed while queued (DEADLINE_EXCEEDED) or the
-  // scheduler stopped (UNAVAILABLE). Nothing is delivered after it.
-  virtual void OnGenerationFailed(const absl::Status& status) = 0;
-  // Flow-controlled jobs: the sink consumed nothing for the stall timeout
-  // while motions waited for it; the job is forgotten (RESOURCE_EXHAUSTED
-  // `status`) and nothing more is delivered. The sink should end its call.
-  virtual void OnStalled(const absl::Status& status) {}
-};
-
-// Everything that determines a job's motions, and where they go.
-struct GenerationJobSpec {
-  std::shared_ptr<const LoadedModel> model;  // pinned; not null
-  int class_id = 0;
-  int viewpoint = 0;
-  uint64_t seed = 0;
-  OutputOptions options;
-  int count = 0;  // motions 0 .. count - 1, count >= 1
-  // Work still queued at the deadline is dropped (OnGenerationFailed).
-  absl::Time deadline = absl::InfiniteFuture();
-  std::shared_ptr<MotionSink> sink;  // not null
-  // Generation waits for the sink's Consumed calls (see the file comment);
-  // the sink must call Cancel once it is done with the job. Otherwise
-  // delivered motions count as consumed, and the scheduler forgets the job
-  // after its last delivery.
-  bool flow_controlled = false;
-};
-
-using JobId = uint64_t;
 
 class BatchScheduler {
  public:
@@ -137,37 +100,18 @@ class BatchScheduler {
   const SchedulerOptions& options() const { return options_; }
 
  private:
-  struct Job;
-  struct Slice;     // motions [first, first + n) of one job in a batch
-  struct Delivery;  // one sink call to make on the delivery thread
+  struct Delivery;     // one sink call to make on the delivery thread
+  struct BatcherWork;  // what the batcher found to do
 
   void BatcherLoop();
-  // How many motions of `model` could be taken now (queued, and within
-  // their job's flow-control window), counting up to `limit`.
-  int CountTakeableFor(const LoadedModel* model, int limit) const
-      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // Motions of `job` that may be taken now.
-  int TakeableLocked(const Job& job) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // The oldest queued job with takeable motions, or null.
-  const Job* FirstTakeableLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // Flow-controlled jobs with motions waiting and nothing consumed for the
-  // stall timeout: forgotten, into `stalled`.
-  void SweepStalledLocked(absl::Time now,
-                          std::vector<std::shared_ptr<Job>>* stalled)
-      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // Takes up to max_batch_size motions of the head job's model, dropping
-  // jobs whose deadline has passed into `expired`.
-  void TakeBatch(absl::Time now, std::vector<Slice>* batch,
-                 std::vector<std::shared_ptr<Job>>* expired)
-      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  void RunBatch(std::vector<Slice> batch);
-  void Post(std::vector<Delivery> deliveries);
+  // Waits for a batch to fire, a sweep to drop jobs, or Stop; takes what
+  // there is to do.
+  BatcherWork AwaitWork() ABSL_LOCKS_EXCLUDED(mu_);
+  // The sink calls for the jobs `work` dropped (expired, stalled, refused).
+  std::vector<Delivery> FailuresOf(BatcherWork& work) const;
+  void RunBatch(std::vector<BatchSlice> batch) ABSL_LOCKS_EXCLUDED(mu_);
+  void Post(std::vector<Delivery> deliveries) ABSL_LOCKS_EXCLUDED(delivery_mu_);
   void DeliveryLoop();
-  // Takes the job out of the queue (if queued) and forgets it, freeing its
-  // unconsumed motions' share of the limit. Idempotent.
-  void ForgetLocked(JobId id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // Counts `motions` of a live job as consumed; forgets it when all are.
-  void ConsumedLocked(JobId id, int motions) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void PublishQueuedLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const SchedulerOptions options_;
@@ -176,17 +120,8 @@ class BatchScheduler {
   mutable absl::Mutex mu_;
   absl::CondVar work_available_;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
-  JobId next_id_ ABSL_GUARDED_BY(mu_) = 1;
-  int queued_motions_ ABSL_GUARDED_BY(mu_) = 0;       // not yet taken
-  int outstanding_motions_ ABSL_GUARDED_BY(mu_) = 0;  // not yet consumed
   absl::Time last_sweep_ ABSL_GUARDED_BY(mu_);
-  // Jobs with queued work, oldest first.
-  std::list<std::shared_ptr<Job>> queue_ ABSL_GUARDED_BY(mu_);
-  absl::flat_hash_map<JobId, std::list<std::shared_ptr<Job>>::iterator>
-      queued_by_id_ ABSL_GUARDED_BY(mu_);
-  // Every job not yet forgotten (queued, in a batch, or with motions not
-  // yet consumed), so that Cancel and Consumed can find them.
-  absl::flat_hash_map<JobId, std::shared_ptr<Job>> live_ ABSL_GUARDED_BY(mu_);
+  JobQueue jobs_ ABSL_GUARDED_BY(mu_);
 
   absl::Mutex delivery_mu_;
   absl::CondVar delivery_ready_;
