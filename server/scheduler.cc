@@ -38,6 +38,13 @@ struct BatchScheduler::BatcherWork {
 
 namespace {
 
+ModelCall ModelCallOrGenerator(ModelCall model_call) {
+  if (model_call) return model_call;
+  return [](const LoadedModel& model, absl::Span<const MotionSpec> specs) {
+    return model.generator->Generate(specs);
+  };
+}
+
 JobQueue::Limits JobQueueLimits(const SchedulerOptions& options) {
   JobQueue::Limits limits;
   limits.max_batch_size = options.max_batch_size;
@@ -51,7 +58,10 @@ JobQueue::Limits JobQueueLimits(const SchedulerOptions& options) {
 
 BatchScheduler::BatchScheduler(const SchedulerOptions& options,
                                ServerMetrics* metrics)
-    : options_(options), metrics_(metrics), jobs_(JobQueueLimits(options)) {
+    : options_(options),
+      model_call_(ModelCallOrGenerator(options.model_call)),
+      metrics_(metrics),
+      jobs_(JobQueueLimits(options)) {
   deliverer_ = std::thread([this] { DeliveryLoop(); });
   batcher_ = std::thread([this] { BatcherLoop(); });
 }
@@ -276,8 +286,7 @@ void BatchScheduler::RunBatch(std::vector<BatchSlice> batch) {
   }
   // Every slice is of the same model (JobQueue::TakeBatch).
   const LoadedModel& model = *batch.front().job->spec.model;
-  absl::StatusOr<std::vector<Motion>> motions =
-      model.generator->Generate(specs);
+  absl::StatusOr<std::vector<Motion>> motions = model_call_(model, specs);
   if (metrics_ != nullptr) {
     metrics_->RecordModelCall(absl::Now() - start,
                               static_cast<int>(specs.size()));

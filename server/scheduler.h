@@ -1,12 +1,13 @@
 // The dynamic batcher: one thread that collects per-motion work from every
 // Generate call, forms batches of at most max_batch_size motions of one model
 // (each call's pinned model), waits at most max_batch_delay for a batch to
-// fill, runs the model on it (Generator::Generate, one MotionSpec per motion
-// with the call's seed and the motion's index, so batching never changes a
-// motion), and hands each call its motions as soon as their batch is done.
-// Large calls are split across batches; calls are served first come, first
-// served. The jobs and their accounting are kept by a JobQueue (job_queue.h)
-// under the scheduler's mutex.
+// fill, runs the model on it (Generator::Generate, or the options' model
+// call, one MotionSpec per motion with the call's seed and the motion's
+// index, so batching never changes a motion), and hands each call its
+// motions as soon as their batch is done. Large calls are split across
+// batches; calls are served first come, first served. The jobs and their
+// accounting are kept by a JobQueue (job_queue.h) under the scheduler's
+// mutex.
 //
 // Flow control (jobs with `flow_controlled`): a job's motions are generated
 // at most `max_motions_ahead_per_call` ahead of what its sink has consumed
@@ -24,6 +25,7 @@
 #ifndef MUGL_SERVER_SCHEDULER_H_
 #define MUGL_SERVER_SCHEDULER_H_
 
+#include <functional>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -33,6 +35,7 @@
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "absl/types/span.h"
 #include "motion/motion.h"
 #include "server/generation_job.h"
 #include "server/job_queue.h"
@@ -40,6 +43,11 @@
 #include "server/metrics.h"
 
 namespace mugl::server {
+
+// Runs `model` on one batch: one motion per spec, in order, or an error.
+// Called on the batcher thread only, one batch at a time.
+using ModelCall = std::function<absl::StatusOr<std::vector<Motion>>(
+    const LoadedModel& model, absl::Span<const MotionSpec> specs)>;
 
 struct SchedulerOptions {
   int max_batch_size = 64;  // motions per model call, >= 1
@@ -56,6 +64,9 @@ struct SchedulerOptions {
   // Flow-controlled jobs: a job with motions waiting for its sink and
   // nothing consumed for this long is dropped (OnStalled); > 0.
   absl::Duration stall_timeout = absl::Seconds(30);
+  // How a batch is run. Empty (the default and what the server uses):
+  // `model.generator->Generate(specs)`. Tests put a fake here.
+  ModelCall model_call;
 };
 
 class BatchScheduler {
@@ -115,6 +126,7 @@ class BatchScheduler {
   void PublishQueuedLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const SchedulerOptions options_;
+  const ModelCall model_call_;  // never empty
   ServerMetrics* const metrics_;
 
   mutable absl::Mutex mu_;

@@ -8,6 +8,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "model/generator.h"
@@ -387,6 +388,72 @@ TEST_F(GenerateTest, DeadlineMidStreamStopsGeneration) {
       SettledMotionsGenerated(this, [this] { return Scrape(); });
   EXPECT_LT(generated, 256) << "generation went on after the deadline";
   EXPECT_EQ(server_->scheduler().queued_motions(), 0);
+}
+
+// The model fails mid-stream for one call (a fake model call, the server's
+// scheduler seam): that call gets INTERNAL after the motions already
+// generated, and a call running beside it completes.
+TEST_F(GenerateTest, AModelFailureMidStreamEndsOnlyThatCall) {
+  constexpr uint64_t kFailingSeed = 4242;
+  struct Fault {
+    absl::Notification reached;  // the failing model call started
+    absl::Notification release;  // it may fail now
+  };
+  auto fault = std::make_shared<Fault>();
+  server::ServerOptions options = TestServerOptions(path_);
+  options.scheduler.max_batch_size = 4;
+  options.scheduler.model_call = [fault](const server::LoadedModel& model,
+                                         absl::Span<const MotionSpec> specs)
+      -> absl::StatusOr<std::vector<Motion>> {
+    for (const MotionSpec& spec : specs) {
+      if (spec.seed == kFailingSeed && spec.index >= 4) {
+        if (!fault->reached.HasBeenNotified()) fault->reached.Notify();
+        fault->release.WaitForNotificationWithTimeout(absl::Seconds(30));
+        return absl::InternalError("injected fault");
+      }
+    }
+    return model.generator->Generate(specs);
+  };
+  ASSERT_NO_FATAL_FAILURE(Start(options));
+
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::seconds(60));
+  auto failing = stub_->Generate(&context, MakeRequest(3, 8, kFailingSeed));
+  // Motions 0-3 are generated and sent; the batch of 4-7 waits in the fake
+  // until the other call is queued behind it.
+  ASSERT_TRUE(fault->reached.WaitForNotificationWithTimeout(absl::Seconds(30)));
+  v1::Motion motion;
+  int read = 0;
+  while (read < 4 && failing->Read(&motion)) {
+    EXPECT_EQ(motion.index(), read);
+    ++read;
+  }
+  if (read < 4) fault->release.Notify();
+  ASSERT_EQ(read, 4);
+  StreamResult beside;
+  std::thread other([&] {
+    beside = Generate(*stub_, MakeRequest(5, 6, 77), absl::Seconds(60));
+  });
+  const absl::Time until = absl::Now() + absl::Seconds(30);
+  while (server_->scheduler().queued_motions() < 6 && absl::Now() < until) {
+    absl::SleepFor(absl::Milliseconds(1));
+  }
+  EXPECT_EQ(server_->scheduler().queued_motions(), 6);
+  fault->release.Notify();
+
+  while (failing->Read(&motion)) ++read;  // nothing more
+  const grpc::Status status = failing->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INTERNAL)
+      << status.error_message();
+  EXPECT_TRUE(absl::StrContains(status.error_message(),
+                                "the model failed: injected fault"))
+      << status.error_message();
+  EXPECT_EQ(read, 4);
+
+  other.join();
+  EXPECT_TRUE(beside.status.ok()) << beside.status.error_message();
+  EXPECT_EQ(beside.motions.size(), 6u);
 }
 
 TEST_F(GenerateTest, ListActionsAndModelInfoDescribeTheModel) {

@@ -6,7 +6,9 @@
 #include <optional>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "absl/synchronization/mutex.h"
+#include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "tests/server/test_models.h"
@@ -463,6 +465,190 @@ TEST_F(SchedulerTest, AStalledJobIsDroppedAndDoesNotHoldUpOthers) {
   EXPECT_EQ(stuck->motions().size(), 2u);
   EXPECT_EQ(scheduler.outstanding_motions(), 0);
   EXPECT_EQ(scheduler.queued_motions(), 0);
+}
+
+// A model call for SchedulerOptions::model_call: the real generator, except
+// that batch number `gated_batch` (counting from 1) waits for Open() first,
+// and batch number `failing_batch` waits for AllowFailure(), then fails
+// (each wait at most 30 s, so that a failed test cannot hang). Thread-safe;
+// shared by the scheduler's copy.
+class FakeModel {
+ public:
+  FakeModel(int failing_batch, int gated_batch)
+      : failing_batch_(failing_batch), gated_batch_(gated_batch) {}
+
+  static ModelCall CallOf(std::shared_ptr<FakeModel> fake) {
+    return
+        [fake](const LoadedModel& model, absl::Span<const MotionSpec> specs) {
+          return fake->Run(model, specs);
+        };
+  }
+
+  // Waits until the gated batch has started; false on timeout.
+  bool WaitUntilGated() {
+    return gated_.WaitForNotificationWithTimeout(absl::Seconds(30));
+  }
+  void Open() { open_.Notify(); }
+  void AllowFailure() { failure_allowed_.Notify(); }
+
+  std::vector<int> batch_sizes() {
+    absl::MutexLock lock(&mu_);
+    return batch_sizes_;
+  }
+
+ private:
+  absl::StatusOr<std::vector<Motion>> Run(const LoadedModel& model,
+                                          absl::Span<const MotionSpec> specs) {
+    int batch;
+    {
+      absl::MutexLock lock(&mu_);
+      batch_sizes_.push_back(static_cast<int>(specs.size()));
+      batch = static_cast<int>(batch_sizes_.size());
+    }
+    if (batch == gated_batch_) {
+      gated_.Notify();
+      open_.WaitForNotificationWithTimeout(absl::Seconds(30));
+    }
+    if (batch == failing_batch_) {
+      failure_allowed_.WaitForNotificationWithTimeout(absl::Seconds(30));
+      return absl::InternalError("injected fault");
+    }
+    return model.generator->Generate(specs);
+  }
+
+  const int failing_batch_;
+  const int gated_batch_;
+  absl::Notification gated_;
+  absl::Notification open_;
+  absl::Notification failure_allowed_;
+  absl::Mutex mu_;
+  std::vector<int> batch_sizes_ ABSL_GUARDED_BY(mu_);
+};
+
+// Waits (at most 30 s) for the scheduler to hold no motion: non-flow-
+// controlled jobs are consumed on the delivery thread just after their
+// sink returned.
+bool AwaitNothingOutstanding(const BatchScheduler& scheduler) {
+  const absl::Time deadline = absl::Now() + absl::Seconds(30);
+  while (scheduler.outstanding_motions() != 0) {
+    if (absl::Now() >= deadline) return false;
+    absl::SleepFor(absl::Milliseconds(1));
+  }
+  return true;
+}
+
+TEST_F(SchedulerTest, AFailedModelCallFailsOnlyTheJobsOfItsBatch) {
+  // Batches of 4, run in turn: 1 `earlier`; 2 `split`[0, 4) (held until
+  // every later job is queued); 3 `split`[4, 6) and `failed`[0, 2), which
+  // fails; 4 `other_model`; 5 and 6 `later`.
+  auto fake = std::make_shared<FakeModel>(/*failing_batch=*/3,
+                                          /*gated_batch=*/2);
+  SchedulerOptions options;
+  options.max_batch_size = 4;
+  options.max_batch_delay = absl::ZeroDuration();
+  options.max_queued_motions = 16;
+  options.model_call = FakeModel::CallOf(fake);
+  ServerMetrics metrics(4);
+  BatchScheduler scheduler(options, &metrics);
+
+  auto earlier = std::make_shared<RecordingSink>(2);
+  const GenerationJobSpec earlier_spec = Job(model_a(), 1, 501, 2, earlier);
+  ASSERT_TRUE(scheduler.Enqueue(earlier_spec).ok());
+  ASSERT_TRUE(earlier->Wait());
+  ASSERT_TRUE(AwaitNothingOutstanding(scheduler));
+
+  auto split = std::make_shared<RecordingSink>(6);
+  auto failed = std::make_shared<RecordingSink>(3);
+  auto other_model = std::make_shared<RecordingSink>(2);
+  auto later = std::make_shared<RecordingSink>(5);
+  const GenerationJobSpec other_spec = Job(model_b(), 3, 504, 2, other_model);
+  const GenerationJobSpec later_spec = Job(model_a(), 4, 505, 5, later);
+  EXPECT_TRUE(scheduler.Enqueue(Job(model_a(), 2, 502, 6, split)).ok());
+  const bool gated = fake->WaitUntilGated();
+  EXPECT_TRUE(gated);
+  EXPECT_TRUE(scheduler.Enqueue(Job(model_a(), 2, 503, 3, failed)).ok());
+  EXPECT_TRUE(scheduler.Enqueue(other_spec).ok());
+  EXPECT_TRUE(scheduler.Enqueue(later_spec).ok());
+  EXPECT_EQ(scheduler.outstanding_motions(), 16);  // the limit, exactly
+  fake->Open();
+  ASSERT_TRUE(gated);
+  // Once batch 2 is delivered, batch 3 may fail. (A failure drops the job
+  // at once: motions of an earlier batch still on their way to the sink
+  // would be discarded with it.)
+  EXPECT_TRUE(split->WaitFor(4));
+  fake->AllowFailure();
+
+  // The jobs of the failed batch: one INTERNAL each, after what they had.
+  for (RecordingSink* sink : {split.get(), failed.get()}) {
+    ASSERT_TRUE(sink->Wait());
+    ASSERT_TRUE(sink->failure().has_value());
+    EXPECT_EQ(sink->failure()->code(), absl::StatusCode::kInternal);
+    EXPECT_TRUE(absl::StartsWith(sink->failure()->message(),
+                                 "the model failed: injected fault"))
+        << *sink->failure();
+  }
+  EXPECT_EQ(split->deliveries(), std::vector<int>{4});
+  EXPECT_TRUE(failed->motions().empty());
+  // Every other job in full, the generator's own motions.
+  for (const auto& [sink, spec] : {std::pair{earlier.get(), &earlier_spec},
+                                   std::pair{other_model.get(), &other_spec},
+                                   std::pair{later.get(), &later_spec}}) {
+    ASSERT_TRUE(sink->Wait());
+    EXPECT_FALSE(sink->failure().has_value()) << *sink->failure();
+    const std::vector<Motion> got = sink->motions();
+    const std::vector<Motion> want = Expected(*spec);
+    ASSERT_EQ(got.size(), want.size());
+    for (size_t i = 0; i < got.size(); ++i) ExpectSameMotion(got[i], want[i]);
+  }
+  // The failed jobs' shares are free: the whole limit fits again.
+  ASSERT_TRUE(AwaitNothingOutstanding(scheduler));
+  EXPECT_EQ(scheduler.queued_motions(), 0);
+  auto refill = std::make_shared<RecordingSink>(16);
+  ASSERT_TRUE(scheduler.Enqueue(Job(model_a(), 6, 506, 16, refill)).ok());
+  ASSERT_TRUE(refill->Wait());
+  EXPECT_FALSE(refill->failure().has_value());
+  scheduler.Stop();  // every delivery made: nothing more reached the failed
+
+  EXPECT_EQ(split->motions().size(), 4u);
+  EXPECT_EQ(failed->motions().size(), 0u);
+  const std::vector<int> sizes = fake->batch_sizes();
+  ASSERT_GE(sizes.size(), 6u);
+  EXPECT_EQ(std::vector<int>(sizes.begin(), sizes.begin() + 6),
+            (std::vector<int>{2, 4, 4, 2, 4, 1}));
+  // The failed batch generated nothing.
+  EXPECT_EQ(MetricValue(metrics, "mugl_motions_generated_total"),
+            2 + 4 + 2 + 5 + 16);
+}
+
+TEST_F(SchedulerTest, AJobCancelledDuringAFailingModelCallIsNotTold) {
+  auto fake = std::make_shared<FakeModel>(/*failing_batch=*/1,
+                                          /*gated_batch=*/1);
+  SchedulerOptions options;
+  options.max_batch_size = 8;
+  options.max_batch_delay = absl::Milliseconds(200);  // both in one batch
+  options.model_call = FakeModel::CallOf(fake);
+  BatchScheduler scheduler(options, nullptr);
+  auto cancelled = std::make_shared<RecordingSink>(2);
+  auto told = std::make_shared<RecordingSink>(2);
+  absl::StatusOr<JobId> cancelled_id =
+      scheduler.Enqueue(Job(model_a(), 1, 601, 2, cancelled));
+  EXPECT_TRUE(cancelled_id.ok());
+  EXPECT_TRUE(scheduler.Enqueue(Job(model_a(), 1, 602, 2, told)).ok());
+  const bool gated = fake->WaitUntilGated();  // both in the batch
+  EXPECT_TRUE(gated);
+  if (cancelled_id.ok()) {
+    EXPECT_TRUE(scheduler.Cancel(*cancelled_id));
+  }
+  fake->Open();
+  fake->AllowFailure();
+  ASSERT_TRUE(gated);
+  ASSERT_TRUE(told->Wait());
+  ASSERT_TRUE(told->failure().has_value());
+  EXPECT_EQ(told->failure()->code(), absl::StatusCode::kInternal);
+  scheduler.Stop();
+  EXPECT_FALSE(cancelled->touched());
+  EXPECT_EQ(scheduler.outstanding_motions(), 0);
+  EXPECT_EQ(fake->batch_sizes(), std::vector<int>{4});
 }
 
 TEST_F(SchedulerTest, MalformedJobsAreRefused) {
