@@ -16,6 +16,29 @@ constexpr int kLatent = NetDims::kLatent;  // 352
 constexpr int kFrames = NetDims::kFrames;  // 64
 constexpr int kPlane = 88;                 // 44 x 2
 constexpr int kPose = NetDims::kPoseDim;   // 288
+constexpr int kPlaneChannels = 4;          // kLatent = 4 planes of 88
+
+// Output channels of the pose residual blocks decode_t, decode_t1, decode_t2
+// (the last's are the frames).
+constexpr int kBlock1Channels = 8;
+constexpr int kBlock2Channels = 32;
+constexpr int kBlock3Channels = kFrames;
+
+// The trajectory's kernel-5 convolutions root1..root4: channels 4-8-16-32-64
+// over lengths 88-84-80-76-72.
+constexpr int kRootKernel = 5;
+constexpr int kRootChannels[5] = {kPlaneChannels, 8, 16, 32, kFrames};
+// The length of root<i+1>'s input, i in [0, 4); of root4's output for i = 4.
+constexpr int RootLength(int i) { return kPlane - i * (kRootKernel - 1); }
+// Floats per motion of root<i+1>'s im2col, (in x 5) x out length.
+constexpr size_t RootIm2colPerMotion(int i) {
+  return static_cast<size_t>(kRootChannels[i]) * kRootKernel *
+         RootLength(i + 1);
+}
+// Floats per motion of root<i+1>'s output, out channels x out length.
+constexpr size_t RootOutputPerMotion(int i) {
+  return static_cast<size_t>(kRootChannels[i + 1]) * RootLength(i + 1);
+}
 
 std::vector<float> ToVector(const torch::Tensor& t) {
   torch::Tensor c = t.detach().to(torch::kFloat32).contiguous();
@@ -60,12 +83,75 @@ inline void GemmBt(int m, int n, int k, const float* a, const float* b,
 
 inline float Relu(float x) { return x > 0.0f ? x : 0.0f; }
 
+// The buffer, grown to at least `size` floats (never shrunk).
+float* Grow(std::vector<float>& buffer, size_t size) {
+  if (buffer.size() < size) buffer.resize(size);
+  return buffer.data();
+}
+
 }  // namespace
 
-float* DecoderWorkspace::Get(int slot, size_t size) {
-  if (static_cast<int>(buffers_.size()) <= slot) buffers_.resize(slot + 1);
-  if (buffers_[slot].size() < size) buffers_[slot].resize(size);
-  return buffers_[slot].data();
+float* DecoderWorkspace::Hidden(int m) {
+  return Grow(hidden_, static_cast<size_t>(m) * kLatent);
+}
+
+float* DecoderWorkspace::LengthCurve(int m) {
+  return Grow(length_curve_, static_cast<size_t>(m) * kFrames);
+}
+
+float* DecoderWorkspace::Plane(int m) {
+  return Grow(plane_, static_cast<size_t>(kPlaneChannels) * m * kPlane);
+}
+
+float* DecoderWorkspace::Block1(int m) {
+  return Grow(block1_, static_cast<size_t>(kBlock1Channels) * m * kPlane);
+}
+
+float* DecoderWorkspace::Block2(int m) {
+  return Grow(block2_, static_cast<size_t>(kBlock2Channels) * m * kPlane);
+}
+
+float* DecoderWorkspace::Block3(int m) {
+  return Grow(block3_, static_cast<size_t>(kBlock3Channels) * m * kPlane);
+}
+
+float* DecoderWorkspace::BlockScratch(int m) {
+  return Grow(block_scratch_,
+              static_cast<size_t>(2 * kBlock3Channels) * m * kPlane);
+}
+
+float* DecoderWorkspace::PackedPoseInput(int rows) {
+  return Grow(packed_pose_input_, static_cast<size_t>(rows) * kPlane);
+}
+
+float* DecoderWorkspace::PackedPose(int rows) {
+  return Grow(packed_pose_, static_cast<size_t>(rows) * kPose);
+}
+
+float* DecoderWorkspace::Im2col(int m) {
+  constexpr size_t kLargest =
+      std::max({RootIm2colPerMotion(0), RootIm2colPerMotion(1),
+                RootIm2colPerMotion(2), RootIm2colPerMotion(3)});
+  static_assert(kLargest == RootIm2colPerMotion(3), "root4's is the largest");
+  return Grow(im2col_, kLargest * m);
+}
+
+float* DecoderWorkspace::TrajectoryPing(int m) {
+  constexpr size_t kLargest =
+      std::max(RootOutputPerMotion(0), RootOutputPerMotion(2));
+  static_assert(kLargest == RootOutputPerMotion(2), "root3's is the larger");
+  return Grow(trajectory_ping_, kLargest * m);
+}
+
+float* DecoderWorkspace::TrajectoryPong(int m) {
+  constexpr size_t kLargest =
+      std::max(RootOutputPerMotion(1), RootOutputPerMotion(3));
+  static_assert(kLargest == RootOutputPerMotion(3), "root4's is the larger");
+  return Grow(trajectory_pong_, kLargest * m);
+}
+
+float* DecoderWorkspace::Root5(int m) {
+  return Grow(root5_, static_cast<size_t>(kFrames) * m * NetDims::kRootDim);
 }
 
 absl::StatusOr<std::unique_ptr<FastDecoder>> FastDecoder::Create(
@@ -203,11 +289,9 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
                                    const float* length_threshold,
                                    int* lengths) const {
   const int cols = m * kPlane;
-  float* h = hidden ? hidden : ws->Get(0, static_cast<size_t>(m) * kLatent);
+  float* h = hidden ? hidden : ws->Hidden(m);
   // The length curve is needed for the lengths even when not asked for.
-  if (!seq && length_threshold) {
-    seq = ws->Get(11, static_cast<size_t>(m) * kFrames);
-  }
+  if (!seq && length_threshold) seq = ws->LengthCurve(m);
 
   // 1. hidden = latent2hidden(cat(z, onehot(y), v)).
   GemmBt(m, kLatent, kLatent, z, w_hidden_z_.data(), h);
@@ -268,8 +352,8 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
   }
 
   // 3. Channel-major input plane x0[c][i][p] = h[i][c * 88 + p].
-  float* x0 = ws->Get(1, static_cast<size_t>(4) * cols);
-  for (int c = 0; c < 4; ++c) {
+  float* x0 = ws->Plane(m);
+  for (int c = 0; c < kPlaneChannels; ++c) {
     for (int i = 0; i < m; ++i) {
       std::memcpy(x0 + (static_cast<size_t>(c) * m + i) * kPlane,
                   h + static_cast<size_t>(i) * kLatent + c * kPlane,
@@ -279,10 +363,10 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
 
   // 4. Local pose: three residual blocks over the (44 x 2) plane, the 64
   // output channels being the time steps.
-  float* scratch = ws->Get(5, static_cast<size_t>(2 * 64) * cols);
-  float* x1 = ws->Get(2, static_cast<size_t>(decode_t_.out) * cols);
-  float* x2 = ws->Get(3, static_cast<size_t>(decode_t1_.out) * cols);
-  float* x3 = ws->Get(4, static_cast<size_t>(decode_t2_.out) * cols);
+  float* scratch = ws->BlockScratch(m);
+  float* x1 = ws->Block1(m);
+  float* x2 = ws->Block2(m);
+  float* x3 = ws->Block3(m);
   RunBlock(decode_t_, x0, cols, decode_t_.out, scratch, x1);
   RunBlock(decode_t1_, x1, cols, decode_t1_.out, scratch, x2);
   // decode_t2's 64 output channels are the time steps: only the first
@@ -299,7 +383,7 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
     first_row[i] = packed_rows;
     packed_rows += lengths[i];
   }
-  float* a = ws->Get(6, static_cast<size_t>(packed_rows) * kPlane);
+  float* a = ws->PackedPoseInput(packed_rows);
   const float* s = scalar_block_;
   for (int i = 0; i < m; ++i) {
     for (int t = 0; t < lengths[i]; ++t) {
@@ -309,9 +393,7 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
     }
   }
   const bool packed_is_rot6d = packed_rows == m * kFrames;
-  float* pose = packed_is_rot6d
-                    ? rot6d
-                    : ws->Get(12, static_cast<size_t>(packed_rows) * kPose);
+  float* pose = packed_is_rot6d ? rot6d : ws->PackedPose(packed_rows);
   GemmBt(packed_rows, kPose, kPlane, a, w_pose_.data(), pose);
   for (int i = 0; i < m; ++i) {
     for (int t = 0; t < lengths[i]; ++t) {
@@ -322,9 +404,9 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
   }
 
   // 6. Trajectory: four kernel-5 convolutions over the 88-long rows of x0.
-  float* col = ws->Get(7, static_cast<size_t>(5 * 32) * m * 76);
-  float* ping = ws->Get(8, static_cast<size_t>(64) * m * 84);
-  float* pong = ws->Get(9, static_cast<size_t>(64) * m * 84);
+  float* col = ws->Im2col(m);
+  float* ping = ws->TrajectoryPing(m);
+  float* pong = ws->TrajectoryPong(m);
   const float* input = x0;
   int length = kPlane;
   for (int layer = 0; layer < 4; ++layer) {
@@ -336,7 +418,7 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
     input = output;
   }
   // input: [t < max_length][m][72]; root5 over the last axis, rows (t, i).
-  float* r5 = ws->Get(10, static_cast<size_t>(kFrames) * m * NetDims::kRootDim);
+  float* r5 = ws->Root5(m);
   GemmBt(max_length * m, NetDims::kRootDim, length, input, w_root5_.data(), r5);
   for (int i = 0; i < m; ++i) {
     for (int t = 0; t < lengths[i]; ++t) {

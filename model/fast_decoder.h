@@ -17,13 +17,65 @@
 
 namespace mugl {
 
-// Scratch memory for one thread's Decode calls. Not synchronised.
+// Scratch memory for one thread's Decode calls: one buffer per intermediate
+// of FastDecoder's micro-batch, named for what it holds. Each accessor takes
+// the micro-batch's size (m motions, at most FastDecoder::kMicroBatch; or the
+// packed frame count `rows`, at most 64 m), grows its buffer to the shape it
+// documents and returns it; buffers never shrink, so once a workspace has seen
+// the largest sizes, Decode allocates nothing. Shapes are row-major, P = 88
+// (the hidden vector's 44 x 2 plane). The buffers are distinct: no two alias.
+//
+// Who may call it: FastDecoder fills it; its callers only create one and pass
+// it to Decode. Thread-compatible, not synchronised: one workspace per thread.
 class DecoderWorkspace {
  public:
-  float* Get(int slot, size_t size);
+  // m x 352: latent2hidden's output, when the caller does not ask for it.
+  float* Hidden(int m);
+  // m x 64: the length curve, when a frame limit needs it and the caller does
+  // not ask for it.
+  float* LengthCurve(int m);
+  // 4 x m x P: the hidden vector as channel-major planes (x0), the input of
+  // both the pose blocks and the trajectory.
+  float* Plane(int m);
+  // 8 x m x P, 32 x m x P, 64 x m x P: the outputs of the residual blocks
+  // decode_t, decode_t1 and decode_t2 (whose 64 channels are the frames).
+  float* Block1(int m);
+  float* Block2(int m);
+  float* Block3(int m);
+  // (2 x 64) x m x P: a residual block's conv1 and shortcut outputs, room for
+  // the largest block's; the three blocks take turns with it.
+  float* BlockScratch(int m);
+  // rows x P: the one-channel block's output, each motion's frames packed
+  // after the previous motion's (the pose layer's input).
+  float* PackedPoseInput(int rows);
+  // rows x 288: the pose layer's product for the packed frames, when they are
+  // fewer than rot6d's rows.
+  float* PackedPose(int rows);
+  // The trajectory convolutions' im2col, (in x 5) x (m x out length): room for
+  // the largest, root4's (32 x 5) x (m x 72).
+  float* Im2col(int m);
+  // The trajectory convolutions' outputs, channel-major: root1's 8 x m x 84,
+  // then root3's 32 x m x 76 (room for the latter).
+  float* TrajectoryPing(int m);
+  // root2's 16 x m x 80, then root4's 64 x m x 72 (room for the latter).
+  float* TrajectoryPong(int m);
+  // (64 x m) x 6: root5's product, rows (frame, motion).
+  float* Root5(int m);
 
  private:
-  std::vector<std::vector<float>> buffers_;
+  std::vector<float> hidden_;
+  std::vector<float> length_curve_;
+  std::vector<float> plane_;
+  std::vector<float> block1_;
+  std::vector<float> block2_;
+  std::vector<float> block3_;
+  std::vector<float> block_scratch_;
+  std::vector<float> packed_pose_input_;
+  std::vector<float> packed_pose_;
+  std::vector<float> im2col_;
+  std::vector<float> trajectory_ping_;
+  std::vector<float> trajectory_pong_;
+  std::vector<float> root5_;
 };
 
 class FastDecoder {
