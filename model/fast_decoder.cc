@@ -288,12 +288,41 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
                                    DecoderWorkspace* ws,
                                    const float* length_threshold,
                                    int* lengths) const {
-  const int cols = m * kPlane;
   float* h = hidden ? hidden : ws->Hidden(m);
   // The length curve is needed for the lengths even when not asked for.
   if (!seq && length_threshold) seq = ws->LengthCurve(m);
 
-  // 1. hidden = latent2hidden(cat(z, onehot(y), v)).
+  ComputeHidden(m, z, class_ids, views, h);
+  if (seq) ComputeLengthCurve(m, h, seq);
+
+  // Frames to produce: each motion's own L for the per-frame layers, their
+  // maximum for the layers whose channels are time steps.
+  int max_length = 0;
+  for (int i = 0; i < m; ++i) {
+    lengths[i] = length_threshold
+                     ? LengthFromCurve(seq + static_cast<size_t>(i) * kFrames,
+                                       kFrames, *length_threshold)
+                     : kFrames;
+    max_length = std::max(max_length, lengths[i]);
+  }
+
+  // Channel-major input plane x0[c][i][p] = h[i][c * 88 + p].
+  float* x0 = ws->Plane(m);
+  for (int c = 0; c < kPlaneChannels; ++c) {
+    for (int i = 0; i < m; ++i) {
+      std::memcpy(x0 + (static_cast<size_t>(c) * m + i) * kPlane,
+                  h + static_cast<size_t>(i) * kLatent + c * kPlane,
+                  kPlane * sizeof(float));
+    }
+  }
+
+  DecodePose(m, x0, lengths, max_length, rot6d, ws);
+  DecodeTrajectory(m, x0, lengths, max_length, root, ws);
+}
+
+void FastDecoder::ComputeHidden(int m, const float* z, const int* class_ids,
+                                const float* views, float* h) const {
+  // hidden = latent2hidden(cat(z, onehot(y), v)).
   GemmBt(m, kLatent, kLatent, z, w_hidden_z_.data(), h);
   for (int i = 0; i < m; ++i) {
     float* hi = h + static_cast<size_t>(i) * kLatent;
@@ -307,62 +336,46 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
       for (int o = 0; o < kLatent; ++o) hi[o] += vk * wv[o];
     }
   }
+}
 
-  // 2. Length curve.
-  if (seq) {
-    for (int i = 0; i < m; ++i) {
-      const float* hi = h + static_cast<size_t>(i) * kLatent;
-      float a[64], b[64];
-      for (int o = 0; o < 4; ++o) {
-        float acc = b_seq_[0][o];
-        const float* w = w_seq_[0].data() + o * kLatent;
-        for (int k = 0; k < kLatent; ++k) acc += w[k] * hi[k];
-        a[o] = Relu(acc);
-      }
-      int width = 4;
-      for (int layer = 1; layer < 5; ++layer) {
-        const int out = static_cast<int>(b_seq_[layer].size());
-        for (int o = 0; o < out; ++o) {
-          float acc = b_seq_[layer][o];
-          const float* w = w_seq_[layer].data() + o * width;
-          for (int k = 0; k < width; ++k) acc += w[k] * a[k];
-          b[o] = layer < 4 ? Relu(acc) : acc;
-        }
-        std::memcpy(a, b, out * sizeof(float));
-        width = out;
-      }
-      float* si = seq + static_cast<size_t>(i) * kFrames;
-      float running = 0;
-      for (int t = 0; t < kFrames; ++t) {
-        running += a[t];
-        si[t] = running;
-      }
-      SigmoidArray(si, si, kFrames);
-    }
-  }
-  // Frames to produce: each motion's own L for the per-frame layers, their
-  // maximum for the layers whose channels are time steps.
-  int max_length = 0;
+void FastDecoder::ComputeLengthCurve(int m, const float* h, float* seq) const {
   for (int i = 0; i < m; ++i) {
-    lengths[i] = length_threshold
-                     ? LengthFromCurve(seq + static_cast<size_t>(i) * kFrames,
-                                       kFrames, *length_threshold)
-                     : kFrames;
-    max_length = std::max(max_length, lengths[i]);
-  }
-
-  // 3. Channel-major input plane x0[c][i][p] = h[i][c * 88 + p].
-  float* x0 = ws->Plane(m);
-  for (int c = 0; c < kPlaneChannels; ++c) {
-    for (int i = 0; i < m; ++i) {
-      std::memcpy(x0 + (static_cast<size_t>(c) * m + i) * kPlane,
-                  h + static_cast<size_t>(i) * kLatent + c * kPlane,
-                  kPlane * sizeof(float));
+    const float* hi = h + static_cast<size_t>(i) * kLatent;
+    float a[64], b[64];
+    for (int o = 0; o < 4; ++o) {
+      float acc = b_seq_[0][o];
+      const float* w = w_seq_[0].data() + o * kLatent;
+      for (int k = 0; k < kLatent; ++k) acc += w[k] * hi[k];
+      a[o] = Relu(acc);
     }
+    int width = 4;
+    for (int layer = 1; layer < 5; ++layer) {
+      const int out = static_cast<int>(b_seq_[layer].size());
+      for (int o = 0; o < out; ++o) {
+        float acc = b_seq_[layer][o];
+        const float* w = w_seq_[layer].data() + o * width;
+        for (int k = 0; k < width; ++k) acc += w[k] * a[k];
+        b[o] = layer < 4 ? Relu(acc) : acc;
+      }
+      std::memcpy(a, b, out * sizeof(float));
+      width = out;
+    }
+    float* si = seq + static_cast<size_t>(i) * kFrames;
+    float running = 0;
+    for (int t = 0; t < kFrames; ++t) {
+      running += a[t];
+      si[t] = running;
+    }
+    SigmoidArray(si, si, kFrames);
   }
+}
 
-  // 4. Local pose: three residual blocks over the (44 x 2) plane, the 64
-  // output channels being the time steps.
+void FastDecoder::DecodePose(int m, const float* x0, const int* lengths,
+                             int max_length, float* rot6d,
+                             DecoderWorkspace* ws) const {
+  const int cols = m * kPlane;
+  // Three residual blocks over the (44 x 2) plane, the 64 output channels
+  // being the time steps.
   float* scratch = ws->BlockScratch(m);
   float* x1 = ws->Block1(m);
   float* x2 = ws->Block2(m);
@@ -373,7 +386,7 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
   // max_length are needed.
   RunBlock(decode_t2_, x2, cols, max_length, scratch, x3);
 
-  // 5. The one-channel block on each motion's first L time steps, written
+  // The one-channel block on each motion's first L time steps, written
   // motion-major a[i][t][p], motions packed one after the other, so the pose
   // layer is one matrix product. When every motion keeps all 64 frames the
   // packed rows are rot6d's rows and the product writes there directly.
@@ -402,8 +415,12 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
       for (int o = 0; o < kPose; ++o) dst[o] = src[o] + b_pose_[o];
     }
   }
+}
 
-  // 6. Trajectory: four kernel-5 convolutions over the 88-long rows of x0.
+void FastDecoder::DecodeTrajectory(int m, const float* x0, const int* lengths,
+                                   int max_length, float* root,
+                                   DecoderWorkspace* ws) const {
+  // Four kernel-5 convolutions over the 88-long rows of x0.
   float* col = ws->Im2col(m);
   float* ping = ws->TrajectoryPing(m);
   float* pong = ws->TrajectoryPong(m);

@@ -123,11 +123,27 @@ class FastDecoder {
   };
 
   FastDecoder() = default;
-  // lengths: m frames to write per motion, each in [1, 64].
+  // Decode for m <= kMicroBatch motions, in stages: hidden, length curve,
+  // frame counts, the channel-major plane, pose, trajectory. lengths
+  // receives the m frame counts to write, each in [1, 64].
   void DecodeMicroBatch(int m, const float* z, const int* class_ids,
                         const float* views, float* hidden, float* seq,
                         float* rot6d, float* root, DecoderWorkspace* ws,
                         const float* length_threshold, int* lengths) const;
+  // h (m x 352) = latent2hidden(cat(z, onehot(class), view)).
+  void ComputeHidden(int m, const float* z, const int* class_ids,
+                     const float* views, float* h) const;
+  // seq (m x 64) = the length curve of each hidden vector in h.
+  void ComputeLengthCurve(int m, const float* h, float* seq) const;
+  // The local pose from x0 (4 x m x 88): frames [0, lengths[i]) of motion
+  // i's rot6d (m x 64 x 288); max_length is the largest of the lengths.
+  void DecodePose(int m, const float* x0, const int* lengths, int max_length,
+                  float* rot6d, DecoderWorkspace* ws) const;
+  // The trajectory from x0: frames [0, lengths[i]) of motion i's root
+  // (m x 64 x 6).
+  void DecodeTrajectory(int m, const float* x0, const int* lengths,
+                        int max_length, float* root,
+                        DecoderWorkspace* ws) const;
   // x: in x cols (channel-major); result: the first out_rows of the block's
   // out x cols output (the block's output channels are independent given
   // conv1's, so a prefix costs only its share of conv2 and the shortcut).
