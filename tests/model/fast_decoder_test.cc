@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "gtest/gtest.h"
@@ -187,6 +188,57 @@ TEST(FastDecoderFrameLimitTest, WritesEachMotionsOwnFramesOnly) {
     ASSERT_NO_FATAL_FAILURE(expect_frames(rot, rot_all, 288, i));
     ASSERT_NO_FATAL_FAILURE(expect_frames(root, root_all, 6, i));
   }
+}
+
+// The workspace holds scratch only: a workspace already used, with a frame
+// limit and a larger batch, gives the same bytes as a fresh one.
+TEST(FastDecoderWorkspaceTest, AReusedWorkspaceGivesTheSameBytes) {
+  MuglNet net = RandomNet(13);
+  auto fast = FastDecoder::Create(*net);
+  ASSERT_TRUE(fast.ok());
+  const int n = 11;
+  torch::manual_seed(9);
+  torch::Tensor z = torch::randn({n, 352}) * 3;
+  torch::Tensor v = torch::randn({n, 6});
+  std::vector<int> cls(n);
+  for (int i = 0; i < n; ++i) cls[i] = (i * 29) % 120;
+  auto decode = [&](DecoderWorkspace* ws, std::vector<float>* hidden,
+                    std::vector<float>* seq, std::vector<float>* rot,
+                    std::vector<float>* root) {
+    hidden->assign(n * 352, 0.0f);
+    seq->assign(n * 64, 0.0f);
+    rot->assign(n * 64 * 288, 0.0f);
+    root->assign(n * 64 * 6, 0.0f);
+    (*fast)->Decode(n, z.data_ptr<float>(), cls.data(), v.data_ptr<float>(),
+                    hidden->data(), seq->data(), rot->data(), root->data(), ws);
+  };
+  std::vector<float> hidden, seq, rot, root;
+  DecoderWorkspace fresh;
+  decode(&fresh, &hidden, &seq, &rot, &root);
+
+  DecoderWorkspace used;
+  {
+    const int big = 2 * n;
+    torch::Tensor z2 = torch::randn({big, 352});
+    torch::Tensor v2 = torch::randn({big, 6});
+    std::vector<int> cls2(big, 5), lengths(big);
+    std::vector<float> rot2(big * 64 * 288), root2(big * 64 * 6);
+    FastDecoder::FrameLimit limit{0.5f, lengths.data()};
+    (*fast)->Decode(big, z2.data_ptr<float>(), cls2.data(),
+                    v2.data_ptr<float>(), nullptr, nullptr, rot2.data(),
+                    root2.data(), &used, &limit);
+  }
+  std::vector<float> hidden2, seq2, rot2, root2;
+  decode(&used, &hidden2, &seq2, &rot2, &root2);
+  auto same_bytes = [](const std::vector<float>& a,
+                       const std::vector<float>& b) {
+    return a.size() == b.size() &&
+           std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+  };
+  EXPECT_TRUE(same_bytes(hidden, hidden2));
+  EXPECT_TRUE(same_bytes(seq, seq2));
+  EXPECT_TRUE(same_bytes(rot, rot2));
+  EXPECT_TRUE(same_bytes(root, root2));
 }
 
 }  // namespace
