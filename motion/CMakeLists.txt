@@ -5,6 +5,7 @@
 # LibTorch; tests/layout/dependency_rule_test.sh checks that.
 add_library(mugl_motion STATIC
   class_lookup.cc   # classes by id or case-insensitive name
+  file_io.cc        # whole-file reads, atomic file writes
   frame.cc          # camera <-> y-up person-centred frames
   kinematics.cc     # skeleton, forward kinematics on plain arrays
   manifest.cc       # the native checkpoint's JSON manifest

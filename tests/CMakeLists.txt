@@ -21,6 +21,7 @@ endfunction()
 
 # motion/: value types and formats, no LibTorch.
 mugl_add_test(motion/class_lookup_test mugl_motion)
+mugl_add_test(motion/file_io_test mugl_motion)
 mugl_add_test(motion/frame_test mugl_motion)
 mugl_add_test(motion/kinematics_test mugl_motion)
 mugl_add_test(motion/npy_test mugl_motion)

@@ -6,7 +6,6 @@ add_library(mugl_export STATIC
   export_context.cc  # what the writers need beside the motion
   export_format.cc   # format names and file extensions
   exporter.cc        # one motion to files in the chosen formats
-  file_io.cc         # atomic file writes
   file_stem.cc       # file names of a motion's files
   frame_name.cc      # names of the coordinate frames
   html_template.cc   # the self-contained viewer page

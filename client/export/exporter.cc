@@ -7,21 +7,30 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 #include "absl/types/span.h"
 #include "client/export/bvh_writer.h"
 #include "client/export/export_context.h"
 #include "client/export/export_format.h"
-#include "client/export/file_io.h"
 #include "client/export/file_stem.h"
 #include "client/export/frame_name.h"
 #include "client/export/html_writer.h"
 #include "client/export/json_writer.h"
 #include "client/export/motion_check.h"
 #include "client/export/npz_writer.h"
+#include "motion/file_io.h"
 #include "motion/motion.h"
 
 namespace mugl {
 namespace {
+
+// Writes one export file; Internal (with the reason) if it cannot, as
+// ExportMotions promises.
+absl::Status WriteExportFile(const std::string& path, absl::string_view text) {
+  absl::Status status = WriteFileAtomically(path, text);
+  if (!status.ok()) return absl::InternalError(status.message());
+  return absl::OkStatus();
+}
 
 // Everything that can be checked before writing.
 absl::Status CheckAll(absl::Span<const Motion> motions, ExportFormat format,
@@ -111,7 +120,7 @@ absl::StatusOr<std::vector<std::string>> ExportMotions(
         absl::StatusOr<std::string> text = MotionToBvh(m, context, p);
         if (!text.ok()) return text.status();
         const std::string path = JoinPath(out_dir, names[p]);
-        status = WriteFileAtomically(path, *text);
+        status = WriteExportFile(path, *text);
         if (!status.ok()) return status;
         paths.push_back(path);
       }
@@ -124,7 +133,7 @@ absl::StatusOr<std::vector<std::string>> ExportMotions(
     const std::string path =
         JoinPath(out_dir, MotionFileStem(m, context) +
                               std::string(ExportFileExtension(format)));
-    status = WriteFileAtomically(path, *text);
+    status = WriteExportFile(path, *text);
     if (!status.ok()) return status;
     paths.push_back(path);
   }
