@@ -3,8 +3,6 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <limits>
 
 #include "absl/container/flat_hash_set.h"
@@ -12,6 +10,8 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "motion/file_io.h"
+#include "motion/status_macros.h"
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "motion/npy.cc assumes a little-endian host"
@@ -383,14 +383,11 @@ absl::StatusOr<std::string> SerializeChecked(absl::string_view dtype_name,
   return out;
 }
 
-absl::StatusOr<std::string> ReadFile(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) return absl::NotFoundError(absl::StrCat("cannot open ", path));
-  std::string bytes((std::istreambuf_iterator<char>(file)),
-                    std::istreambuf_iterator<char>());
-  if (file.bad())
-    return absl::InternalError(absl::StrCat("cannot read ", path));
-  return bytes;
+// Internal with `status`'s message, as WriteNpy and WriteNpz promise for
+// files that cannot be written.
+absl::Status AsWriteError(const absl::Status& status) {
+  if (status.ok()) return status;
+  return absl::InternalError(status.message());
 }
 
 // CRC-32 (ISO-HDLC, as zip uses: reflected polynomial 0xEDB88320).
@@ -433,7 +430,7 @@ absl::StatusOr<NpyArray> ParseNpy(absl::string_view bytes) {
 }
 
 absl::StatusOr<NpyArray> ReadNpy(const std::string& path) {
-  absl::StatusOr<std::string> bytes = ReadFile(path);
+  absl::StatusOr<std::string> bytes = ReadWholeFile(path, kNoFileSizeLimit);
   if (!bytes.ok()) return bytes.status();
   absl::StatusOr<NpyArray> array = ParseNpy(*bytes);
   if (!array.ok()) {
@@ -472,11 +469,7 @@ absl::Status WriteNpy(const std::string& path, absl::string_view dtype,
   absl::StatusOr<std::string> bytes =
       SerializeChecked(dtype, shape, data, num_bytes);
   if (!bytes.ok()) return bytes.status();
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  file.write(bytes->data(), static_cast<std::streamsize>(bytes->size()));
-  file.close();
-  if (!file) return absl::InternalError(absl::StrCat("cannot write ", path));
-  return absl::OkStatus();
+  return AsWriteError(WriteFileAtomically(path, *bytes));
 }
 
 absl::Status WriteNpz(
@@ -563,19 +556,15 @@ absl::Status WriteNpz(
   PutLe(&end, central.size(), 4);
   PutLe(&end, offset, 4);
   PutLe(&end, 0, 2);  // comment length
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) return absl::InternalError(absl::StrCat("cannot create ", path));
+  absl::StatusOr<AtomicFileWriter> file = AtomicFileWriter::Create(path);
+  if (!file.ok()) return AsWriteError(file.status());
   for (size_t i = 0; i < locals.size(); ++i) {
-    const std::string& bytes = named_npy_bytes[i].second;
-    file.write(locals[i].data(),
-               static_cast<std::streamsize>(locals[i].size()));
-    file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    MUGL_RETURN_IF_ERROR(AsWriteError(file->Append(locals[i])));
+    MUGL_RETURN_IF_ERROR(AsWriteError(file->Append(named_npy_bytes[i].second)));
   }
-  file.write(central.data(), static_cast<std::streamsize>(central.size()));
-  file.write(end.data(), static_cast<std::streamsize>(end.size()));
-  file.close();
-  if (!file) return absl::InternalError(absl::StrCat("cannot write ", path));
-  return absl::OkStatus();
+  MUGL_RETURN_IF_ERROR(AsWriteError(file->Append(central)));
+  MUGL_RETURN_IF_ERROR(AsWriteError(file->Append(end)));
+  return AsWriteError(file->Commit());
 }
 
 }  // namespace mugl

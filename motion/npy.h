@@ -31,7 +31,8 @@ struct NpyArray {
 // is not exactly the product of the shape times the item size.
 absl::StatusOr<NpyArray> ParseNpy(absl::string_view bytes);
 
-// Reads and parses the file at `path`; NotFound if it cannot be opened.
+// Reads and parses the file at `path` (ReadWholeFile): NotFound if it does
+// not exist, InvalidArgument if it is not a regular file.
 absl::StatusOr<NpyArray> ReadNpy(const std::string& path);
 
 // The elements converted to double / float (by static_cast; "|b1" gives 0 or
@@ -53,8 +54,9 @@ std::string SerializeNpy(absl::string_view dtype,
 std::string SerializeNpyFloat(const std::vector<int64_t>& shape,
                               const float* data);
 
-// Writes SerializeNpy(...) to `path`. InvalidArgument for a bad dtype, shape
-// or size; Internal if the file cannot be written.
+// Writes SerializeNpy(...) to `path` atomically (WriteFileAtomically).
+// InvalidArgument for a bad dtype, shape or size; Internal if the file cannot
+// be written.
 absl::Status WriteNpy(const std::string& path, absl::string_view dtype,
                       const std::vector<int64_t>& shape, const void* data,
                       size_t num_bytes);
@@ -64,7 +66,8 @@ absl::Status WriteNpy(const std::string& path, absl::string_view dtype,
 // dict name -> array. Each `bytes` must be a valid .npy file (e.g. from
 // SerializeNpy); names must be unique, non-empty and without NUL. Archives
 // needing Zip64 (any size or offset of 4 GiB or more, or 65535+ entries) are
-// refused with InvalidArgument.
+// refused with InvalidArgument. The archive replaces `path` atomically
+// (AtomicFileWriter); Internal if it cannot be written.
 absl::Status WriteNpz(
     const std::string& path,
     const std::vector<std::pair<std::string, std::string>>& named_npy_bytes);

@@ -1,7 +1,6 @@
 #include "client/export/npz_writer.h"
 
 #include <cstdint>
-#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
@@ -136,18 +135,7 @@ absl::Status WriteMotionsNpz(const std::string& path,
   absl::StatusOr<std::vector<std::pair<std::string, std::string>>> entries =
       MotionsToNpzEntries(motions, context);
   if (!entries.ok()) return entries.status();
-  const std::string temp = path + ".tmp";
-  absl::Status status = WriteNpz(temp, *entries);
-  if (!status.ok()) {
-    std::remove(temp.c_str());
-    return status;
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    std::remove(temp.c_str());
-    return absl::InternalError(
-        absl::StrCat("cannot rename ", temp, " to ", path));
-  }
-  return absl::OkStatus();
+  return WriteNpz(path, *entries);  // atomic: a reader never sees half
 }
 
 }  // namespace mugl

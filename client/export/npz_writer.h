@@ -42,8 +42,8 @@ absl::StatusOr<std::vector<std::pair<std::string, std::string>>>
 MotionsToNpzEntries(absl::Span<const Motion> motions,
                     const ExportContext& context);
 
-// Writes MotionsToNpzEntries(...) as a stored zip at `path` (through
-// "<path>.tmp" and a rename).
+// Writes MotionsToNpzEntries(...) as a stored zip at `path` (WriteNpz:
+// atomically, through a temporary in the same folder).
 absl::Status WriteMotionsNpz(const std::string& path,
                              absl::Span<const Motion> motions,
                              const ExportContext& context);
