@@ -1,11 +1,7 @@
 #include "model/checkpoint.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <cstring>
 #include <limits>
 #include <set>
@@ -15,7 +11,7 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "model/torch_guard.h"
-#include "motion/regular_file.h"
+#include "motion/file_io.h"
 #include "motion/sha256.h"
 #include "motion/status_macros.h"
 
@@ -338,36 +334,6 @@ absl::StatusOr<StateDict> Materialize(const Layout& layout) {
       });
 }
 
-// Reads a whole regular file of at most limits.max_file_bytes.
-absl::StatusOr<std::string> ReadFileBytes(const std::string& path,
-                                          const CheckpointLimits& limits) {
-  MUGL_ASSIGN_OR_RETURN(RegularFileReader file, RegularFileReader::Open(path));
-  const uint64_t size = file.size_at_open();
-  if (size > limits.max_file_bytes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("checkpoint ", path, " is ", size,
-                     " bytes, more than the limit of ", limits.max_file_bytes));
-  }
-  std::string bytes(size, '\0');
-  size_t done = 0;
-  while (done < size) {
-    MUGL_ASSIGN_OR_RETURN(size_t n,
-                          file.Read(bytes.data() + done, size - done));
-    if (n == 0) {
-      return absl::DataLossError(
-          absl::StrCat("checkpoint ", path, " shrank while being read"));
-    }
-    done += n;
-  }
-  char extra;
-  MUGL_ASSIGN_OR_RETURN(size_t grown, file.Read(&extra, 1));
-  if (grown > 0) {
-    return absl::AbortedError(
-        absl::StrCat("checkpoint ", path, " grew while being read"));
-  }
-  return bytes;
-}
-
 // Contiguous CPU copies of the weights, for writing.
 absl::StatusOr<std::vector<torch::Tensor>> CpuTensors(const StateDict& w) {
   return RunTorchGuarded("preparing checkpoint tensors",
@@ -449,56 +415,6 @@ absl::StatusOr<std::string> SerializeOrError(const Checkpoint& checkpoint) {
                          [&] { return SerializeValidated(checkpoint); });
 }
 
-absl::Status WriteAll(int fd, absl::string_view bytes) {
-  while (!bytes.empty()) {
-    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return absl::ErrnoToStatus(errno, "write");
-    }
-    bytes.remove_prefix(static_cast<size_t>(n));
-  }
-  return absl::OkStatus();
-}
-
-absl::Status WriteFileAtomically(const std::string& path,
-                                 absl::string_view bytes) {
-  const std::string tmp = path + ".tmp";
-  const int fd =
-      ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) {
-    const int err = errno;
-    return absl::ErrnoToStatus(err, absl::StrCat("cannot create ", tmp));
-  }
-  absl::Status status = WriteAll(fd, bytes);
-  if (status.ok() && ::fsync(fd) != 0) {
-    status = absl::ErrnoToStatus(errno, "fsync");
-  }
-  if (::close(fd) != 0 && status.ok()) {
-    status = absl::ErrnoToStatus(errno, "close");
-  }
-  if (status.ok() && ::rename(tmp.c_str(), path.c_str()) != 0) {
-    status = absl::ErrnoToStatus(errno, "rename");
-  }
-  if (!status.ok()) {
-    ::unlink(tmp.c_str());
-    return absl::Status(
-        status.code(),
-        absl::StrCat("cannot write checkpoint ", path, ": ", status.message()));
-  }
-  // Make the rename itself durable; failure here loses nothing already read.
-  const size_t slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "."
-                          : slash == 0               ? "/"
-                                                     : path.substr(0, slash);
-  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir_fd >= 0) {
-    ::fsync(dir_fd);
-    ::close(dir_fd);
-  }
-  return absl::OkStatus();
-}
-
 }  // namespace
 
 absl::Status ValidateCheckpoint(const Checkpoint& checkpoint) {
@@ -561,7 +477,8 @@ std::string ContentChecksum(const Checkpoint& checkpoint) {
 absl::Status WriteCheckpoint(const std::string& path,
                              const Checkpoint& checkpoint) {
   MUGL_ASSIGN_OR_RETURN(const std::string bytes, SerializeOrError(checkpoint));
-  return WriteFileAtomically(path, bytes);
+  // 0644 less the umask, as checkpoints have always been created.
+  return WriteFileAtomically(path, bytes, /*mode=*/0644);
 }
 
 absl::StatusOr<Checkpoint> ParseCheckpoint(absl::string_view bytes,
@@ -575,7 +492,8 @@ absl::StatusOr<Checkpoint> ParseCheckpoint(absl::string_view bytes,
 
 absl::StatusOr<Checkpoint> ReadCheckpoint(const std::string& path,
                                           const CheckpointLimits& limits) {
-  MUGL_ASSIGN_OR_RETURN(const std::string bytes, ReadFileBytes(path, limits));
+  MUGL_ASSIGN_OR_RETURN(const std::string bytes,
+                        ReadWholeFile(path, limits.max_file_bytes));
   absl::StatusOr<Checkpoint> checkpoint = ParseCheckpoint(bytes, limits);
   if (!checkpoint.ok()) {
     return absl::Status(
@@ -587,7 +505,8 @@ absl::StatusOr<Checkpoint> ReadCheckpoint(const std::string& path,
 
 absl::StatusOr<CheckpointSummary> InspectCheckpoint(
     const std::string& path, const CheckpointLimits& limits) {
-  MUGL_ASSIGN_OR_RETURN(const std::string bytes, ReadFileBytes(path, limits));
+  MUGL_ASSIGN_OR_RETURN(const std::string bytes,
+                        ReadWholeFile(path, limits.max_file_bytes));
   absl::StatusOr<Layout> layout = ParseLayout(bytes, limits);
   if (!layout.ok()) {
     return absl::Status(layout.status().code(),

@@ -65,9 +65,10 @@ struct CheckpointLimits {
 // most 8 (the default limits, so that what is written can be read).
 absl::Status ValidateCheckpoint(const Checkpoint& checkpoint);
 
-// Validates, then writes to path + ".tmp", flushes it to disk and renames it
-// to `path` (atomic on POSIX file systems). On failure `path` is untouched
-// and the temporary file is removed.
+// Validates, then replaces `path` atomically (WriteFileAtomically: a
+// temporary in the same folder, flushed to disk and renamed to `path`). On
+// failure `path` is untouched and the temporary file is removed; errors map
+// from errno (NotFound if the folder does not exist).
 absl::Status WriteCheckpoint(const std::string& path,
                              const Checkpoint& checkpoint);
 
@@ -78,7 +79,7 @@ std::string SerializeCheckpoint(const Checkpoint& checkpoint);
 
 // Reads and verifies a checkpoint file (see ParseCheckpoint). NotFound if it
 // does not exist; InvalidArgument if it is not a regular file or is larger
-// than limits.max_file_bytes (checked before reading).
+// than limits.max_file_bytes (checked before reading); ReadWholeFile.
 absl::StatusOr<Checkpoint> ReadCheckpoint(const std::string& path,
                                           const CheckpointLimits& limits = {});
 
