@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "motion/file_io.h"
 #include "motion/status_macros.h"
 
 namespace mugl {
@@ -361,7 +362,11 @@ absl::Status WriteMotionDataset(const std::string& path,
                                 const MotionDataset& d) {
   MUGL_RETURN_IF_ERROR(ValidateMotionDataset(d));
   SilenceHdf5();
-  const std::string tmp = path + ".tmp";
+  // libhdf5 writes to a path: it writes the staged temporary, which the
+  // writer then renames over `path` (and removes on any failure).
+  absl::StatusOr<AtomicFileWriter> writer = AtomicFileWriter::Create(path);
+  if (!writer.ok()) return absl::InternalError(writer.status().message());
+  const std::string& tmp = writer->temp_path();
   const hsize_t n = static_cast<hsize_t>(d.size);
   absl::Status status;
   {
@@ -393,12 +398,10 @@ absl::Status WriteMotionDataset(const std::string& path,
       status = absl::InternalError(absl::StrCat(tmp, ": cannot flush"));
     }
   }
-  if (status.ok() && std::rename(tmp.c_str(), path.c_str()) != 0) {
-    status =
-        absl::InternalError(absl::StrCat("cannot rename ", tmp, " to ", path));
-  }
-  if (!status.ok()) std::remove(tmp.c_str());
-  return status;
+  if (!status.ok()) return status;
+  status = writer->Commit();
+  if (!status.ok()) return absl::InternalError(status.message());
+  return absl::OkStatus();
 }
 
 absl::StatusOr<int64_t> PeekMotionDatasetSize(const std::string& path) {

@@ -72,7 +72,9 @@ absl::Status ValidateMotionDataset(const MotionDataset& data);
 // message starts with the path.
 absl::StatusOr<MotionDataset> ReadMotionDataset(const std::string& path);
 
-// Validates, then writes `data` to path + ".tmp" and renames it to `path`.
+// Validates, then writes `data` to a temporary in path's folder and renames
+// it to `path` (AtomicFileWriter). Internal if it cannot be written; `path`
+// is then untouched and the temporary removed.
 absl::Status WriteMotionDataset(const std::string& path,
                                 const MotionDataset& data);
 
