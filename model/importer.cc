@@ -1,7 +1,6 @@
 #include "model/importer.h"
 
 #include <fstream>
-#include <sstream>
 
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
@@ -10,6 +9,7 @@
 #include "absl/strings/strip.h"
 #include "model/mugl_net.h"
 #include "model/torch_file_reader.h"
+#include "motion/file_io.h"
 #include "motion/npy.h"
 #include "motion/sha256.h"
 #include "motion/status_macros.h"
@@ -17,15 +17,11 @@
 namespace mugl {
 namespace {
 
+// The largest class list or other text file the importer reads.
+constexpr uint64_t kMaxTextFileBytes = uint64_t{1} << 20;
+
 absl::StatusOr<std::string> ReadSmallTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot open ", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (text.str().size() > (1 << 20)) {
-    return absl::InvalidArgumentError(absl::StrCat(path, " is too large"));
-  }
-  return text.str();
+  return ReadWholeFile(path, kMaxTextFileBytes);
 }
 
 }  // namespace

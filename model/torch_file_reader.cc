@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -16,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "model/pickle_reader.h"
 #include "model/torch_guard.h"
+#include "motion/file_io.h"
 #include "motion/npy.h"
 #include "motion/status_macros.h"
 
@@ -612,13 +611,8 @@ absl::StatusOr<StateDict> ParseTorchStateDict(absl::string_view bytes) {
 }
 
 absl::StatusOr<StateDict> ReadTorchStateDict(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) return absl::NotFoundError(absl::StrCat("cannot open ", path));
-  std::string bytes((std::istreambuf_iterator<char>(file)),
-                    std::istreambuf_iterator<char>());
-  if (file.bad()) {
-    return absl::InternalError(absl::StrCat("cannot read ", path));
-  }
+  MUGL_ASSIGN_OR_RETURN(const std::string bytes,
+                        ReadWholeFile(path, kNoFileSizeLimit));
   absl::StatusOr<StateDict> result = ParseTorchStateDict(bytes);
   if (!result.ok())
     return WithPrefix(absl::StrCat(path, ": "), result.status());

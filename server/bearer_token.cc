@@ -1,13 +1,19 @@
 #include "server/bearer_token.h"
 
-#include <fstream>
-#include <sstream>
+#include <cstdint>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "motion/file_io.h"
 
 namespace mugl::server {
+namespace {
+
+// A token is a few dozen bytes; anything near this is not a token file.
+constexpr uint64_t kMaxTokenFileBytes = uint64_t{1} << 20;
+
+}  // namespace
 
 bool ConstantTimeEquals(absl::string_view a, absl::string_view b) {
   // Always walk the longer string so the time does not depend on where a
@@ -46,14 +52,18 @@ absl::Status BearerTokenCheck::Check(absl::string_view authorization) const {
 }
 
 absl::StatusOr<std::string> ReadTokenFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    return absl::NotFoundError(
-        absl::StrCat("admin token file \"", path, "\" cannot be read"));
+  absl::StatusOr<std::string> content = ReadWholeFile(path, kMaxTokenFileBytes);
+  if (!content.ok()) {
+    // Not a regular file, or too large: the file is wrong, not missing.
+    const absl::StatusCode code =
+        content.status().code() == absl::StatusCode::kInvalidArgument
+            ? absl::StatusCode::kInvalidArgument
+            : absl::StatusCode::kNotFound;
+    return absl::Status(
+        code, absl::StrCat("admin token file \"", path, "\" cannot be read (",
+                           content.status().message(), ")"));
   }
-  std::ostringstream content;
-  content << in.rdbuf();
-  const std::string token(absl::StripAsciiWhitespace(content.str()));
+  const std::string token(absl::StripAsciiWhitespace(*content));
   if (token.empty()) {
     return absl::InvalidArgumentError(
         absl::StrCat("admin token file \"", path, "\" is empty"));

@@ -37,7 +37,8 @@ bool ConstantTimeEquals(absl::string_view a, absl::string_view b);
 
 // The token in a file: its content with surrounding whitespace removed.
 // INVALID_ARGUMENT if it is empty or has whitespace or control characters
-// inside; NOT_FOUND if it cannot be read.
+// inside, or if it is not a regular file or is over 1 MiB; NOT_FOUND if it
+// cannot be read.
 absl::StatusOr<std::string> ReadTokenFile(const std::string& path);
 
 }  // namespace mugl::server

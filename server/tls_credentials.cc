@@ -2,24 +2,31 @@
 
 #include <grpcpp/security/server_credentials.h>
 
-#include <fstream>
-#include <sstream>
+#include <cstdint>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "motion/file_io.h"
 
 namespace mugl::server {
 namespace {
 
+// A certificate chain or key is a few KiB; a CA bundle a few hundred.
+constexpr uint64_t kMaxPemFileBytes = uint64_t{16} << 20;
+
 absl::StatusOr<std::string> ReadPem(const std::string& flag,
                                     const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream content;
-  if (in) content << in.rdbuf();
-  if (!in || content.str().empty()) {
+  absl::StatusOr<std::string> content = ReadWholeFile(path, kMaxPemFileBytes);
+  if (!content.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(flag, ": cannot read a PEM file at \"", path, "\" (",
+                     content.status().message(), ")"));
+  }
+  if (content->empty()) {
     return absl::InvalidArgumentError(
         absl::StrCat(flag, ": cannot read a PEM file at \"", path, "\""));
   }
-  return content.str();
+  return *std::move(content);
 }
 
 }  // namespace

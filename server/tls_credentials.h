@@ -15,7 +15,7 @@
 namespace mugl::server {
 
 // INVALID_ARGUMENT if only one of the paths is given or a file cannot be
-// read or is empty.
+// read (missing, not a regular file, over 16 MiB) or is empty.
 absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
     const std::string& cert_path, const std::string& key_path);
 

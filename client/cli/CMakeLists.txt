@@ -38,8 +38,8 @@ add_library(mugl_client_grpc STATIC
 )
 target_include_directories(mugl_client_grpc PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_client_grpc)
-target_link_libraries(mugl_client_grpc PUBLIC gRPC::grpc++ absl::status
-                      absl::statusor absl::strings)
+target_link_libraries(mugl_client_grpc PUBLIC mugl_motion gRPC::grpc++
+                      absl::status absl::statusor absl::strings)
 
 add_library(mugl_client_cli STATIC
   admin_commands.cc     # load-checkpoint

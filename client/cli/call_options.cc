@@ -1,15 +1,21 @@
 #include "client/cli/call_options.h"
 
 #include <chrono>
-#include <fstream>
-#include <sstream>
+#include <cstdint>
 #include <string>
 
 #include "absl/status/status.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "motion/file_io.h"
 
 namespace mugl::client {
+namespace {
+
+// A token is a few dozen bytes; anything near this is not a token file.
+constexpr uint64_t kMaxTokenFileBytes = uint64_t{1} << 20;
+
+}  // namespace
 
 absl::StatusOr<std::string> ResolveToken(const std::string& token,
                                          const std::string& token_file) {
@@ -17,14 +23,19 @@ absl::StatusOr<std::string> ResolveToken(const std::string& token,
   if (!token.empty()) {
     return absl::InvalidArgumentError("give --token or --token-file, not both");
   }
-  std::ifstream in(token_file, std::ios::binary);
-  if (!in) {
-    return absl::NotFoundError(
-        absl::StrCat("--token-file: cannot read \"", token_file, "\""));
+  absl::StatusOr<std::string> text =
+      ReadWholeFile(token_file, kMaxTokenFileBytes);
+  if (!text.ok()) {
+    // Not a regular file, or too large: the file is wrong, not missing.
+    const absl::StatusCode code =
+        text.status().code() == absl::StatusCode::kInvalidArgument
+            ? absl::StatusCode::kInvalidArgument
+            : absl::StatusCode::kNotFound;
+    return absl::Status(
+        code, absl::StrCat("--token-file: cannot read \"", token_file, "\" (",
+                           text.status().message(), ")"));
   }
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string stripped(absl::StripAsciiWhitespace(text.str()));
+  std::string stripped(absl::StripAsciiWhitespace(*text));
   if (stripped.empty()) {
     return absl::InvalidArgumentError(
         absl::StrCat("--token-file: \"", token_file, "\" is empty"));

@@ -22,7 +22,7 @@ struct CallOptions {
 
 // The token given directly, or read from `token_file` (surrounding
 // whitespace removed). InvalidArgument when both are given or the file is
-// empty, NotFound when it cannot be read.
+// empty, not a regular file or over 1 MiB; NotFound when it cannot be read.
 absl::StatusOr<std::string> ResolveToken(const std::string& token,
                                          const std::string& token_file);
 

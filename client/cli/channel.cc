@@ -1,14 +1,21 @@
 #include "client/cli/channel.h"
 
-#include <fstream>
+#include <cstdint>
 #include <memory>
-#include <sstream>
 #include <string>
+#include <utility>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "motion/file_io.h"
 
 namespace mugl::client {
+namespace {
+
+// A CA bundle is a few hundred KiB.
+constexpr uint64_t kMaxCaCertFileBytes = uint64_t{16} << 20;
+
+}  // namespace
 
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(
     const ChannelOptions& options) {
@@ -25,14 +32,19 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(
   if (options.tls || !options.ca_cert_path.empty()) {
     grpc::SslCredentialsOptions ssl;
     if (!options.ca_cert_path.empty()) {
-      std::ifstream in(options.ca_cert_path, std::ios::binary);
-      if (!in) {
-        return absl::NotFoundError(absl::StrCat("--ca-cert: cannot read \"",
-                                                options.ca_cert_path, "\""));
+      absl::StatusOr<std::string> pem =
+          ReadWholeFile(options.ca_cert_path, kMaxCaCertFileBytes);
+      if (!pem.ok()) {
+        // Not a regular file, or too large: the file is wrong, not missing.
+        const absl::StatusCode code =
+            pem.status().code() == absl::StatusCode::kInvalidArgument
+                ? absl::StatusCode::kInvalidArgument
+                : absl::StatusCode::kNotFound;
+        return absl::Status(code, absl::StrCat("--ca-cert: cannot read \"",
+                                               options.ca_cert_path, "\" (",
+                                               pem.status().message(), ")"));
       }
-      std::stringstream pem;
-      pem << in.rdbuf();
-      ssl.pem_root_certs = pem.str();
+      ssl.pem_root_certs = *std::move(pem);
     }
     if (!options.tls_server_name.empty()) {
       args.SetSslTargetNameOverride(options.tls_server_name);

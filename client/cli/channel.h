@@ -30,7 +30,8 @@ struct ChannelOptions {
 };
 
 // A channel to options.target; connects lazily. InvalidArgument for an
-// empty target, NotFound if the CA file cannot be read.
+// empty target or a CA file that is not a regular file or is over 16 MiB,
+// NotFound if the CA file cannot be read.
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(
     const ChannelOptions& options);
 
