@@ -1,7 +1,8 @@
 # mugl_model: the LibTorch level, no gRPC, no HDF5: the network (modules
 # named as in the published weights), the fast decoder, the generator, the
 # native checkpoint and the readers of PyTorch's files, the importer.
-# Builds on mugl_motion (docs/architecture.md, "Dependency rule").
+# Builds on mugl_motion (docs/architecture.md, "Folders and the dependency
+# rule").
 add_library(mugl_model STATIC
   checkpoint.cc         # native checkpoint: manifest, tensor table, trailer
   counter_rng.cc        # counter-based random numbers keyed by (seed, index)

@@ -1,5 +1,6 @@
 # mugl_motion: motion value types and formats with no LibTorch, gRPC or HDF5
-# (the bottom dependency level; docs/architecture.md, "Dependency rule").
+# (the bottom dependency level; docs/architecture.md, "Folders and the
+# dependency rule").
 # Clients, exporters, the server and the model all build on it, so the
 # programs that link only this (mugl-client, mugl-loadgen) never load
 # LibTorch; tests/layout/dependency_rule_test.sh checks that.

@@ -1,7 +1,8 @@
 # mugl_train: training and evaluation, the top dependency level: training
 # data (HDF5, Debian's libhdf5-dev), the training step and its losses,
 # distillation data sets, MMD evaluation and plots. Builds on mugl_model;
-# nothing in serving depends on it (docs/architecture.md, "Dependency rule").
+# nothing in serving depends on it (docs/architecture.md, "Folders and the
+# dependency rule").
 find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(mugl_train STATIC
   dataset.cc            # the published HDF5 training layout

@@ -132,7 +132,7 @@ for binary in "$@"; do
   check_binary "$binary" || failed=1
 done
 if [ $failed -ne 0 ]; then
-  echo "dependency rule broken (docs/architecture.md, \"Dependency rule\")"
+  echo "dependency rule broken (docs/architecture.md, \"Folders and the dependency rule\")"
   exit 1
 fi
 echo "dependency rule kept: $(find "$source_dir"/{motion,model,train,server,client} -name '*.h' -o -name '*.cc' | grep -vc node_modules) files, $# binaries"
