@@ -20,22 +20,8 @@ using mugl::testing::LoadRandomModel;
 
 const absl::Time kStart = absl::FromUnixSeconds(1'000'000);
 
-class JobQueueTest : public ::testing::Test {
+class JobQueueTest : public mugl::testing::TwoModelsTest {
  protected:
-  static void SetUpTestSuite() {
-    // The scheduler test's checkpoints: made once, shared by both tests.
-    models_ = new std::vector<std::shared_ptr<const LoadedModel>>{
-        LoadRandomModel("sched-a", 11), LoadRandomModel("sched-b", 12)};
-  }
-  static void TearDownTestSuite() { delete models_; }
-  void SetUp() override {
-    ASSERT_NE(model_a(), nullptr);
-    ASSERT_NE(model_b(), nullptr);
-  }
-
-  static std::shared_ptr<const LoadedModel> model_a() { return (*models_)[0]; }
-  static std::shared_ptr<const LoadedModel> model_b() { return (*models_)[1]; }
-
   static JobQueue::Limits Limits() {
     JobQueue::Limits limits;
     limits.max_batch_size = 4;
@@ -69,12 +55,7 @@ class JobQueueTest : public ::testing::Test {
     }
     return job;
   }
-
-  static std::vector<std::shared_ptr<const LoadedModel>>* models_;
 };
-
-std::vector<std::shared_ptr<const LoadedModel>>* JobQueueTest::models_ =
-    nullptr;
 
 // What one slice should be.
 void ExpectSlice(const BatchSlice& slice, const QueuedJob& job, int first,

@@ -91,21 +91,8 @@ class RecordingSink : public MotionSink {
   bool stalled_ ABSL_GUARDED_BY(mu_) = false;
 };
 
-class SchedulerTest : public ::testing::Test {
+class SchedulerTest : public mugl::testing::TwoModelsTest {
  protected:
-  static void SetUpTestSuite() {
-    models_ = new std::vector<std::shared_ptr<const LoadedModel>>{
-        LoadRandomModel("sched-a", 11), LoadRandomModel("sched-b", 12)};
-  }
-  static void TearDownTestSuite() { delete models_; }
-  void SetUp() override {
-    ASSERT_NE(model_a(), nullptr);
-    ASSERT_NE(model_b(), nullptr);
-  }
-
-  static std::shared_ptr<const LoadedModel> model_a() { return (*models_)[0]; }
-  static std::shared_ptr<const LoadedModel> model_b() { return (*models_)[1]; }
-
   static GenerationJobSpec Job(std::shared_ptr<const LoadedModel> model,
                                int class_id, uint64_t seed, int count,
                                std::shared_ptr<MotionSink> sink) {
@@ -128,12 +115,7 @@ class SchedulerTest : public ::testing::Test {
     EXPECT_TRUE(motions.ok()) << motions.status();
     return motions.ok() ? *motions : std::vector<Motion>();
   }
-
-  static std::vector<std::shared_ptr<const LoadedModel>>* models_;
 };
-
-std::vector<std::shared_ptr<const LoadedModel>>* SchedulerTest::models_ =
-    nullptr;
 
 // Reads a metric's value from the registry (histograms: sample count).
 double MetricValue(const ServerMetrics& metrics, const std::string& name) {

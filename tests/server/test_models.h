@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
@@ -58,6 +59,36 @@ inline void ExpectSameMotion(const Motion& actual, const Motion& expected,
   EXPECT_LE(MaxAbsDiff(actual.trajectory, expected.trajectory), tolerance);
   EXPECT_LE(MaxAbsDiff(actual.rotations, expected.rotations), tolerance);
 }
+
+// A fixture with two random models of the same shape and different
+// weights, loaded once for the test suite: the scheduler's tests batch by
+// model, so they need two.
+class TwoModelsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    models_ = new std::vector<std::shared_ptr<const server::LoadedModel>>{
+        LoadRandomModel("sched-a", 11), LoadRandomModel("sched-b", 12)};
+  }
+  static void TearDownTestSuite() {
+    delete models_;
+    models_ = nullptr;
+  }
+  void SetUp() override {
+    ASSERT_NE(model_a(), nullptr);
+    ASSERT_NE(model_b(), nullptr);
+  }
+
+  static std::shared_ptr<const server::LoadedModel> model_a() {
+    return (*models_)[0];
+  }
+  static std::shared_ptr<const server::LoadedModel> model_b() {
+    return (*models_)[1];
+  }
+
+ private:
+  static inline std::vector<std::shared_ptr<const server::LoadedModel>>*
+      models_ = nullptr;
+};
 
 }  // namespace mugl::testing
 
