@@ -3,7 +3,9 @@
 #include <memory>
 #include <string>
 
+#include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "client/cli/command_failure.h"
 #include "client/cli/exit_code.h"
 #include "client/cli/model_info_text.h"
 #include "mugl/v1/admin.grpc.pb.h"
@@ -15,8 +17,7 @@ int RunLoadCheckpoint(const ClientOptions& client, const std::string& path,
   absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
       MakeChannel(client.admin);
   if (!channel.ok()) {
-    err << "mugl-client: " << channel.status().message() << "\n";
-    return kExitUsage;
+    return ReportFailure(err, UsageFailure(channel.status().message()));
   }
   auto stub = v1::ModelAdmin::NewStub(*channel);
   grpc::ClientContext context;
@@ -26,19 +27,22 @@ int RunLoadCheckpoint(const ClientOptions& client, const std::string& path,
   v1::ModelInfo info;
   grpc::Status status = stub->LoadCheckpoint(&context, request, &info);
   if (!status.ok()) {
-    err << "mugl-client: "
-        << DescribeFailure("LoadCheckpoint", client.admin.target, status)
-        << "\n";
+    absl::Status failure =
+        CallFailure("LoadCheckpoint", client.admin.target, status);
+    // Hints on further lines, each with the prefix ReportFailure writes.
+    std::string message(failure.message());
     if (status.error_code() == grpc::StatusCode::UNIMPLEMENTED) {
-      err << "mugl-client: (the admin service has its own port; see "
-             "--admin-target)\n";
+      absl::StrAppend(&message, "\n", kMessagePrefix,
+                      "(the admin service has its own port; see "
+                      "--admin-target)");
     }
     if (status.error_code() != grpc::StatusCode::UNAUTHENTICATED &&
         status.error_code() != grpc::StatusCode::PERMISSION_DENIED &&
         status.error_code() != grpc::StatusCode::UNAVAILABLE) {
-      err << "mugl-client: the server keeps serving its previous model\n";
+      absl::StrAppend(&message, "\n", kMessagePrefix,
+                      "the server keeps serving its previous model");
     }
-    return ExitCodeFor(status.error_code());
+    return ReportFailure(err, absl::Status(failure.code(), message));
   }
   if (json) {
     out << MessageJson(info);

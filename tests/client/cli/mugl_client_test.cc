@@ -372,7 +372,13 @@ TEST_F(MuglClientTest, AdminTokenIsChecked) {
   std::vector<std::string> wrong_port = {"--admin-target",  Target(),
                                          "load-checkpoint", *checkpoint_,
                                          "--token",         kToken};
-  EXPECT_NE(Client(wrong_port).exit_code, 0);
+  CommandResult on_main_port = Client(wrong_port);
+  EXPECT_NE(on_main_port.exit_code, 0);
+  EXPECT_NE(
+      on_main_port.err.find("\nmugl-client: (the admin service has its own "
+                            "port; see --admin-target)\n"),
+      std::string::npos)
+      << on_main_port.err;
 }
 
 TEST_F(MuglClientTest, ActionsInfoHealth) {
@@ -403,6 +409,9 @@ TEST_F(MuglClientTest, ActionsInfoHealth) {
   CommandResult service =
       Client({"health", "--service", "mugl.v1.NoSuchService"});
   EXPECT_EQ(service.exit_code, 3) << service.out << service.err;
+  EXPECT_EQ(service.err, absl::StrCat("mugl-client: the server at ", Target(),
+                                      " has no service called "
+                                      "\"mugl.v1.NoSuchService\"\n"));
 }
 
 TEST(MuglClientOtherServersTest, NoModelMeansNotServingAndExit4) {
@@ -413,6 +422,9 @@ TEST(MuglClientOtherServersTest, NoModelMeansNotServingAndExit4) {
       {BuiltTool("client/cli/mugl-client"), "health", "--target", target});
   EXPECT_EQ(health.exit_code, 4);
   EXPECT_EQ(health.out, "NOT_SERVING\n");
+  EXPECT_EQ(health.err, absl::StrCat("mugl-client: the server at ", target,
+                                     " is up but not serving (no model loaded "
+                                     "yet, or shutting down)\n"));
   CommandResult generate =
       RunCommand({BuiltTool("client/cli/mugl-client"), "generate", "--target",
                   target, "--class", "1", "--out", "/tmp"});
