@@ -606,8 +606,10 @@ TEST_F(SchedulerTest, AJobCancelledDuringAFailingModelCallIsNotTold) {
   auto fake = std::make_shared<FakeModel>(/*failing_batch=*/1,
                                           /*gated_batch=*/1);
   SchedulerOptions options;
-  options.max_batch_size = 8;
-  options.max_batch_delay = absl::Milliseconds(200);  // both in one batch
+  // Both jobs in one batch, whatever the timing: the batch fires only when
+  // it is full (2 + 2 motions), long before the delay could pass.
+  options.max_batch_size = 4;
+  options.max_batch_delay = absl::Seconds(60);
   options.model_call = FakeModel::CallOf(fake);
   BatchScheduler scheduler(options, nullptr);
   auto cancelled = std::make_shared<RecordingSink>(2);
