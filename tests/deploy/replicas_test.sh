@@ -410,9 +410,11 @@ conf=${conf//'${MUGL_LISTEN}'/127.0.0.1:$nginx_port}
 conf=${conf//'${MUGL_UPSTREAM_SERVERS}'/$upstreams}
 conf=${conf//'${MUGL_RESOLVER}'/}
 printf '%s\n' "$conf" >"$tmp/mugl.conf"
-# Long calls on replica 1 itself (8 of 256 upsampled motions), so that its
-# drain has work to finish: every one it admitted must complete.
-run_loadgen long --target "127.0.0.1:${rport[1]}" --concurrency 8 --requests 8 --duration 60 \
+# Long calls on replica 1 itself (256 upsampled motions each, 8 at a time),
+# so that its drain has work to finish: every one it admitted must complete.
+# 64 of them, so that a fast machine cannot finish them all between two
+# scrapes (8 once did, in CI); those that reach it after SIGTERM are refused.
+run_loadgen long --target "127.0.0.1:${rport[1]}" --concurrency 8 --requests 64 --duration 60 \
   --count 256 --upsample --rotations --seed 31 --deadline 60 --retries 0 &
 long_pid=$!
 pids+=("$long_pid")
@@ -432,7 +434,10 @@ for n in $(seq 1500); do   # calls in progress there (30 s at most), ideally all
   kill -0 "$long_pid" 2>/dev/null || break
   sleep 0.02
 done
-[ "${active:-0}" -ge 1 ] || die "the long calls did not reach replica 1"
+if [ "${active:-0}" -lt 1 ]; then
+  kill -0 "$long_pid" 2>/dev/null && state="still running" || state="already finished: $(cat "$tmp/long.json" 2>/dev/null)"
+  die "the long calls were never seen in progress on replica 1 (mugl-loadgen $state)"
+fi
 kill -TERM "${rpid[1]}"
 say "nginx reloading without replica 1; SIGTERM to replica 1 (pid ${rpid[1]}, ${active:-?} Generate calls in progress there)"
 wait_exit "$long_pid" 60
