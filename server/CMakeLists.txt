@@ -3,6 +3,10 @@
 # mugl_train; no LibTorch header is included here: the model is reached
 # through model/generator.h's plain C++ types (docs/architecture.md).
 find_package(prometheus-cpp CONFIG REQUIRED GLOBAL)
+# cpp-httplib (Debian's libcpp-httplib-dev: a shared library built with
+# OpenSSL, zlib and brotli; its pkg-config file carries the matching defines).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
 add_library(mugl_server STATIC
   admin_service.cc           # ModelAdmin: LoadCheckpoint, token checks
@@ -11,7 +15,14 @@ add_library(mugl_server STATIC
   checkpoint_path_policy.cc  # which paths the admin service may load
   generate_call_state.cc     # a Generate call's states and legal moves
   generate_reactor.cc        # one streaming Generate call
+  generation_request.cc      # a GenerateRequest -> a scheduler job
   health_state.cc            # grpc.health.v1 serving states
+  http_api.cc                # the HTTP/JSON API's routes
+  http_json.cc               # protobuf JSON for HTTP bodies
+  http_listener.cc           # an HTTP listener on cpp-httplib
+  http_motion_framing.cc     # NDJSON, SSE and binary motion frames
+  http_motion_stream.cc      # one HTTP Generate call and the scheduler
+  http_status.cc             # gRPC codes -> HTTP statuses, error JSON
   job_queue.cc               # the batcher's jobs and their accounting
   log.cc                     # structured one-line events on stderr
   metrics.cc                 # the Prometheus metrics
@@ -30,7 +41,7 @@ mugl_target_warnings(mugl_server)
 target_link_libraries(mugl_server PUBLIC
   mugl_proto mugl_model mugl_motion
   gRPC::grpc++ gRPC::grpc++_reflection
-  prometheus-cpp::core
+  prometheus-cpp::core PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json
   absl::status absl::statusor absl::strings absl::str_format absl::time
   absl::synchronization absl::flat_hash_map absl::random_random
   Threads::Threads)

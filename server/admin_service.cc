@@ -39,7 +39,7 @@ grpc::Status AdminService::Done(absl::string_view method, absl::Time started,
                                 const absl::Status& status) const {
   const grpc::Status grpc_status = ToGrpcStatus(status);
   if (deps_.metrics != nullptr) {
-    deps_.metrics->RecordRequest(kService, method,
+    deps_.metrics->RecordRequest(kGrpcProtocol, kService, method,
                                  GrpcCodeName(grpc_status.error_code()),
                                  absl::Now() - started);
   }

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "absl/time/clock.h"
+#include "server/generation_request.h"
 #include "server/log.h"
 #include "server/proto_conversion.h"
 #include "server/status_util.h"
@@ -52,29 +53,16 @@ void GenerateReactor::Begin(const v1::GenerateRequest& request) {
     return;
   }
   admitted_ = true;
-  model_ = deps_.registry->Current();
-  if (model_ == nullptr) {
-    Refuse(absl::UnavailableError("no model is loaded yet"));
+  absl::StatusOr<PreparedGeneration> prepared = PrepareGeneration(
+      *deps_.registry, deps_.limits, request, DeadlineOf(*context_));
+  if (!prepared.ok()) {
+    Refuse(prepared.status());
     return;
   }
-  absl::StatusOr<ValidatedGenerateRequest> validated =
-      ValidateGenerateRequest(request, *model_, deps_.limits, &PickRandomSeed);
-  if (!validated.ok()) {
-    Refuse(validated.status());
-    return;
-  }
-  request_ = *validated;
-
-  GenerationJobSpec job;
-  job.model = model_;
-  job.class_id = request_.class_id;
-  job.viewpoint = request_.viewpoint;
-  job.seed = request_.seed;
-  job.options = request_.options;
-  job.count = request_.count;
-  job.deadline = DeadlineOf(*context_);
+  model_ = std::move(prepared->model);
+  request_ = prepared->request;
+  GenerationJobSpec job = std::move(prepared->job);
   job.sink = shared_from_this();
-  job.flow_controlled = true;
   // Hold mu_ across Enqueue so that a delivery racing with it sees job_.
   absl::ReleasableMutexLock lock(&mu_);
   state_.set_motion_count(request_.count);
@@ -223,8 +211,9 @@ void GenerateReactor::OnDone() {
   }
   if (admitted_) deps_.admission->Release();
   if (deps_.metrics != nullptr) {
-    deps_.metrics->RecordRequest("mugl.v1.MotionGenerator", "Generate",
-                                 GrpcCodeName(code), absl::Now() - started_at_);
+    deps_.metrics->RecordRequest(kGrpcProtocol, "mugl.v1.MotionGenerator",
+                                 "Generate", GrpcCodeName(code),
+                                 absl::Now() - started_at_);
   }
   // The scheduler may still hold a reference until its running batch is
   // delivered; the reactor is inert by now (kFinished).

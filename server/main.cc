@@ -43,6 +43,13 @@ ABSL_FLAG(std::string, metrics_host, "0.0.0.0",
 ABSL_FLAG(int, metrics_port, 9464,
           "port of the Prometheus /metrics HTTP endpoint; 0 picks a free "
           "port; -1 disables it");
+ABSL_FLAG(std::string, http_address, "",
+          "host:port of the HTTP/JSON API and the playground page "
+          "(docs/http.md), e.g. 0.0.0.0:8080; port 0 picks a free port; "
+          "empty (the default) disables it. HTTPS when --tls_cert is set");
+ABSL_FLAG(int, http_threads, 64,
+          "HTTP connections served at once; each streaming call holds one "
+          "while it runs, more wait for a free one");
 ABSL_FLAG(std::string, checkpoint, "",
           "native checkpoint (.mugl, written by mugl-import) to serve from "
           "the start; empty: start NOT_SERVING until "
@@ -189,6 +196,8 @@ int main(int argc, char** argv) {
       metrics_port < 0
           ? std::string()
           : absl::StrCat(absl::GetFlag(FLAGS_metrics_host), ":", metrics_port);
+  options.http_address = absl::GetFlag(FLAGS_http_address);
+  options.http_threads = absl::GetFlag(FLAGS_http_threads);
   options.checkpoint_path = absl::GetFlag(FLAGS_checkpoint);
   options.checkpoint_dir = absl::GetFlag(FLAGS_checkpoint_dir);
   options.admin_token = absl::GetFlag(FLAGS_admin_token);
@@ -238,9 +247,11 @@ int main(int argc, char** argv) {
       mugl::server::MuglServer::Start(options);
   if (!server.ok()) return Fail(server.status().ToString());
   // A line for scripts and tests that start the server on port 0.
-  std::printf("mugl-server listening port=%d admin_port=%d metrics_port=%d\n",
-              (*server)->port(), (*server)->admin_port(),
-              (*server)->metrics_port());
+  std::printf(
+      "mugl-server listening port=%d admin_port=%d metrics_port=%d "
+      "http_port=%d\n",
+      (*server)->port(), (*server)->admin_port(), (*server)->metrics_port(),
+      (*server)->http_port());
   std::fflush(stdout);
 
   // poll() before read(): a handler interrupts poll() even with SA_RESTART,

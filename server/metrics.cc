@@ -44,13 +44,13 @@ ServerMetrics::ServerMetrics(int max_batch_size)
     : registry_(std::make_shared<prometheus::Registry>()),
       requests_(BuildCounter()
                     .Name("mugl_requests_total")
-                    .Help("Finished RPCs by service, method and gRPC status "
-                          "code")
+                    .Help("Finished calls by protocol (grpc, http), service, "
+                          "method and gRPC status code")
                     .Register(*registry_)),
       request_duration_(BuildHistogram()
                             .Name("mugl_request_duration_seconds")
-                            .Help("RPC duration from start to finish, by "
-                                  "method")
+                            .Help("Call duration from start to finish, by "
+                                  "protocol and method")
                             .Register(*registry_)),
       time_to_first_motion_(
           BuildHistogram()
@@ -120,7 +120,8 @@ ServerMetrics::ServerMetrics(int max_batch_size)
   model_loads_.Add({{"result", "failure"}});
 }
 
-void ServerMetrics::RecordRequest(absl::string_view service,
+void ServerMetrics::RecordRequest(absl::string_view protocol,
+                                  absl::string_view service,
                                   absl::string_view method,
                                   absl::string_view code,
                                   absl::Duration duration) {
@@ -128,24 +129,28 @@ void ServerMetrics::RecordRequest(absl::string_view service,
   prometheus::Histogram* histogram = nullptr;
   {
     absl::MutexLock lock(&requests_mu_);
-    const std::string key = absl::StrCat(service, "/", method, "/", code);
+    const std::string key =
+        absl::StrCat(protocol, "/", service, "/", method, "/", code);
     auto counter_it = request_counters_.find(key);
     if (counter_it == request_counters_.end()) {
       counter_it =
           request_counters_
-              .emplace(key, &requests_.Add({{"service", std::string(service)},
+              .emplace(key, &requests_.Add({{"protocol", std::string(protocol)},
+                                            {"service", std::string(service)},
                                             {"method", std::string(method)},
                                             {"code", std::string(code)}}))
               .first;
     }
     counter = counter_it->second;
-    auto histogram_it = request_histograms_.find(method);
+    const std::string histogram_key = absl::StrCat(protocol, "/", method);
+    auto histogram_it = request_histograms_.find(histogram_key);
     if (histogram_it == request_histograms_.end()) {
       histogram_it =
           request_histograms_
-              .emplace(std::string(method),
-                       &request_duration_.Add({{"method", std::string(method)}},
-                                              LatencyBuckets()))
+              .emplace(histogram_key, &request_duration_.Add(
+                                          {{"protocol", std::string(protocol)},
+                                           {"method", std::string(method)}},
+                                          LatencyBuckets()))
               .first;
     }
     histogram = histogram_it->second;

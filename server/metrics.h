@@ -26,6 +26,9 @@
 
 namespace mugl::server {
 
+inline constexpr char kGrpcProtocol[] = "grpc";
+inline constexpr char kHttpProtocol[] = "http";
+
 class ServerMetrics {
  public:
   // `max_batch_size` sets the top bucket of mugl_batch_size.
@@ -35,10 +38,13 @@ class ServerMetrics {
 
   std::shared_ptr<prometheus::Registry> registry() const { return registry_; }
 
-  // A finished RPC: mugl_requests_total{service,method,code} and
-  // mugl_request_duration_seconds{method}. `code` is e.g. "OK".
-  void RecordRequest(absl::string_view service, absl::string_view method,
-                     absl::string_view code, absl::Duration duration);
+  // A finished call: mugl_requests_total{protocol,service,method,code} and
+  // mugl_request_duration_seconds{protocol,method}. `protocol` is "grpc" or
+  // "http" (kGrpcProtocol, kHttpProtocol); `code` is the gRPC code's name,
+  // e.g. "OK" (for HTTP calls the code their HTTP status stands for).
+  void RecordRequest(absl::string_view protocol, absl::string_view service,
+                     absl::string_view method, absl::string_view code,
+                     absl::Duration duration);
   // From a Generate call's start to its first motion being sent.
   void RecordTimeToFirstMotion(absl::Duration latency);
   // `motions` motions waited `wait` between being queued and their batch

@@ -1,7 +1,7 @@
-// A minimal HTTP/1.x server for Prometheus scrapes: GET /metrics answers the
-// registry in the text exposition format (prometheus::TextSerializer), any
-// other path 404. One thread serves connections one at a time, each with
-// short socket timeouts, which is all a scraper needs.
+// The Prometheus scrape endpoint: GET /metrics answers the registry in the
+// text exposition format (prometheus::TextSerializer); any other path is
+// 404. Served by an HttpListener (cpp-httplib) on its own address with two
+// threads and short timeouts, which is all a scraper needs.
 //
 // Not prometheus-cpp's Exposer: its civetweb threads are created with a
 // 100 KiB stack, smaller than the static TLS LibTorch's dependencies bring
@@ -15,39 +15,32 @@
 
 #include <memory>
 #include <string>
-#include <thread>
 
 #include "absl/status/statusor.h"
+#include "server/http_listener.h"
 
 namespace mugl::server {
 
 class MetricsHttpServer {
  public:
-  // Listens on `address` ("host:port": an IPv4 or IPv6 address, the latter
-  // bare or in brackets, "[::1]:9464"; an empty host is every IPv4 address;
-  // port 0 picks a free one).
+  // Listens on `address` (HttpListenerOptions::address: "host:port", IPv4
+  // or IPv6, bare or in brackets, "[::1]:9464"; an empty host is every IPv4
+  // address; port 0 picks a free one).
   static absl::StatusOr<std::unique_ptr<MetricsHttpServer>> Start(
       const std::string& address,
       std::shared_ptr<prometheus::Registry> registry);
-  // Stops serving and joins the thread.
-  ~MetricsHttpServer();
+  // Stops serving and joins the threads.
+  ~MetricsHttpServer() = default;
   MetricsHttpServer(const MetricsHttpServer&) = delete;
   MetricsHttpServer& operator=(const MetricsHttpServer&) = delete;
 
-  int port() const { return port_; }
+  int port() const { return listener_->port(); }
 
  private:
-  MetricsHttpServer(int listen_fd, int wake_read_fd, int wake_write_fd,
-                    int port, std::shared_ptr<prometheus::Registry> registry);
-  void Serve();
-  void HandleConnection(int fd);
+  explicit MetricsHttpServer(std::unique_ptr<HttpListener> listener)
+      : listener_(std::move(listener)) {}
 
-  const int listen_fd_;
-  const int wake_read_fd_;  // becomes readable when the server stops
-  const int wake_write_fd_;
-  const int port_;
-  const std::shared_ptr<prometheus::Registry> registry_;
-  std::thread thread_;
+  const std::unique_ptr<HttpListener> listener_;
 };
 
 }  // namespace mugl::server

@@ -26,8 +26,8 @@ grpc::ServerUnaryReactor* MotionService::FinishUnary(
     absl::Time started, const absl::Status& status) {
   const grpc::Status grpc_status = ToGrpcStatus(status);
   if (deps_.metrics != nullptr) {
-    deps_.metrics->RecordRequest("mugl.v1.MotionGenerator", method,
-                                 GrpcCodeName(grpc_status.error_code()),
+    deps_.metrics->RecordRequest(kGrpcProtocol, "mugl.v1.MotionGenerator",
+                                 method, GrpcCodeName(grpc_status.error_code()),
                                  absl::Now() - started);
   }
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();

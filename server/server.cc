@@ -12,6 +12,8 @@
 #include "server/admin_service.h"
 #include "server/call_admission.h"
 #include "server/health_state.h"
+#include "server/http_api.h"
+#include "server/http_listener.h"
 #include "server/log.h"
 #include "server/metrics.h"
 #include "server/metrics_http_server.h"
@@ -125,6 +127,31 @@ absl::Status MuglServer::Init() {
     }
   }
 
+  if (!options_.http_address.empty()) {
+    HttpApiDependencies http_deps;
+    http_deps.generate = generate_deps;
+    http_deps.health = health_.get();
+    HttpListenerOptions http_options;
+    http_options.name = "http_address";
+    http_options.address = options_.http_address;
+    http_options.tls_cert_path = options_.tls_cert_path;
+    http_options.tls_key_path = options_.tls_key_path;
+    http_options.threads = options_.http_threads;
+    http_options.max_header_count = options_.http_max_header_count;
+    http_options.max_body_bytes =
+        static_cast<size_t>(options_.max_receive_message_bytes);
+    // A reader that takes no bytes for the stall timeout is dropped, as a
+    // gRPC reader is.
+    http_options.write_timeout = options_.scheduler.stall_timeout;
+    absl::StatusOr<std::unique_ptr<HttpListener>> http = HttpListener::Start(
+        http_options, [&http_deps](httplib::Server& server) {
+          InstallHttpApi(http_deps, server);
+        });
+    if (!http.ok()) return http.status();
+    http_ = *std::move(http);
+    http_port_ = http_->port();
+  }
+
   if (!options_.metrics_address.empty()) {
     absl::StatusOr<std::unique_ptr<MetricsHttpServer>> metrics_http =
         MetricsHttpServer::Start(options_.metrics_address,
@@ -140,6 +167,8 @@ absl::Status MuglServer::Init() {
             {"admin_address", options_.admin_address},
             {"admin_port", admin_port_},
             {"metrics_port", metrics_port_},
+            {"http_address", options_.http_address},
+            {"http_port", http_port_},
             {"tls", !options_.tls_cert_path.empty()},
             {"admin_token", !options_.admin_token.empty()},
             {"checkpoint_dir", options_.checkpoint_dir},
@@ -186,6 +215,9 @@ bool MuglServer::Shutdown(absl::Duration drain_timeout) {
   if (server_) server_->Shutdown(absl::ToChronoTime(cancel_at));
   if (admin_server_) admin_server_->Shutdown(absl::ToChronoTime(cancel_at));
   if (scheduler_) scheduler_->Stop();
+  // HTTP streams still running end with the scheduler (UNAVAILABLE); the
+  // listener then joins its threads.
+  if (http_) http_->Stop();
   if (server_) server_->Wait();
   if (admin_server_) admin_server_->Wait();
   metrics_http_.reset();

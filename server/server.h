@@ -1,6 +1,7 @@
 // The whole mugl-server in one object: the main gRPC server (MotionGenerator,
 // health, reflection), the admin gRPC server (ModelAdmin) on its own address,
-// the Prometheus /metrics endpoint, the model registry and the batch
+// the HTTP/JSON API (http_api.h) when asked for, the Prometheus /metrics
+// endpoint, the model registry and the batch
 // scheduler, wired together from ServerOptions. main.cc is a thin layer of
 // flags and signals over it; integration tests start it in-process on port 0.
 //
@@ -26,6 +27,7 @@ namespace mugl::server {
 class AdminService;
 class CallAdmission;
 class HealthState;
+class HttpListener;
 class MetricsHttpServer;
 class MotionService;
 class ServerMetrics;
@@ -38,6 +40,13 @@ struct ServerOptions {
   std::string admin_address = "127.0.0.1:50052";
   // host:port of the HTTP /metrics endpoint; port 0 picks; empty disables.
   std::string metrics_address = "0.0.0.0:9464";
+  // host:port of the HTTP/JSON API and the playground; port 0 picks; empty
+  // (the default) disables. HTTPS with the TLS files below when set.
+  std::string http_address;
+  // Connections the HTTP API serves at once (each streaming call holds one).
+  int http_threads = 64;
+  // Request header fields the HTTP API accepts (more: 431).
+  int http_max_header_count = 64;
   // A native checkpoint to load at start; empty: start without a model
   // (NOT_SERVING) until ModelAdmin.LoadCheckpoint.
   std::string checkpoint_path;
@@ -45,12 +54,13 @@ struct ServerOptions {
   std::string checkpoint_dir;
   // When set, ModelAdmin calls need "authorization: Bearer <admin_token>".
   std::string admin_token;
-  // PEM files; both set: TLS on the main and the admin port.
+  // PEM files; both set: TLS on the main, the admin and the HTTP port.
   std::string tls_cert_path;
   std::string tls_key_path;
   RequestLimits limits;
   SchedulerOptions scheduler;
-  // Largest request message accepted (larger: RESOURCE_EXHAUSTED).
+  // Largest request message accepted (larger: RESOURCE_EXHAUSTED; an HTTP
+  // body larger than this: 413).
   int max_receive_message_bytes = 64 * 1024;
   // Connections are closed (with GOAWAY) after this age, so clients behind
   // a load balancer rebalance; zero: never.
@@ -76,6 +86,7 @@ class MuglServer {
   int port() const { return port_; }
   int admin_port() const { return admin_port_; }
   int metrics_port() const { return metrics_port_; }  // -1 if disabled
+  int http_port() const { return http_port_; }        // -1 if disabled
   ModelRegistry& registry() { return *registry_; }
   BatchScheduler& scheduler() { return *scheduler_; }
 
@@ -100,8 +111,10 @@ class MuglServer {
   std::unique_ptr<AdminService> admin_service_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<grpc::Server> admin_server_;
+  std::unique_ptr<HttpListener> http_;
   std::unique_ptr<MetricsHttpServer> metrics_http_;
   int port_ = 0;
+  int http_port_ = -1;
   int admin_port_ = 0;
   int metrics_port_ = -1;
 

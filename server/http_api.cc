@@ -1,0 +1,271 @@
+#include "server/http_api.h"
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "absl/time/clock.h"
+#include "server/http_json.h"
+#include "server/http_motion_framing.h"
+#include "server/http_motion_stream.h"
+#include "server/http_status.h"
+#include "server/metrics.h"
+#include "server/proto_conversion.h"
+#include "server/status_util.h"
+
+namespace mugl::server {
+namespace {
+
+constexpr char kJson[] = "application/json";
+
+void SendError(const absl::Status& status, httplib::Response& res) {
+  res.status = HttpStatusFor(status.code());
+  if (const int retry = RetryAfterSeconds(status.code()); retry > 0) {
+    res.set_header("Retry-After", std::to_string(retry));
+  }
+  res.set_content(ErrorObjectJson(status), kJson);
+}
+
+void RecordUnary(const HttpApiDependencies& deps, absl::string_view method,
+                 absl::StatusCode code, absl::Time started) {
+  if (deps.generate.metrics == nullptr) return;
+  deps.generate.metrics->RecordRequest(
+      kHttpProtocol, kMotionServiceName, method,
+      GrpcCodeName(static_cast<grpc::StatusCode>(code)), absl::Now() - started);
+}
+
+// The current model, or UNAVAILABLE (none loaded, or draining).
+absl::StatusOr<std::shared_ptr<const LoadedModel>> ServingModel(
+    const HttpApiDependencies& deps) {
+  if (deps.generate.admission->draining()) {
+    return absl::UnavailableError("the server is draining; retry elsewhere");
+  }
+  std::shared_ptr<const LoadedModel> model = deps.generate.registry->Current();
+  if (model == nullptr) return absl::UnavailableError("no model is loaded yet");
+  return model;
+}
+
+// Answers a GET of a message built from the serving model.
+template <typename Message, typename Fill>
+void ServeModelMessage(const HttpApiDependencies& deps,
+                       absl::string_view method, Fill fill,
+                       httplib::Response& res) {
+  const absl::Time started = absl::Now();
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> model = ServingModel(deps);
+  absl::Status status = model.status();
+  std::string body;
+  if (status.ok()) {
+    Message message;
+    fill(**model, &message);
+    status = PrintJson(message, &body);
+  }
+  if (status.ok()) {
+    res.status = 200;
+    res.set_content(body, kJson);
+  } else {
+    SendError(status, res);
+  }
+  RecordUnary(deps, method, status.code(), started);
+}
+
+// The deadline a request asks for: `timeout` in the query or a
+// Request-Timeout header, as a duration ("2.5s", "300ms") or seconds ("2.5").
+absl::StatusOr<absl::Time> DeadlineOf(const httplib::Request& req,
+                                      absl::Time now) {
+  std::string text;
+  if (req.has_param("timeout")) {
+    text = req.get_param_value("timeout");
+  } else if (req.has_header("Request-Timeout")) {
+    text = req.get_header_value("Request-Timeout");
+  } else {
+    return absl::InfiniteFuture();
+  }
+  absl::Duration timeout;
+  double seconds = 0;
+  if (absl::SimpleAtod(text, &seconds)) {
+    timeout = absl::Seconds(seconds);
+  } else if (!absl::ParseDuration(text, &timeout)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("timeout: \"", text,
+                     "\" is not a duration (e.g. \"2.5s\", \"300ms\")"));
+  }
+  if (!(timeout > absl::ZeroDuration())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("timeout: \"", text, "\" must be positive"));
+  }
+  return now + timeout;
+}
+
+// A body must say it is JSON (a charset parameter is fine).
+absl::Status CheckJsonContentType(const httplib::Request& req) {
+  const std::string type =
+      absl::AsciiStrToLower(req.get_header_value("Content-Type"));
+  const absl::string_view media = absl::StripAsciiWhitespace(
+      absl::string_view(type).substr(0, std::min(type.find(';'), type.size())));
+  if (media != kJson) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("Content-Type: the body must be application/json, not \"",
+                     req.get_header_value("Content-Type"), "\""));
+  }
+  return absl::OkStatus();
+}
+
+// What a streaming response carries from the handler into the library's
+// content provider and releaser (which may copy their std::functions).
+struct GenerateResponse {
+  std::shared_ptr<HttpMotionStream> stream;
+  MotionFraming framing = MotionFraming::kNdjson;
+  std::optional<HttpMotionStream::Event> pending;  // the first motion
+  absl::StatusCode outcome = absl::StatusCode::kCancelled;
+  v1::Motion message;
+  std::string frame;
+};
+
+// Writes the next motion, or the end, or the error frame. Returns false to
+// drop the connection (the client is gone, or stopped reading).
+bool WriteNextFrame(GenerateResponse& response, httplib::DataSink& sink) {
+  HttpMotionStream::Event event;
+  if (response.pending.has_value()) {
+    event = std::move(*response.pending);
+    response.pending.reset();
+  } else {
+    event = response.stream->Next();
+  }
+  response.frame.clear();
+  HttpMotionStream& stream = *response.stream;
+  switch (event.kind) {
+    case HttpMotionStream::Event::Kind::kMotion: {
+      MotionToProto(event.motion, stream.model(), stream.request().viewpoint,
+                    stream.request().options, &response.message);
+      absl::Status status = AppendMotionFrame(
+          response.framing, response.message, &response.frame);
+      if (!status.ok()) {
+        response.frame.clear();
+        AppendErrorFrame(response.framing, status, &response.frame);
+        response.outcome = status.code();
+        const bool written =
+            sink.write(response.frame.data(), response.frame.size());
+        if (written) sink.done();
+        return written;
+      }
+      if (event.last) AppendEndFrame(response.framing, &response.frame);
+      if (!sink.write(response.frame.data(), response.frame.size())) {
+        response.outcome = absl::StatusCode::kCancelled;
+        return false;
+      }
+      stream.Consumed();
+      if (event.last) {
+        response.outcome = absl::StatusCode::kOk;
+        sink.done();
+      }
+      return true;
+    }
+    case HttpMotionStream::Event::Kind::kEnd:
+      response.outcome = absl::StatusCode::kOk;
+      sink.done();
+      return true;
+    case HttpMotionStream::Event::Kind::kFailure:
+      response.outcome = event.status.code();
+      if (event.status.code() == absl::StatusCode::kResourceExhausted) {
+        return false;  // the reader stalled: it would not read an error frame
+      }
+      AppendErrorFrame(response.framing, event.status, &response.frame);
+      if (!sink.write(response.frame.data(), response.frame.size())) {
+        return false;
+      }
+      sink.done();
+      return true;
+  }
+  return false;
+}
+
+void HandleGenerate(const HttpApiDependencies& deps,
+                    const httplib::Request& req, httplib::Response& res) {
+  const absl::Time now = absl::Now();
+  v1::GenerateRequest request;
+  if (absl::Status status = CheckJsonContentType(req); !status.ok()) {
+    SendError(status, res);
+    res.status = 415;  // Unsupported Media Type, with INVALID_ARGUMENT
+    RecordUnary(deps, "Generate", status.code(), now);
+    return;
+  }
+  absl::StatusOr<absl::Time> deadline = DeadlineOf(req, now);
+  absl::Status status = deadline.status();
+  if (status.ok()) status = ParseJsonBody(req.body, &request);
+  if (!status.ok()) {
+    SendError(status, res);
+    RecordUnary(deps, "Generate", status.code(), now);
+    return;
+  }
+  absl::StatusOr<std::shared_ptr<HttpMotionStream>> stream =
+      HttpMotionStream::Start(deps.generate, request, *deadline);
+  if (!stream.ok()) {  // recorded by Start
+    SendError(stream.status(), res);
+    return;
+  }
+  // Wait for the first motion, so that a failure before it is an HTTP status.
+  HttpMotionStream::Event first = (*stream)->Next();
+  if (first.kind == HttpMotionStream::Event::Kind::kFailure) {
+    (*stream)->Close(first.status.code());
+    SendError(first.status, res);
+    return;
+  }
+  auto response = std::make_shared<GenerateResponse>();
+  response->stream = *std::move(stream);
+  response->framing = MotionFramingForAccept(req.get_header_value("Accept"));
+  response->pending = std::move(first);
+  res.status = 200;
+  res.set_header("Cache-Control", "no-store");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_chunked_content_provider(
+      std::string(MotionFramingContentType(response->framing)),
+      [response](size_t, httplib::DataSink& sink) {
+        return WriteNextFrame(*response, sink);
+      },
+      [response](bool) { response->stream->Close(response->outcome); });
+}
+
+void SendStatusJson(int http_status, absl::string_view status,
+                    httplib::Response& res) {
+  res.status = http_status;
+  res.set_content(absl::StrCat("{\"status\":\"", status, "\"}"), kJson);
+}
+
+}  // namespace
+
+void InstallHttpApi(const HttpApiDependencies& deps, httplib::Server& server) {
+  server.Post("/v1/motions:generate",
+              [deps](const httplib::Request& req, httplib::Response& res) {
+                HandleGenerate(deps, req, res);
+              });
+  server.Get("/v1/actions",
+             [deps](const httplib::Request&, httplib::Response& res) {
+               ServeModelMessage<v1::ListActionsResponse>(deps, "ListActions",
+                                                          &ActionsToProto, res);
+             });
+  server.Get("/v1/model",
+             [deps](const httplib::Request&, httplib::Response& res) {
+               ServeModelMessage<v1::ModelInfo>(deps, "GetModelInfo",
+                                                &ModelInfoToProto, res);
+             });
+  server.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
+    SendStatusJson(200, "live", res);
+  });
+  server.Get("/readyz",
+             [deps](const httplib::Request&, httplib::Response& res) {
+               absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
+                   ServingModel(deps);
+               if (model.ok()) {
+                 SendStatusJson(200, "ready", res);
+               } else {
+                 SendError(model.status(), res);
+               }
+             });
+}
+
+}  // namespace mugl::server

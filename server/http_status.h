@@ -1,0 +1,41 @@
+// How the HTTP API reports a status: the HTTP status that stands for each
+// gRPC code (400 INVALID_ARGUMENT, 404 NOT_FOUND, 412 FAILED_PRECONDITION,
+// 429 RESOURCE_EXHAUSTED, 503 UNAVAILABLE, 504 DEADLINE_EXCEEDED, 500
+// INTERNAL, ...), and the JSON error object the body or a stream's last line
+// carries: {"code": "INVALID_ARGUMENT", "message": "count: 0 is out of ..."}.
+// The one place where the HTTP side turns an absl::Status into what it sends,
+// as status_util.h is for gRPC.
+//
+// Who may call it: the HTTP API. Stateless; thread-safe.
+#ifndef MUGL_SERVER_HTTP_STATUS_H_
+#define MUGL_SERVER_HTTP_STATUS_H_
+
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+
+namespace mugl::server {
+
+// The HTTP status code for `code` (200 for OK).
+int HttpStatusFor(absl::StatusCode code);
+
+// The gRPC code an HTTP status stands for in the metrics and in the error
+// object of a response the library produced itself (e.g. 413 from the body
+// limit): 400 INVALID_ARGUMENT, 404 NOT_FOUND, 413 RESOURCE_EXHAUSTED, ...
+absl::StatusCode StatusCodeForHttp(int http_status);
+
+// {"code":"<NAME>","message":"<message>"}, valid JSON for any message bytes
+// (invalid UTF-8 is replaced).
+std::string ErrorObjectJson(absl::StatusCode code, absl::string_view message);
+inline std::string ErrorObjectJson(const absl::Status& status) {
+  return ErrorObjectJson(status.code(), status.message());
+}
+
+// Seconds a client should wait before retrying `code` (Retry-After), or 0
+// for codes that should not be retried as they are.
+int RetryAfterSeconds(absl::StatusCode code);
+
+}  // namespace mugl::server
+
+#endif  // MUGL_SERVER_HTTP_STATUS_H_
