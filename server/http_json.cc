@@ -59,6 +59,9 @@ void AppendFloatArray(const google::protobuf::RepeatedField<float>& values,
       out->append("\"NaN\"");
     } else if (std::isinf(value)) {
       out->append(value > 0 ? "\"Infinity\"" : "\"-Infinity\"");
+    } else if (value == 0.0f && std::signbit(value)) {
+      // "-0" would read back as +0 (an integer), "-0.0" as -0.
+      out->append("-0.0");
     } else {
       const std::to_chars_result result =
           std::to_chars(buffer, buffer + sizeof(buffer), value);
