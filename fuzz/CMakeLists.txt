@@ -20,6 +20,7 @@ mugl_fuzzer(npy_fuzzer mugl_motion)
 mugl_fuzzer(checkpoint_fuzzer mugl_model)
 mugl_fuzzer(manifest_fuzzer mugl_motion)
 mugl_fuzzer(request_fuzzer mugl_server)
+mugl_fuzzer(json_request_fuzzer mugl_server)
 mugl_fuzzer(dataset_fuzzer mugl_train)
 
 # Reads the six datasets of an HDF5 file with libhdf5 alone: the reproducer

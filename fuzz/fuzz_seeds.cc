@@ -84,7 +84,8 @@ int main(int argc, char** argv) {
   const std::string dir = argv[1];
   for (const char* sub :
        {"checkpoint_fuzzer", "manifest_fuzzer", "npy_fuzzer",
-        "torch_file_fuzzer", "dataset_fuzzer", "request_fuzzer"}) {
+        "torch_file_fuzzer", "dataset_fuzzer", "request_fuzzer",
+        "json_request_fuzzer"}) {
     mkdir((dir + "/" + sub).c_str(), 0755);
   }
   mugl::Checkpoint small;
@@ -144,5 +145,12 @@ int main(int argc, char** argv) {
   request.set_include_rotations(true);
   Write(dir + "/request_fuzzer/by_name_all_options",
         request.SerializeAsString());
+
+  Write(dir + "/json_request_fuzzer/by_id",
+        "{\"classId\":3,\"count\":2,\"seed\":\"7\"}");
+  Write(dir + "/json_request_fuzzer/by_name_all_options",
+        "{\"class_name\":\"Class_055\",\"count\":1,\"seed\":7,"
+        "\"viewpoint\":2,\"frame\":\"COORDINATE_FRAME_Y_UP_CENTERED\","
+        "\"upsample\":true,\"includeRotations\":true}");
   return 0;
 }

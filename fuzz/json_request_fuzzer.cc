@@ -1,0 +1,91 @@
+// Fuzzes the HTTP API's request path: a body as POST /v1/motions:generate
+// receives it, through protobuf's JSON parser (unknown fields refused), the
+// server's validation against a loaded model and, for requests it accepts,
+// generation of their first motion, its Motion message and the fast JSON
+// printer, whose text must read back as the very same message. The model is
+// a small random checkpoint with the published architecture, built once.
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include "absl/strings/string_view.h"
+#include "absl/time/clock.h"
+#include "google/protobuf/stubs/logging.h"
+#include "model/generator.h"
+#include "model/random_checkpoint.h"
+#include "mugl/v1/motion.pb.h"
+#include "server/http_json.h"
+#include "server/loaded_model.h"
+#include "server/proto_conversion.h"
+#include "server/request_validation.h"
+
+namespace {
+
+const mugl::server::LoadedModel& Model() {
+  static const mugl::server::LoadedModel* model = [] {
+    absl::StatusOr<mugl::Checkpoint> checkpoint = mugl::MakeRandomCheckpoint(
+        mugl::SyntheticManifest("fuzz-random"), /*seed=*/1);
+    if (!checkpoint.ok()) std::abort();
+    mugl::GeneratorOptions options;
+    options.num_threads = 1;
+    absl::StatusOr<std::unique_ptr<mugl::Generator>> generator =
+        mugl::Generator::Create(*checkpoint, options);
+    if (!generator.ok()) std::abort();
+    return new mugl::server::LoadedModel(std::move(*generator), "fuzz",
+                                         absl::Now(), 1);
+  }();
+  return *model;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  // The parser logs some refusals (invalid UTF-8); the refusal is what is
+  // fuzzed, the line is noise.
+  google::protobuf::SetLogHandler(
+      [](google::protobuf::LogLevel, const char*, int, const std::string&) {});
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const absl::string_view body(reinterpret_cast<const char*>(data), size);
+  mugl::v1::GenerateRequest request;
+  const absl::Status parsed = mugl::server::ParseJsonBody(body, &request);
+  if (!parsed.ok()) {
+    if (parsed.code() != absl::StatusCode::kInvalidArgument ||
+        parsed.message().empty()) {
+      std::abort();
+    }
+    return 0;
+  }
+  const mugl::server::LoadedModel& model = Model();
+  mugl::server::RequestLimits limits;
+  limits.max_count = 256;
+  absl::StatusOr<mugl::server::ValidatedGenerateRequest> valid =
+      mugl::server::ValidateGenerateRequest(request, model, limits,
+                                            [] { return uint64_t{7}; });
+  if (!valid.ok()) {
+    if (valid.status().code() != absl::StatusCode::kInvalidArgument ||
+        valid.status().message().empty()) {
+      std::abort();
+    }
+    return 0;
+  }
+  absl::StatusOr<std::vector<mugl::Motion>> motions =
+      model.generator->GenerateRequest(valid->class_id, valid->seed, 1,
+                                       valid->viewpoint, valid->options);
+  if (!motions.ok() || motions->size() != 1) std::abort();
+  mugl::v1::Motion message;
+  mugl::server::MotionToProto(motions->front(), model, valid->viewpoint,
+                              valid->options, &message);
+  std::string json;
+  if (!mugl::server::PrintMotionJson(message, &json).ok()) std::abort();
+  mugl::v1::Motion back;
+  if (!mugl::server::ParseJsonBody(json, &back).ok() ||
+      back.SerializeAsString() != message.SerializeAsString()) {
+    std::abort();
+  }
+  return 0;
+}
