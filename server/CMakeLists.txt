@@ -22,6 +22,7 @@ add_library(mugl_server STATIC
   http_listener.cc           # an HTTP listener on cpp-httplib
   http_motion_framing.cc     # NDJSON, SSE and binary motion frames
   http_motion_stream.cc      # one HTTP Generate call and the scheduler
+  http_request.cc            # reading request bodies, answering errors
   http_status.cc             # gRPC codes -> HTTP statuses, error JSON
   job_queue.cc               # the batcher's jobs and their accounting
   log.cc                     # structured one-line events on stderr

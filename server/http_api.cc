@@ -5,14 +5,13 @@
 #include <string>
 #include <utility>
 
-#include "absl/strings/ascii.h"
-#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/clock.h"
 #include "server/http_json.h"
 #include "server/http_motion_framing.h"
 #include "server/http_motion_stream.h"
+#include "server/http_request.h"
 #include "server/http_status.h"
 #include "server/metrics.h"
 #include "server/proto_conversion.h"
@@ -22,14 +21,6 @@ namespace mugl::server {
 namespace {
 
 constexpr char kJson[] = "application/json";
-
-void SendError(const absl::Status& status, httplib::Response& res) {
-  res.status = HttpStatusFor(status.code());
-  if (const int retry = RetryAfterSeconds(status.code()); retry > 0) {
-    res.set_header("Retry-After", std::to_string(retry));
-  }
-  res.set_content(ErrorObjectJson(status), kJson);
-}
 
 void RecordUnary(const HttpApiDependencies& deps, absl::string_view method,
                  absl::StatusCode code, absl::Time started) {
@@ -68,51 +59,9 @@ void ServeModelMessage(const HttpApiDependencies& deps,
     res.status = 200;
     res.set_content(body, kJson);
   } else {
-    SendError(status, res);
+    SendHttpError(status, res);
   }
   RecordUnary(deps, method, status.code(), started);
-}
-
-// The deadline a request asks for: `timeout` in the query or a
-// Request-Timeout header, as a duration ("2.5s", "300ms") or seconds ("2.5").
-absl::StatusOr<absl::Time> DeadlineOf(const httplib::Request& req,
-                                      absl::Time now) {
-  std::string text;
-  if (req.has_param("timeout")) {
-    text = req.get_param_value("timeout");
-  } else if (req.has_header("Request-Timeout")) {
-    text = req.get_header_value("Request-Timeout");
-  } else {
-    return absl::InfiniteFuture();
-  }
-  absl::Duration timeout;
-  double seconds = 0;
-  if (absl::SimpleAtod(text, &seconds)) {
-    timeout = absl::Seconds(seconds);
-  } else if (!absl::ParseDuration(text, &timeout)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("timeout: \"", text,
-                     "\" is not a duration (e.g. \"2.5s\", \"300ms\")"));
-  }
-  if (!(timeout > absl::ZeroDuration())) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("timeout: \"", text, "\" must be positive"));
-  }
-  return now + timeout;
-}
-
-// A body must say it is JSON (a charset parameter is fine).
-absl::Status CheckJsonContentType(const httplib::Request& req) {
-  const std::string type =
-      absl::AsciiStrToLower(req.get_header_value("Content-Type"));
-  const absl::string_view media = absl::StripAsciiWhitespace(
-      absl::string_view(type).substr(0, std::min(type.find(';'), type.size())));
-  if (media != kJson) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("Content-Type: the body must be application/json, not \"",
-                     req.get_header_value("Content-Type"), "\""));
-  }
-  return absl::OkStatus();
 }
 
 // What a streaming response carries from the handler into the library's
@@ -187,32 +136,23 @@ bool WriteNextFrame(GenerateResponse& response, httplib::DataSink& sink) {
 void HandleGenerate(const HttpApiDependencies& deps,
                     const httplib::Request& req, httplib::Response& res) {
   const absl::Time now = absl::Now();
-  v1::GenerateRequest request;
-  if (absl::Status status = CheckJsonContentType(req); !status.ok()) {
-    SendError(status, res);
-    res.status = 415;  // Unsupported Media Type, with INVALID_ARGUMENT
-    RecordUnary(deps, "Generate", status.code(), now);
-    return;
-  }
-  absl::StatusOr<absl::Time> deadline = DeadlineOf(req, now);
-  absl::Status status = deadline.status();
-  if (status.ok()) status = ParseJsonBody(req.body, &request);
-  if (!status.ok()) {
-    SendError(status, res);
-    RecordUnary(deps, "Generate", status.code(), now);
+  absl::StatusOr<HttpGenerateRequest> parsed =
+      ReadGenerateRequest(req, now, res);
+  if (!parsed.ok()) {  // answered
+    RecordUnary(deps, "Generate", parsed.status().code(), now);
     return;
   }
   absl::StatusOr<std::shared_ptr<HttpMotionStream>> stream =
-      HttpMotionStream::Start(deps.generate, request, *deadline);
+      HttpMotionStream::Start(deps.generate, parsed->request, parsed->deadline);
   if (!stream.ok()) {  // recorded by Start
-    SendError(stream.status(), res);
+    SendHttpError(stream.status(), res);
     return;
   }
   // Wait for the first motion, so that a failure before it is an HTTP status.
   HttpMotionStream::Event first = (*stream)->Next();
   if (first.kind == HttpMotionStream::Event::Kind::kFailure) {
     (*stream)->Close(first.status.code());
-    SendError(first.status, res);
+    SendHttpError(first.status, res);
     return;
   }
   auto response = std::make_shared<GenerateResponse>();
@@ -263,7 +203,7 @@ void InstallHttpApi(const HttpApiDependencies& deps, httplib::Server& server) {
                if (model.ok()) {
                  SendStatusJson(200, "ready", res);
                } else {
-                 SendError(model.status(), res);
+                 SendHttpError(model.status(), res);
                }
              });
 }

@@ -1,0 +1,88 @@
+#include "server/http_request.h"
+
+#include <algorithm>
+#include <string>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "server/http_json.h"
+#include "server/http_status.h"
+
+namespace mugl::server {
+namespace {
+
+constexpr absl::string_view kJson = "application/json";
+
+// The deadline a request asks for: `timeout` in the query or a
+// Request-Timeout header, as a duration ("2.5s", "300ms") or seconds ("2.5").
+absl::StatusOr<absl::Time> DeadlineOf(const httplib::Request& req,
+                                      absl::Time now) {
+  std::string text;
+  if (req.has_param("timeout")) {
+    text = req.get_param_value("timeout");
+  } else if (req.has_header("Request-Timeout")) {
+    text = req.get_header_value("Request-Timeout");
+  } else {
+    return absl::InfiniteFuture();
+  }
+  absl::Duration timeout;
+  double seconds = 0;
+  if (absl::SimpleAtod(text, &seconds)) {
+    timeout = absl::Seconds(seconds);
+  } else if (!absl::ParseDuration(text, &timeout)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("timeout: \"", text,
+                     "\" is not a duration (e.g. \"2.5s\", \"300ms\")"));
+  }
+  if (!(timeout > absl::ZeroDuration())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("timeout: \"", text, "\" must be positive"));
+  }
+  return now + timeout;
+}
+
+// A body must say it is JSON (a charset parameter is fine).
+absl::Status CheckJsonContentType(const httplib::Request& req) {
+  const std::string type =
+      absl::AsciiStrToLower(req.get_header_value("Content-Type"));
+  const absl::string_view media = absl::StripAsciiWhitespace(
+      absl::string_view(type).substr(0, std::min(type.find(';'), type.size())));
+  if (media != kJson) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("Content-Type: the body must be application/json, not \"",
+                     req.get_header_value("Content-Type"), "\""));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+void SendHttpError(const absl::Status& status, httplib::Response& res) {
+  res.status = HttpStatusFor(status.code());
+  if (const int retry = RetryAfterSeconds(status.code()); retry > 0) {
+    res.set_header("Retry-After", std::to_string(retry));
+  }
+  res.set_content(ErrorObjectJson(status), std::string(kJson));
+}
+
+absl::StatusOr<HttpGenerateRequest> ReadGenerateRequest(
+    const httplib::Request& req, absl::Time now, httplib::Response& res) {
+  if (absl::Status status = CheckJsonContentType(req); !status.ok()) {
+    SendHttpError(status, res);
+    res.status = 415;  // Unsupported Media Type, with INVALID_ARGUMENT
+    return status;
+  }
+  HttpGenerateRequest parsed;
+  absl::StatusOr<absl::Time> deadline = DeadlineOf(req, now);
+  absl::Status status = deadline.status();
+  if (status.ok()) status = ParseJsonBody(req.body, &parsed.request);
+  if (!status.ok()) {
+    SendHttpError(status, res);
+    return status;
+  }
+  parsed.deadline = *deadline;
+  return parsed;
+}
+
+}  // namespace mugl::server
