@@ -11,10 +11,10 @@
 namespace mugl::server {
 namespace {
 
-void RecordGenerate(const GenerateDependencies& deps, absl::StatusCode code,
-                    absl::Time started_at) {
+void RecordCall(const GenerateDependencies& deps, absl::string_view method,
+                absl::StatusCode code, absl::Time started_at) {
   if (deps.metrics == nullptr) return;
-  deps.metrics->RecordRequest(kHttpProtocol, kMotionServiceName, "Generate",
+  deps.metrics->RecordRequest(kHttpProtocol, kMotionServiceName, method,
                               GrpcCodeName(static_cast<grpc::StatusCode>(code)),
                               absl::Now() - started_at);
 }
@@ -23,13 +23,13 @@ void RecordGenerate(const GenerateDependencies& deps, absl::StatusCode code,
 
 absl::StatusOr<std::shared_ptr<HttpMotionStream>> HttpMotionStream::Start(
     const GenerateDependencies& deps, const v1::GenerateRequest& request,
-    absl::Time deadline) {
+    absl::Time deadline, absl::string_view method) {
   const absl::Time started_at = absl::Now();
   if (!deps.admission->TryAdmit()) {
-    RecordGenerate(deps, absl::StatusCode::kUnavailable, started_at);
+    RecordCall(deps, method, absl::StatusCode::kUnavailable, started_at);
     return absl::UnavailableError("the server is draining; retry elsewhere");
   }
-  auto stream = std::make_shared<HttpMotionStream>(deps, started_at);
+  auto stream = std::make_shared<HttpMotionStream>(deps, method, started_at);
   absl::StatusOr<PreparedGeneration> prepared =
       PrepareGeneration(*deps.registry, deps.limits, request, deadline);
   if (!prepared.ok()) {
@@ -56,8 +56,9 @@ absl::StatusOr<std::shared_ptr<HttpMotionStream>> HttpMotionStream::Start(
 }
 
 HttpMotionStream::HttpMotionStream(const GenerateDependencies& deps,
+                                   absl::string_view method,
                                    absl::Time started_at)
-    : deps_(deps), started_at_(started_at) {}
+    : deps_(deps), method_(method), started_at_(started_at) {}
 
 HttpMotionStream::~HttpMotionStream() {
   // Every path closes the stream; this only guards a handler that forgot.
@@ -114,7 +115,7 @@ void HttpMotionStream::Close(absl::StatusCode code) {
   }
   if (job.has_value()) deps_.scheduler->Cancel(*job);
   deps_.admission->Release();
-  RecordGenerate(deps_, code, started_at_);
+  RecordCall(deps_, method_, code, started_at_);
 }
 
 void HttpMotionStream::OnMotions(std::vector<Motion> motions) {

@@ -17,11 +17,13 @@
 #include <deque>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "motion/motion.h"
@@ -39,13 +41,15 @@ class HttpMotionStream final
  public:
   // The admitted, queued stream, or why the request is refused: UNAVAILABLE
   // (draining, no model), INVALID_ARGUMENT, RESOURCE_EXHAUSTED (queue full).
-  // A refused call is recorded in the metrics here.
+  // A refused call is recorded in the metrics here, as `method` (Generate,
+  // Export) of protocol http.
   static absl::StatusOr<std::shared_ptr<HttpMotionStream>> Start(
       const GenerateDependencies& deps, const v1::GenerateRequest& request,
-      absl::Time deadline);
+      absl::Time deadline, absl::string_view method = "Generate");
 
   // Use Start.
-  HttpMotionStream(const GenerateDependencies& deps, absl::Time started_at);
+  HttpMotionStream(const GenerateDependencies& deps, absl::string_view method,
+                   absl::Time started_at);
   ~HttpMotionStream() override;
 
   struct Event {
@@ -78,6 +82,7 @@ class HttpMotionStream final
  private:
   // Written by Start before another thread sees the stream.
   const GenerateDependencies deps_;
+  const std::string method_;
   const absl::Time started_at_;
   absl::Time deadline_ = absl::InfiniteFuture();
   std::shared_ptr<const LoadedModel> model_;
