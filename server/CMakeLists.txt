@@ -8,6 +8,9 @@ find_package(prometheus-cpp CONFIG REQUIRED GLOBAL)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
+# GET /'s page, embedded at build time: defines ${MUGL_PLAYGROUND_PAGE_CC}.
+include(playground/playground_page.cmake)
+
 add_library(mugl_server STATIC
   admin_service.cc           # ModelAdmin: LoadCheckpoint, token checks
   bearer_token.cc            # the admin token, compared in constant time
@@ -29,6 +32,7 @@ add_library(mugl_server STATIC
   metrics.cc                 # the Prometheus metrics
   metrics_http_server.cc     # GET /metrics
   model_registry.cc          # the served model and hot swap
+  ${MUGL_PLAYGROUND_PAGE_CC}  # GET /: the playground page (generated)
   motion_service.cc          # MotionGenerator: Generate, ListActions, ...
   proto_conversion.cc        # model results -> the public messages
   request_validation.cc      # GenerateRequest against model and limits

@@ -20,3 +20,7 @@ mugl_add_test(server/generate_call_state_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/job_queue_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/model_registry_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/http_json_test ${MUGL_SERVER_TEST_LIBS})
+# The embedded playground page against the file it was generated from.
+mugl_add_test(server/playground_page_test mugl_server)
+target_compile_definitions(playground_page_test PRIVATE
+  MUGL_PLAYGROUND_HTML="${PROJECT_SOURCE_DIR}/server/playground/index.html")
