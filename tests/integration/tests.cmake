@@ -19,3 +19,12 @@ mugl_add_test(integration/http_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/shutdown_test ${MUGL_INTEGRATION_LIBS})
 add_dependencies(shutdown_test mugl-server)
 mugl_add_test(integration/train_swap_test ${MUGL_INTEGRATION_LIBS} mugl_train)
+
+# The playground page in Debian's headless Chromium (puppeteer-core from
+# tests/integration/browser, installed by scripts/setup from its lock file)
+# against mugl-server with the published weights; skips (77) with a message
+# when Chromium, node, the npm packages, the binary or the weights are absent.
+add_test(NAME playground_browser
+  COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/browser/playground_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(playground_browser PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS browser)

@@ -1,0 +1,305 @@
+// The playground page (server/playground/index.html) in a real browser:
+// Debian's headless Chromium driven by puppeteer-core (which downloads no
+// browser) against a running mugl-server's HTTP address.
+//
+//   node playground_test.mjs --url http://127.0.0.1:PORT/ --downloads DIR
+//        [--chromium /usr/bin/chromium]
+//
+// Run by playground_test.sh, which starts the server. Proves, in order:
+//   1. the page loads, lists the model's actions and logs no console error;
+//   2. typing "hugg" in the action box offers "hugging", and choosing it
+//      fills the box;
+//   3. count 3 + Generate: three motions stream into the list, each with its
+//      index, and the selected one's seed, index, length and model version
+//      are shown;
+//   4. the canvas shows two skeletons: pixels of person 1's and person 2's
+//      colours (client/export/html_template.h) both above a threshold;
+//   5. the json download button of motion 1 saves a file (Chromium's
+//      download folder, set over CDP) that parses as a mugl.motion.v1
+//      document of that motion, its joints float for float those of the
+//      streamed motion;
+//   6. bad requests (count 0; an action name typed by hand that the model
+//      does not have) show the server's message in #error, and nothing is
+//      listed.
+// Prints "ok: ..." per step and "N passed, 0 failed"; exits 1 on the first
+// failure. Every wait is bounded; the whole run is limited to 100 s.
+import fs from 'node:fs';
+import path from 'node:path';
+import process from 'node:process';
+import puppeteer from 'puppeteer-core';
+
+function argument(name, fallback) {
+  const i = process.argv.indexOf(`--${name}`);
+  if (i >= 0 && i + 1 < process.argv.length) return process.argv[i + 1];
+  if (fallback !== undefined) return fallback;
+  console.error(`playground_test: --${name} is required`);
+  process.exit(2);
+}
+const url = argument('url');
+const downloads = argument('downloads');
+const chromium = argument('chromium', '/usr/bin/chromium');
+
+const STEP_TIMEOUT_MS = 30000;
+const GENERATE_TIMEOUT_MS = 60000;
+const WHOLE_RUN_MS = 100000;
+// The person colours, as the page and the HTML export draw them.
+const PERSON_RGB = [[0xe4, 0x57, 0x2e], [0x2e, 0x86, 0xde]];
+// Fewest pixels of a person's colour that count as a drawn skeleton: 23
+// bones 4 px wide and 24 joint dots make thousands at 1280x800; the grid and
+// the background have none of either colour.
+const MIN_PERSON_PIXELS = 400;
+
+let passed = 0;
+function ok(what) {
+  ++passed;
+  console.log(`playground_test: ok: ${what}`);
+}
+class TestFailure extends Error {}
+function check(condition, what) {
+  if (!condition) throw new TestFailure(what);
+}
+
+let browser = null;
+const watchdog = setTimeout(() => {
+  console.error(`playground_test: FAILED: the run took over ${WHOLE_RUN_MS} ms`);
+  if (browser && browser.process()) browser.process().kill('SIGKILL');
+  process.exit(1);
+}, WHOLE_RUN_MS);
+
+// Waits for `predicate` (a function run in the page) to hold; on a timeout
+// fails with `what` and the page's #status and #error.
+async function waitInPage(page, predicate, what, timeout = STEP_TIMEOUT_MS,
+                          ...args) {
+  try {
+    await page.waitForFunction(predicate, { timeout, polling: 100 }, ...args);
+  } catch (e) {
+    const state = await page.evaluate(() => ({
+      status: document.getElementById('status').textContent,
+      error: document.getElementById('error').textContent,
+      listed: document.querySelectorAll('#motions li').length,
+    })).catch(() => ({}));
+    throw new TestFailure(`${what} (${e.message}; page: ${JSON.stringify(state)})`);
+  }
+}
+
+async function setValue(page, selector, value) {
+  await page.$eval(selector, (el, v) => {
+    el.value = v;
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  }, value);
+}
+
+// Clicks Generate and waits until the page is idle again (the button is
+// re-enabled once the stream or the error response has been read).
+async function generate(page) {
+  await page.click('#generate');
+  await waitInPage(page, () => !document.getElementById('generate').disabled,
+                   'generation did not finish', GENERATE_TIMEOUT_MS);
+}
+
+// Pixels of each person's colour (within a small tolerance for blending)
+// on the canvas as drawn now.
+function countPersonPixels(page) {
+  return page.evaluate((colours) => {
+    const canvas = document.getElementById('view');
+    const data = canvas.getContext('2d')
+        .getImageData(0, 0, canvas.width, canvas.height).data;
+    const counts = colours.map(() => 0);
+    for (let i = 0; i < data.length; i += 4) {
+      colours.forEach((c, k) => {
+        if (Math.abs(data[i] - c[0]) <= 6 && Math.abs(data[i + 1] - c[1]) <= 6 &&
+            Math.abs(data[i + 2] - c[2]) <= 6) {
+          ++counts[k];
+        }
+      });
+    }
+    return { counts, width: canvas.width, height: canvas.height };
+  }, PERSON_RGB);
+}
+
+// The first file in `dir` that is complete (not Chromium's .crdownload),
+// polled for up to `timeout` ms.
+async function waitForDownload(dir, timeout) {
+  const deadline = Date.now() + timeout;
+  while (Date.now() < deadline) {
+    const done = fs.readdirSync(dir).filter((f) => !f.endsWith('.crdownload'));
+    if (done.length > 0) return path.join(dir, done[0]);
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  throw new TestFailure(`no download arrived in ${dir} within ${timeout} ms`);
+}
+
+async function run() {
+  browser = await puppeteer.launch({
+    executablePath: chromium,
+    headless: true,  // Chromium's new headless mode (--headless=new)
+    args: ['--headless=new', '--no-sandbox', '--disable-gpu',
+           '--no-first-run', '--no-default-browser-check'],
+    protocolTimeout: STEP_TIMEOUT_MS,
+    timeout: STEP_TIMEOUT_MS,
+  });
+  const page = await browser.newPage();
+  page.setDefaultTimeout(STEP_TIMEOUT_MS);
+  await page.setViewport({ width: 1280, height: 800, deviceScaleFactor: 1 });
+  const consoleErrors = [];
+  const pageErrors = [];
+  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
+  page.on('pageerror', (e) => pageErrors.push(String(e)));
+
+  // 1. The page loads and lists the actions.
+  const response = await page.goto(url, { waitUntil: 'load' });
+  check(response && response.status() === 200,
+        `GET ${url} answered ${response && response.status()}`);
+  check((response.headers()['content-type'] || '').startsWith('text/html'),
+        `GET / is ${response.headers()['content-type']}, not text/html`);
+  await waitInPage(page, () => document.body.dataset.ready === 'true' ||
+                               document.getElementById('error').textContent,
+                   'the page did not load the model');
+  const loadError = await page.$eval('#error', (e) => e.textContent);
+  check(loadError === '', `the page shows an error on load: ${loadError}`);
+  const viewpoints = await page.$$eval('#viewpoint option', (o) => o.length);
+  check(viewpoints >= 1, 'no viewpoint offered');
+  check(consoleErrors.length === 0 && pageErrors.length === 0,
+        `console errors on load: ${JSON.stringify(consoleErrors.concat(pageErrors))}`);
+  ok(`the page loads with no console error (${viewpoints} viewpoints)`);
+
+  // 2. Typing "hugg" offers "hugging"; choosing it fills the box.
+  await page.click('#class');
+  await page.type('#class', 'hugg');
+  await page.waitForSelector('#class-options li[data-name="hugging"]');
+  const offered = await page.$$eval('#class-options li', (l) => l.map((e) => e.dataset.name));
+  check(offered.every((n) => n.includes('hugg')),
+        `"hugg" offers actions without "hugg": ${offered}`);
+  await page.click('#class-options li[data-name="hugging"]');
+  const chosen = await page.$eval('#class', (e) => e.value);
+  check(chosen === 'hugging', `the action box holds "${chosen}", not "hugging"`);
+  ok(`typing "hugg" offers ${JSON.stringify(offered)}; "hugging" chosen`);
+
+  // 3. Count 3, Generate: three motions stream into the list.
+  await setValue(page, '#count', '3');
+  await setValue(page, '#seed', '42');
+  // The list's sizes as items arrive, for the log (a batch of three may reach
+  // the page in one read, so 1, 2, 3 is not required).
+  await page.evaluate(() => {
+    window.__listSizes = [];
+    new MutationObserver(() => {
+      window.__listSizes.push(document.querySelectorAll('#motions li').length);
+    }).observe(document.getElementById('motions'), { childList: true });
+  });
+  await generate(page);
+  const listed = await page.$$eval('#motions li', (l) => l.map((e) => ({
+    index: e.dataset.index, text: e.firstChild.textContent,
+    formats: Array.from(e.querySelectorAll('button.download')).map((b) => b.dataset.format),
+  })));
+  const errorAfterGenerate = await page.$eval('#error', (e) => e.textContent);
+  check(errorAfterGenerate === '', `Generate showed an error: ${errorAfterGenerate}`);
+  check(listed.length === 3, `${listed.length} motions listed, not 3`);
+  listed.forEach((m, i) => {
+    check(m.index === String(i), `list item ${i} is motion ${m.index}`);
+    check(m.text.includes('hugging'), `list item ${i} reads "${m.text}"`);
+    check(['json', 'npz', 'bvh', 'html'].every((f) => m.formats.includes(f)),
+          `list item ${i} offers ${m.formats}`);
+  });
+  const sizes = await page.evaluate(() => window.__listSizes.filter((n) => n > 0));
+  const details = await page.$eval('#details', (e) => e.textContent);
+  check(/seed 42\b/.test(details) && /motion 0\b/.test(details) &&
+        /\d+ frames, \d+\.\d\d s/.test(details) && /mugl-/.test(details),
+        `the details read "${details}"`);
+  ok(`three motions streamed in (list sizes seen ${JSON.stringify(sizes)}:` +
+     ` ${listed.map((m) => m.text).join(' | ')}); details "${details}"`);
+
+  // 4. Two skeletons on the canvas: pause, then count each colour.
+  const playLabel = await page.$eval('#play', (e) => e.textContent);
+  if (playLabel === 'Pause') await page.click('#play');
+  const pixels = await countPersonPixels(page);
+  check(pixels.counts[0] > MIN_PERSON_PIXELS && pixels.counts[1] > MIN_PERSON_PIXELS,
+        `person pixels ${JSON.stringify(pixels.counts)} on ${pixels.width}x${pixels.height}` +
+        ` (each must exceed ${MIN_PERSON_PIXELS})`);
+  // Scrubbing to the last frame redraws (the counter follows the slider).
+  const last = await page.$eval('#slider', (e) => e.max);
+  await setValue(page, '#slider', last);
+  const counter = await page.$eval('#counter', (e) => e.textContent);
+  check(counter === `frame ${Number(last) + 1} / ${Number(last) + 1}`,
+        `after scrubbing to ${last} the counter reads "${counter}"`);
+  ok(`two skeletons drawn: ${pixels.counts[0]} and ${pixels.counts[1]} pixels` +
+     ` of the two colours on ${pixels.width}x${pixels.height}; scrubbed to "${counter}"`);
+
+  // 5. The json download of motion 1 arrives and parses.
+  fs.mkdirSync(downloads, { recursive: true });
+  const cdp = await browser.target().createCDPSession();
+  await cdp.send('Browser.setDownloadBehavior',
+                 { behavior: 'allow', downloadPath: downloads });
+  await page.click('#motions li:nth-child(2) button.download[data-format="json"]');
+  const file = await waitForDownload(downloads, STEP_TIMEOUT_MS);
+  const downloadError = await page.$eval('#error', (e) => e.textContent);
+  check(downloadError === '', `the download showed an error: ${downloadError}`);
+  check(file.endsWith('.json'), `the download is ${path.basename(file)}`);
+  const doc = JSON.parse(fs.readFileSync(file, 'utf8'));
+  check(doc.schema === 'mugl.motion.v1', `the download's schema is ${doc.schema}`);
+  check(doc.class_name === 'hugging' && Number(doc.index) === 1 &&
+        String(doc.seed) === '42' && doc.num_people === 2,
+        `the download is ${doc.class_name} motion ${doc.index} seed ${doc.seed}` +
+        ` with ${doc.num_people} people`);
+  check(listed[1].text.includes(`${doc.num_frames} frames`),
+        `the download has ${doc.num_frames} frames; the list says "${listed[1].text}"`);
+  check(Array.isArray(doc.joints) && doc.joints.length === doc.num_frames,
+        `the download's joints hold ${doc.joints && doc.joints.length} frames`);
+  // The file holds the motion the stream carried, float for float (the same
+  // request generates the same motions; both are y-up here).
+  const streamed = await page.evaluate(async () => {
+    const response = await fetch('v1/motions:generate', {
+      method: 'POST', headers: { 'Content-Type': 'application/json' },
+      body: JSON.stringify({ className: 'hugging', count: 3, seed: '42',
+                             viewpoint: 0, frame: 'COORDINATE_FRAME_Y_UP_CENTERED',
+                             upsample: false }),
+    });
+    const lines = (await response.text()).split('\n').filter((l) => l.trim());
+    return JSON.parse(lines[1]);
+  });
+  const flat = doc.joints.flat(3);
+  check(flat.length === streamed.joints.length,
+        `the download has ${flat.length} joint values, the stream ${streamed.joints.length}`);
+  const differing = flat.filter((v, i) => Math.fround(v) !== Math.fround(streamed.joints[i]));
+  check(differing.length === 0,
+        `${differing.length} of ${flat.length} joint values differ from the streamed motion`);
+  ok(`downloaded ${path.basename(file)}: ${doc.class_name} motion ${doc.index},` +
+     ` ${doc.num_frames} frames, ${doc.num_people} people, joints equal to the` +
+     ` streamed motion's`);
+  check(pageErrors.length === 0, `page errors: ${pageErrors}`);
+
+  // 6. Bad requests show the server's message. (Chromium logs each failed
+  // response in the console; that is expected from here on.)
+  await setValue(page, '#count', '0');
+  await generate(page);
+  const countError = await page.$eval('#error', (e) => e.textContent);
+  check(countError.includes('HTTP 400') && countError.includes('INVALID_ARGUMENT') &&
+        countError.includes('count: 0 is out of range [1, 256]'),
+        `count 0 shows "${countError}"`);
+  check(await page.$$eval('#motions li', (l) => l.length) === 0,
+        'motions are still listed after a failed request');
+  ok(`count 0 shows "${countError}"`);
+
+  const unknown = 'waltzing on the ceiling';
+  await setValue(page, '#class', unknown);
+  await setValue(page, '#count', '3');
+  await generate(page);
+  const classError = await page.$eval('#error', (e) => e.textContent);
+  check(/HTTP 40[04] (INVALID_ARGUMENT|NOT_FOUND): \S/.test(classError) &&
+        classError.includes(unknown),
+        `the unknown action "${unknown}" shows "${classError}"`);
+  ok(`an unknown action shows "${classError}"`);
+  check(pageErrors.length === 0, `page errors: ${pageErrors}`);
+}
+
+let exitCode = 0;
+try {
+  await run();
+} catch (e) {
+  exitCode = 1;
+  console.error(`playground_test: FAILED: ${e instanceof TestFailure ? e.message : e.stack}`);
+} finally {
+  if (browser) await browser.close().catch(() => {});
+  clearTimeout(watchdog);
+}
+console.log(`${passed} passed, ${exitCode} failed`);
+process.exit(exitCode);
