@@ -30,6 +30,7 @@ chromium=${CHROMIUM:-/usr/bin/chromium}
 checkpoint=${MUGL_CHECKPOINT:-$repo/weights/mugl-official-199.mugl}
 [ -x "$chromium" ] || skip "$chromium is not installed (Debian: chromium)"
 command -v node >/dev/null || skip "node is not installed (Debian: nodejs)"
+command -v curl >/dev/null || skip "curl is not installed"
 [ -f "$here/node_modules/puppeteer-core/package.json" ] ||
   skip "puppeteer-core is not installed: npm ci in tests/integration/browser (scripts/setup does it)"
 [ -x "$server_bin" ] || skip "$server_bin is not built"
@@ -84,6 +85,19 @@ done
 http_port=$(sed -n 's/.* http_port=\([0-9]*\).*/\1/p' <<<"$line")
 [ -n "$http_port" ] || die "no http_port= in the server_started line: $line"
 say "mugl-server pid $server_pid, HTTP port $http_port"
+
+# server_started comes before the model is loaded: wait until /readyz says
+# it is (up to 60 s), so that the page finds the actions.
+ready=0
+for _ in $(seq 300); do
+  if curl -fsS -o /dev/null --max-time 2 "http://127.0.0.1:$http_port/readyz"; then
+    ready=1
+    break
+  fi
+  kill -0 "$server_pid" 2>/dev/null || die "mugl-server exited before it was ready"
+  sleep 0.2
+done
+[ $ready = 1 ] || die "GET /readyz did not answer 200 within 60 s"
 
 # The whole browser run is bounded in the script (100 s); timeout(1) is a
 # second bound in case node itself hangs.
