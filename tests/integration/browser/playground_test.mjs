@@ -118,12 +118,15 @@ function countPersonPixels(page) {
 }
 
 // The first file in `dir` that is complete (not Chromium's .crdownload),
-// polled for up to `timeout` ms.
-async function waitForDownload(dir, timeout) {
+// polled for up to `timeout` ms; fails at once if the page shows an error
+// instead (e.g. the export request failed).
+async function waitForDownload(page, dir, timeout) {
   const deadline = Date.now() + timeout;
   while (Date.now() < deadline) {
     const done = fs.readdirSync(dir).filter((f) => !f.endsWith('.crdownload'));
     if (done.length > 0) return path.join(dir, done[0]);
+    const error = await page.$eval('#error', (e) => e.textContent);
+    if (error) throw new TestFailure(`the download failed: ${error}`);
     await new Promise((r) => setTimeout(r, 100));
   }
   throw new TestFailure(`no download arrived in ${dir} within ${timeout} ms`);
@@ -230,7 +233,7 @@ async function run() {
   await cdp.send('Browser.setDownloadBehavior',
                  { behavior: 'allow', downloadPath: downloads });
   await page.click('#motions li:nth-child(2) button.download[data-format="json"]');
-  const file = await waitForDownload(downloads, STEP_TIMEOUT_MS);
+  const file = await waitForDownload(page, downloads, STEP_TIMEOUT_MS);
   const downloadError = await page.$eval('#error', (e) => e.textContent);
   check(downloadError === '', `the download showed an error: ${downloadError}`);
   check(file.endsWith('.json'), `the download is ${path.basename(file)}`);
