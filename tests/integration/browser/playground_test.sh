@@ -90,7 +90,7 @@ say "mugl-server pid $server_pid, HTTP port $http_port"
 # it is (up to 60 s), so that the page finds the actions.
 ready=0
 for _ in $(seq 300); do
-  if curl -fsS -o /dev/null --max-time 2 "http://127.0.0.1:$http_port/readyz"; then
+  if curl -fs -o /dev/null --max-time 2 "http://127.0.0.1:$http_port/readyz"; then
     ready=1
     break
   fi
