@@ -2,9 +2,9 @@
 # LibTorch (tests/layout/dependency_rule_test.sh checks the includes and that
 # mugl-client and mugl-loadgen do not link libtorch).
 #
-# export/: the file exporters (JSON, NPY, BVH, HTML) shared by mugl-client,
-# mugl-sample and the server; cli/: mugl-client, the gRPC command-line
-# client; loadgen/: mugl-loadgen, the load generator bench/serve runs.
-add_subdirectory(export)
+# cli/: mugl-client, the gRPC command-line client; loadgen/: mugl-loadgen,
+# the load generator bench/serve runs. The file exporters mugl-client writes
+# with (mugl_export) are in motion/export/, shared with mugl-sample and the
+# server.
 add_subdirectory(cli)
 add_subdirectory(loadgen)

@@ -21,3 +21,7 @@ mugl_target_warnings(mugl_motion)
 target_link_libraries(mugl_motion PUBLIC
   absl::status absl::statusor absl::strings absl::span absl::flat_hash_map
   absl::flat_hash_set nlohmann_json::nlohmann_json OpenSSL::Crypto)
+
+# export/: mugl_export, the file exporters (JSON, NPY, BVH, HTML) shared by
+# mugl-client, mugl-sample and the server; it builds on mugl_motion alone.
+add_subdirectory(export)

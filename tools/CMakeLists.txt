@@ -3,7 +3,7 @@ add_executable(mugl-import mugl_import_main.cc)
 target_link_libraries(mugl-import PRIVATE mugl_model CLI11::CLI11)
 
 # mugl-sample reads data sets (train/) to distil them and writes motions with
-# the client's exporters.
+# the exporters of motion/export/ (as mugl-client does).
 add_executable(mugl-sample mugl_sample_main.cc)
 target_link_libraries(mugl-sample PRIVATE mugl_model mugl_train mugl_export
                       CLI11::CLI11)

@@ -10,7 +10,7 @@
 #define MUGL_CLIENT_CLI_MOTION_CONVERSION_H_
 
 #include "absl/status/statusor.h"
-#include "client/export/export_context.h"
+#include "motion/export/export_context.h"
 #include "motion/motion.h"
 #include "mugl/v1/motion.pb.h"
 

@@ -4,6 +4,8 @@
 #
 #   motion/  includes nothing of model/, train/, server/, client/, LibTorch
 #            (<torch/...>, <ATen/...>, <c10/...>), gRPC, protobuf or HDF5;
+#            its subfolders too, so the exporters (motion/export/) use
+#            neither LibTorch nor gRPC;
 #   model/   nothing of train/, server/, client/, gRPC or HDF5;
 #   train/   nothing of server/ or client/;
 #   client/  nothing of model/, train/, server/ or LibTorch (motion/ and the
@@ -72,13 +74,15 @@ check_binary() {
 }
 
 # A small tree with one violation of each kind must be refused with the
-# file and line named, and the same tree without them accepted.
+# file and line named, and the same tree without them accepted. Folders are
+# checked with their subfolders (motion/export/ keeps the motion/ rule).
 self_test() {
   local tree
   tree=$(mktemp -d)
   trap 'rm -rf "$tree"' RETURN
-  mkdir -p "$tree"/{motion,model,train,server,client/cli}
+  mkdir -p "$tree"/{motion/export,model,train,server,client/cli}
   printf '#include "motion/rotation.h"\n#include <vector>\n' > "$tree/motion/ok.h"
+  printf '#include "motion/ok.h"\n#include <nlohmann/json.hpp>\n' > "$tree/motion/export/ok.cc"
   printf '#include "motion/ok.h"\n#include <torch/torch.h>\n' > "$tree/model/ok.cc"
   printf '#include "model/ok.h"\n' > "$tree/train/ok.cc"
   printf '#include "model/generator.h"\n' > "$tree/server/ok.cc"
@@ -91,6 +95,7 @@ self_test() {
   printf '#include <ATen/ATen.h>\n' > "$tree/client/cli/bad.cc"
   printf '  #  include "train/trainer.h"\n' > "$tree/server/bad.cc"
   printf '#include "server/log.h"\n' > "$tree/model/bad.cc"
+  printf '#include "motion/ok.h"\n#include <grpcpp/grpcpp.h>\n' > "$tree/motion/export/bad.cc"
   local out
   if out=$(check_includes "$tree"); then
     echo "self-test: broken includes were not found"
@@ -100,7 +105,8 @@ self_test() {
   for want in "motion/bad.h:2: includes <model/generator.h>" \
               "client/cli/bad.cc:1: includes <ATen/ATen.h>" \
               "server/bad.cc:1: includes <train/trainer.h>" \
-              "model/bad.cc:1: includes <server/log.h>"; do
+              "model/bad.cc:1: includes <server/log.h>" \
+              "motion/export/bad.cc:2: includes <grpcpp/grpcpp.h>"; do
     if ! grep -qF "$want" <<< "$out"; then
       echo "self-test: missing '$want' in:"
       echo "$out"

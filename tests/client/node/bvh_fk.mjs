@@ -3,7 +3,7 @@
 // position in every frame from three.js's own scene-graph forward kinematics:
 //   {"frame_time": s, "names": [...], "parents": [...], "frames": [[[x, y, z],
 //   ...], ...]}
-// Usage: node bvh_fk.mjs FILE.bvh   (run by tests/client/export/bvh_writer_test)
+// Usage: node bvh_fk.mjs FILE.bvh   (run by tests/motion/export/bvh_writer_test)
 import { readFileSync } from 'node:fs';
 import { Vector3 } from 'three';
 import { BVHLoader } from 'three/addons/loaders/BVHLoader.js';

@@ -1,0 +1,51 @@
+#include "motion/export/export_format.h"
+
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+
+namespace mugl {
+
+absl::StatusOr<ExportFormat> ParseExportFormat(absl::string_view name) {
+  const std::string lower =
+      absl::AsciiStrToLower(absl::StripAsciiWhitespace(name));
+  if (lower == "json") return ExportFormat::kJson;
+  if (lower == "npy" || lower == "npz") return ExportFormat::kNpy;
+  if (lower == "bvh") return ExportFormat::kBvh;
+  if (lower == "html") return ExportFormat::kHtml;
+  return absl::InvalidArgumentError(absl::StrCat(
+      "unknown export format \"", name, "\"; choose json, npy, bvh or html"));
+}
+
+absl::string_view ExportFormatName(ExportFormat format) {
+  switch (format) {
+    case ExportFormat::kJson:
+      return "json";
+    case ExportFormat::kNpy:
+      return "npy";
+    case ExportFormat::kBvh:
+      return "bvh";
+    case ExportFormat::kHtml:
+      return "html";
+  }
+  return "unknown";
+}
+
+absl::string_view ExportFileExtension(ExportFormat format) {
+  switch (format) {
+    case ExportFormat::kJson:
+      return ".json";
+    case ExportFormat::kNpy:
+      return ".npz";
+    case ExportFormat::kBvh:
+      return ".bvh";
+    case ExportFormat::kHtml:
+      return ".html";
+  }
+  return "";
+}
+
+}  // namespace mugl

@@ -1,0 +1,32 @@
+// The file formats the exporters write, their names as given on command lines
+// ("json", "npy", "bvh", "html") and their file extensions. Pure;
+// thread-safe.
+#ifndef MUGL_MOTION_EXPORT_EXPORT_FORMAT_H_
+#define MUGL_MOTION_EXPORT_EXPORT_FORMAT_H_
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+
+namespace mugl {
+
+enum class ExportFormat {
+  kJson,  // one .json per motion
+  kNpy,   // one .npz archive for all motions
+  kBvh,   // one .bvh per motion and person
+  kHtml,  // one self-contained .html viewer per motion
+};
+
+// "json", "npy" (or "npz"), "bvh", "html", in any case, surrounding spaces
+// ignored. InvalidArgument listing the choices otherwise.
+absl::StatusOr<ExportFormat> ParseExportFormat(absl::string_view name);
+
+// "json", "npy", "bvh", "html".
+absl::string_view ExportFormatName(ExportFormat format);
+
+// The extension of the files written, with its dot: ".json", ".npz", ".bvh",
+// ".html".
+absl::string_view ExportFileExtension(ExportFormat format);
+
+}  // namespace mugl
+
+#endif  // MUGL_MOTION_EXPORT_EXPORT_FORMAT_H_
