@@ -10,11 +10,12 @@ add_library(mugl_motion STATIC
   frame.cc          # camera <-> y-up person-centred frames
   kinematics.cc     # skeleton, forward kinematics on plain arrays
   manifest.cc       # the native checkpoint's JSON manifest
-  npy.cc            # numpy .npy read/write, stored .npz writer
+  npy.cc            # numpy .npy read/write, .npz archives of them
   regular_file.cc   # opening operator-given files safely
   rotation.cc       # 6-D <-> matrix <-> quaternion, slerp
   sha256.cc         # SHA-256 of buffers and files (OpenSSL)
   upsample.cc       # 4x temporal upsampling
+  zip_archive.cc    # uncompressed zip archives in memory
 )
 target_include_directories(mugl_motion PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_motion)

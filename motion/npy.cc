@@ -1,17 +1,15 @@
 #include "motion/npy.h"
 
-#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
 
-#include "absl/container/flat_hash_set.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "motion/file_io.h"
-#include "motion/status_macros.h"
+#include "motion/zip_archive.h"
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "motion/npy.cc assumes a little-endian host"
@@ -390,33 +388,7 @@ absl::Status AsWriteError(const absl::Status& status) {
   return absl::InternalError(status.message());
 }
 
-// CRC-32 (ISO-HDLC, as zip uses: reflected polynomial 0xEDB88320).
-constexpr std::array<uint32_t, 256> MakeCrcTable() {
-  std::array<uint32_t, 256> table{};
-  for (uint32_t i = 0; i < 256; ++i) {
-    uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
-    table[i] = c;
-  }
-  return table;
-}
-constexpr std::array<uint32_t, 256> kCrcTable = MakeCrcTable();
-
-void PutLe(std::string* out, uint64_t value, int num_bytes) {
-  for (int i = 0; i < num_bytes; ++i) {
-    out->push_back(static_cast<char>((value >> (8 * i)) & 0xff));
-  }
-}
-
 }  // namespace
-
-uint32_t ZipCrc32(absl::string_view bytes) {
-  uint32_t c = 0xffffffffu;
-  for (char b : bytes) {
-    c = kCrcTable[(c ^ static_cast<unsigned char>(b)) & 0xff] ^ (c >> 8);
-  }
-  return c ^ 0xffffffffu;
-}
 
 absl::StatusOr<NpyArray> ParseNpy(absl::string_view bytes) {
   absl::StatusOr<ParsedHeader> parsed = ParseHeader(bytes);
@@ -472,99 +444,34 @@ absl::Status WriteNpy(const std::string& path, absl::string_view dtype,
   return AsWriteError(WriteFileAtomically(path, *bytes));
 }
 
-absl::Status WriteNpz(
-    const std::string& path,
+absl::StatusOr<std::string> SerializeNpz(
     const std::vector<std::pair<std::string, std::string>>& named_npy_bytes) {
-  constexpr uint64_t kMax32 = 0xffffffffu;
-  constexpr uint16_t kVersionNeeded = 20;                   // 2.0
-  constexpr uint16_t kVersionMadeBy = (3 << 8) | 20;        // Unix, 2.0
-  constexpr uint32_t kExternalAttributes = 0100644u << 16;  // -rw-r--r--
-  constexpr uint16_t kDosDate = (0 << 9) | (1 << 5) | 1;    // 1980-01-01
   if (named_npy_bytes.size() >= 0xffff) {
     return Bad(absl::StrCat("npz: ", named_npy_bytes.size(),
                             " arrays need Zip64, which is unsupported"));
   }
-  // Everything is checked and the headers built before the file is touched.
-  absl::flat_hash_set<std::string> seen;
-  std::vector<std::string> locals;
-  std::string central;
-  uint64_t offset = 0;
+  std::vector<std::pair<std::string, std::string>> files;
+  files.reserve(named_npy_bytes.size());
   for (const auto& [name, bytes] : named_npy_bytes) {
     if (name.empty() || name.find('\0') != std::string::npos) {
       return Bad("npz: array names must be non-empty and without NUL");
-    }
-    if (!seen.insert(name).second) {
-      return Bad(absl::StrCat("npz: array name '", name, "' is repeated"));
     }
     if (absl::StatusOr<ParsedHeader> h = ParseHeader(bytes); !h.ok()) {
       return absl::InvalidArgumentError(
           absl::StrCat("npz: array '", name,
                        "' is not a valid .npy: ", h.status().message()));
     }
-    const std::string file_name = name + ".npy";
-    if (file_name.size() > 0xffff) {
-      return Bad(absl::StrCat("npz: array name '", name, "' is too long"));
-    }
-    if (bytes.size() > kMax32 || offset > kMax32) {
-      return Bad("npz: the archive needs Zip64 (4 GiB or more), unsupported");
-    }
-    bool ascii = true;
-    for (char c : file_name) {
-      ascii = ascii && static_cast<unsigned char>(c) < 0x80;
-    }
-    const uint16_t flags = ascii ? 0 : 0x0800;  // bit 11: UTF-8 name
-
-    // The fields local and central headers share, from "version needed".
-    std::string common;
-    PutLe(&common, kVersionNeeded, 2);
-    PutLe(&common, flags, 2);
-    PutLe(&common, 0, 2);  // method: stored
-    PutLe(&common, 0, 2);  // time 00:00:00
-    PutLe(&common, kDosDate, 2);
-    PutLe(&common, ZipCrc32(bytes), 4);
-    PutLe(&common, bytes.size(), 4);  // compressed size
-    PutLe(&common, bytes.size(), 4);  // uncompressed size
-    PutLe(&common, file_name.size(), 2);
-    PutLe(&common, 0, 2);  // extra field length
-
-    std::string& local = locals.emplace_back();
-    PutLe(&local, 0x04034b50, 4);
-    local += common;
-    local += file_name;
-
-    PutLe(&central, 0x02014b50, 4);
-    PutLe(&central, kVersionMadeBy, 2);
-    central += common;
-    PutLe(&central, 0, 2);  // comment length
-    PutLe(&central, 0, 2);  // disk number
-    PutLe(&central, 0, 2);  // internal attributes
-    PutLe(&central, kExternalAttributes, 4);
-    PutLe(&central, offset, 4);
-    central += file_name;
-    offset += local.size() + bytes.size();
+    files.emplace_back(name + ".npy", bytes);
   }
-  if (offset > kMax32 || central.size() > kMax32 ||
-      offset + central.size() > kMax32) {
-    return Bad("npz: the archive needs Zip64 (4 GiB or more), unsupported");
-  }
-  std::string end;
-  PutLe(&end, 0x06054b50, 4);
-  PutLe(&end, 0, 2);  // this disk
-  PutLe(&end, 0, 2);  // disk with the central directory
-  PutLe(&end, named_npy_bytes.size(), 2);
-  PutLe(&end, named_npy_bytes.size(), 2);
-  PutLe(&end, central.size(), 4);
-  PutLe(&end, offset, 4);
-  PutLe(&end, 0, 2);  // comment length
-  absl::StatusOr<AtomicFileWriter> file = AtomicFileWriter::Create(path);
-  if (!file.ok()) return AsWriteError(file.status());
-  for (size_t i = 0; i < locals.size(); ++i) {
-    MUGL_RETURN_IF_ERROR(AsWriteError(file->Append(locals[i])));
-    MUGL_RETURN_IF_ERROR(AsWriteError(file->Append(named_npy_bytes[i].second)));
-  }
-  MUGL_RETURN_IF_ERROR(AsWriteError(file->Append(central)));
-  MUGL_RETURN_IF_ERROR(AsWriteError(file->Append(end)));
-  return AsWriteError(file->Commit());
+  return SerializeStoredZip(files);
+}
+
+absl::Status WriteNpz(
+    const std::string& path,
+    const std::vector<std::pair<std::string, std::string>>& named_npy_bytes) {
+  absl::StatusOr<std::string> archive = SerializeNpz(named_npy_bytes);
+  if (!archive.ok()) return archive.status();
+  return AsWriteError(WriteFileAtomically(path, *archive));
 }
 
 }  // namespace mugl

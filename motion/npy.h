@@ -1,7 +1,8 @@
 // Reading and writing numpy's .npy files, and writing .npz archives of them
-// (uncompressed zip, as numpy.savez writes). Input is treated as hostile:
-// every size is checked before use. Any code may call these; they are
-// thread-safe (no shared state) and never throw. Little-endian hosts only.
+// (uncompressed zip, as numpy.savez writes; motion/zip_archive.h). Input is
+// treated as hostile: every size is checked before use. Any code may call
+// these; they are thread-safe (no shared state) and never throw. Little-endian
+// hosts only.
 #ifndef MUGL_MOTION_NPY_H_
 #define MUGL_MOTION_NPY_H_
 
@@ -14,6 +15,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "motion/zip_archive.h"  // the archive format; ZipCrc32 for readers
 
 namespace mugl {
 
@@ -61,20 +63,21 @@ absl::Status WriteNpy(const std::string& path, absl::string_view dtype,
                       const std::vector<int64_t>& shape, const void* data,
                       size_t num_bytes);
 
-// Writes an uncompressed (STORED) zip archive holding, for each (name, bytes)
-// pair, the file "<name>.npy", in the given order; numpy.load reads it as a
-// dict name -> array. Each `bytes` must be a valid .npy file (e.g. from
-// SerializeNpy); names must be unique, non-empty and without NUL. Archives
-// needing Zip64 (any size or offset of 4 GiB or more, or 65535+ entries) are
-// refused with InvalidArgument. The archive replaces `path` atomically
-// (AtomicFileWriter); Internal if it cannot be written.
+// An uncompressed (STORED) zip archive holding, for each (name, bytes) pair,
+// the file "<name>.npy", in the given order (SerializeStoredZip); numpy.load
+// reads it as a dict name -> array. Each `bytes` must be a valid .npy file
+// (e.g. from SerializeNpy); names must be unique, non-empty and without NUL,
+// and "<name>.npy" a valid zip file name (not absolute, no ".." component).
+// Archives needing Zip64 (any size or offset of 4 GiB or more, or 65535+
+// entries) are refused. All failures are InvalidArgument.
+absl::StatusOr<std::string> SerializeNpz(
+    const std::vector<std::pair<std::string, std::string>>& named_npy_bytes);
+
+// Writes SerializeNpz(...) to `path` atomically (WriteFileAtomically): its
+// errors, or Internal if the file cannot be written.
 absl::Status WriteNpz(
     const std::string& path,
     const std::vector<std::pair<std::string, std::string>>& named_npy_bytes);
-
-// The CRC-32 that zip archives use (ISO-HDLC: reflected polynomial
-// 0xEDB88320), as written by WriteNpz; also for other readers of zip files.
-uint32_t ZipCrc32(absl::string_view bytes);
 
 }  // namespace mugl
 

@@ -28,6 +28,7 @@ mugl_add_test(motion/npy_test mugl_motion)
 mugl_add_test(motion/regular_file_test mugl_motion)
 mugl_add_test(motion/rotation_test mugl_motion)
 mugl_add_test(motion/upsample_test mugl_motion)
+mugl_add_test(motion/zip_archive_test mugl_motion)
 
 # motion/export/: the exporters.
 # Generators over a random checkpoint and the published weights, compiled

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "tests/common/stored_zip_reader.h"
 
 namespace mugl {
 namespace {
@@ -300,63 +301,6 @@ TEST(NpyTest, WriteThenRead) {
             absl::StatusCode::kNotFound);
 }
 
-// --- A tiny, independent zip reader for checking WriteNpz. ---
-
-uint32_t BitwiseCrc32(absl::string_view bytes) {
-  uint32_t crc = 0xffffffffu;
-  for (char c : bytes) {
-    crc ^= static_cast<unsigned char>(c);
-    for (int k = 0; k < 8; ++k) {
-      crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
-    }
-  }
-  return ~crc;
-}
-
-uint64_t Le(absl::string_view bytes, size_t pos, int n) {
-  uint64_t v = 0;
-  for (int i = 0; i < n; ++i) {
-    v |= uint64_t{static_cast<unsigned char>(bytes.at(pos + i))} << (8 * i);
-  }
-  return v;
-}
-
-// Name -> contents of every entry, checking sizes, method and CRC.
-std::vector<std::pair<std::string, std::string>> ReadZip(
-    absl::string_view zip) {
-  std::vector<std::pair<std::string, std::string>> out;
-  EXPECT_GE(zip.size(), 22u);
-  const size_t eocd = zip.size() - 22;
-  EXPECT_EQ(Le(zip, eocd, 4), 0x06054b50u);
-  const size_t count = Le(zip, eocd + 10, 2);
-  const size_t cd_size = Le(zip, eocd + 12, 4);
-  size_t cd = Le(zip, eocd + 16, 4);
-  EXPECT_EQ(cd + cd_size, eocd);
-  for (size_t i = 0; i < count; ++i) {
-    EXPECT_EQ(Le(zip, cd, 4), 0x02014b50u);
-    EXPECT_EQ(Le(zip, cd + 10, 2), 0u);  // stored
-    const uint32_t crc = Le(zip, cd + 16, 4);
-    const size_t size = Le(zip, cd + 20, 4);
-    EXPECT_EQ(Le(zip, cd + 24, 4), size);
-    const size_t name_len = Le(zip, cd + 28, 2);
-    const size_t extra_len = Le(zip, cd + 30, 2);
-    const size_t comment_len = Le(zip, cd + 32, 2);
-    const size_t local = Le(zip, cd + 42, 4);
-    const std::string name(zip.substr(cd + 46, name_len));
-    EXPECT_EQ(Le(zip, local, 4), 0x04034b50u);
-    EXPECT_EQ(Le(zip, local + 14, 4), crc);
-    EXPECT_EQ(zip.substr(local + 30, Le(zip, local + 26, 2)), name);
-    const size_t data =
-        local + 30 + Le(zip, local + 26, 2) + Le(zip, local + 28, 2);
-    const std::string contents(zip.substr(data, size));
-    EXPECT_EQ(BitwiseCrc32(contents), crc) << name;
-    out.emplace_back(name, contents);
-    cd += 46 + name_len + extra_len + comment_len;
-  }
-  EXPECT_EQ(cd, eocd);
-  return out;
-}
-
 // Three arrays, written to `path` as an .npz.
 std::vector<std::pair<std::string, std::string>> WriteTestNpz(
     const std::string& path) {
@@ -377,7 +321,7 @@ std::vector<std::pair<std::string, std::string>> WriteTestNpz(
 TEST(NpzTest, WritesAStoredZipOfNpyFiles) {
   const std::string path = TempPath("arrays.npz");
   const auto arrays = WriteTestNpz(path);
-  const auto entries = ReadZip(ReadAll(path));
+  const auto entries = testing::ReadStoredZip(ReadAll(path));
   ASSERT_EQ(entries.size(), 3u);
   EXPECT_EQ(entries[0].first, "joints.npy");
   EXPECT_EQ(entries[1].first, "lengths.npy");
@@ -386,6 +330,19 @@ TEST(NpzTest, WritesAStoredZipOfNpyFiles) {
     EXPECT_EQ(entries[i].second, arrays[i].second);
     EXPECT_TRUE(ParseNpy(entries[i].second).ok());
   }
+}
+
+TEST(NpzTest, SerializeNpzIsWhatWriteNpzWrites) {
+  const std::string path = TempPath("arrays_bytes.npz");
+  const auto arrays = WriteTestNpz(path);
+  absl::StatusOr<std::string> bytes = SerializeNpz(arrays);
+  ASSERT_TRUE(bytes.ok()) << bytes.status();
+  EXPECT_EQ(*bytes, ReadAll(path));
+  // A name that is no zip file name once ".npy" is added.
+  EXPECT_EQ(SerializeNpz({{"../up", arrays[0].second}}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(SerializeNpz({{"a", "not npy"}}).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 // The first Python that can import `module`, or "" (Python is only a
@@ -454,7 +411,7 @@ TEST(NpzTest, InvalidInputsRefused) {
             absl::StatusCode::kInternal);
   // An empty archive is valid.
   ASSERT_TRUE(WriteNpz(path, {}).ok());
-  EXPECT_TRUE(ReadZip(ReadAll(path)).empty());
+  EXPECT_TRUE(testing::ReadStoredZip(ReadAll(path)).empty());
 }
 
 TEST(NpyTest, ReadsWhatNumpyWrites) {
