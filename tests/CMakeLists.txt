@@ -49,6 +49,7 @@ mugl_add_test(motion/export/npz_writer_test mugl_export_test_support)
 mugl_add_test(motion/export/bvh_writer_test mugl_export_test_support)
 mugl_add_test(motion/export/html_writer_test mugl_export_test_support)
 mugl_add_test(motion/export/exporter_test mugl_export_test_support)
+mugl_add_test(motion/export/export_files_test mugl_export_test_support)
 
 # The BVH test also reads the files with three.js's BVHLoader under node
 # (tests/client/node, installed by scripts/setup from its lock file), the

@@ -3,9 +3,11 @@
 add_library(mugl_export STATIC
   bvh_writer.cc      # BVH, one file per person
   euler.cc           # rotation matrices -> Euler angles for BVH
+  export_bundle.cc   # one file, or several as one zip
   export_context.cc  # what the writers need beside the motion
-  export_format.cc   # format names and file extensions
-  exporter.cc        # one motion to files in the chosen formats
+  export_files.cc    # the exported files in memory: names, bytes, types
+  export_format.cc   # format names, file extensions, media types
+  exporter.cc        # the exported files written into a folder
   file_stem.cc       # file names of a motion's files
   frame_name.cc      # names of the coordinate frames
   html_template.cc   # the self-contained viewer page

@@ -48,4 +48,18 @@ absl::string_view ExportFileExtension(ExportFormat format) {
   return "";
 }
 
+absl::string_view ExportMediaType(ExportFormat format) {
+  switch (format) {
+    case ExportFormat::kJson:
+      return "application/json";
+    case ExportFormat::kNpy:
+      return "application/octet-stream";
+    case ExportFormat::kBvh:
+      return "text/plain; charset=utf-8";
+    case ExportFormat::kHtml:
+      return "text/html; charset=utf-8";
+  }
+  return "application/octet-stream";
+}
+
 }  // namespace mugl

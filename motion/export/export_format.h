@@ -1,6 +1,6 @@
 // The file formats the exporters write, their names as given on command lines
-// ("json", "npy", "bvh", "html") and their file extensions. Pure;
-// thread-safe.
+// ("json", "npy", "bvh", "html"), their file extensions and media types.
+// Pure; thread-safe.
 #ifndef MUGL_MOTION_EXPORT_EXPORT_FORMAT_H_
 #define MUGL_MOTION_EXPORT_EXPORT_FORMAT_H_
 
@@ -26,6 +26,12 @@ absl::string_view ExportFormatName(ExportFormat format);
 // The extension of the files written, with its dot: ".json", ".npz", ".bvh",
 // ".html".
 absl::string_view ExportFileExtension(ExportFormat format);
+
+// The media type of the files written, for HTTP's Content-Type:
+// "application/json", "application/octet-stream" (.npz: a zip that numpy,
+// not an unzip tool, is meant to open), "text/plain; charset=utf-8" (BVH is
+// ASCII text), "text/html; charset=utf-8".
+absl::string_view ExportMediaType(ExportFormat format);
 
 }  // namespace mugl
 

@@ -10,7 +10,8 @@
 // "<archive stem>.npz" for all motions; BVH "<stem>.bvh" per one-person
 // motion and "<stem>_p1.bvh", "<stem>_p2.bvh" per two-person motion; HTML one
 // "<stem>.html" per motion. Stems are MotionFileStem / ArchiveFileStem
-// (file_stem.h). Existing files of the same name are replaced.
+// (file_stem.h). Existing files of the same name are replaced. The same files
+// in memory, without a folder: RenderExportFiles (export_files.h).
 //
 // Thread-safe for calls writing to different files; no shared state.
 #ifndef MUGL_MOTION_EXPORT_EXPORTER_H_
@@ -22,20 +23,17 @@
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
 #include "motion/export/export_context.h"
+#include "motion/export/export_files.h"  // ExportFileNames, RenderExportFiles
 #include "motion/export/export_format.h"
 #include "motion/motion.h"
 
 namespace mugl {
 
-// The names (without folder) ExportMotions would write, in order.
-std::vector<std::string> ExportFileNames(absl::Span<const Motion> motions,
-                                         ExportFormat format,
-                                         const ExportContext& context);
-
-// Writes `motions` into `out_dir` (created if missing) and returns the paths
-// written ("<out_dir>/<name>"), in order: for each motion its file(s), or
-// the one archive. No motions: nothing is written and the list is empty.
-// Every motion is checked before any file is written: InvalidArgument
+// Writes RenderExportFiles(...) into `out_dir` (created if missing), each
+// file atomically, and returns the paths written ("<out_dir>/<name>"), in
+// order: for each motion its file(s), or the one archive. No motions: nothing
+// is written and the list is empty. Every motion is checked and every file
+// rendered before any file is written: InvalidArgument
 // (ValidateExportContext, ValidateMotionForExport, two motions with the same
 // file name, motions of different frames in one archive), FailedPrecondition
 // (BVH of a motion without rotations). Internal if a file cannot be written;

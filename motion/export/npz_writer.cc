@@ -129,13 +129,12 @@ MotionsToNpzEntries(absl::Span<const Motion> motions,
   return entries;
 }
 
-absl::Status WriteMotionsNpz(const std::string& path,
-                             absl::Span<const Motion> motions,
-                             const ExportContext& context) {
+absl::StatusOr<std::string> SerializeMotionsNpz(
+    absl::Span<const Motion> motions, const ExportContext& context) {
   absl::StatusOr<std::vector<std::pair<std::string, std::string>>> entries =
       MotionsToNpzEntries(motions, context);
   if (!entries.ok()) return entries.status();
-  return WriteNpz(path, *entries);  // atomic: a reader never sees half
+  return SerializeNpz(*entries);
 }
 
 }  // namespace mugl

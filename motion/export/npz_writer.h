@@ -14,8 +14,7 @@
 // where <i> is the motion's position in the archive, 4 digits (0000, 0001...),
 // not its Motion::index (which is in `index`).
 //
-// Used by ExportMotions (exporter.h). Pure apart from the file written;
-// thread-safe for distinct paths.
+// Used by RenderExportFiles (export_files.h). Pure; thread-safe.
 #ifndef MUGL_MOTION_EXPORT_NPZ_WRITER_H_
 #define MUGL_MOTION_EXPORT_NPZ_WRITER_H_
 
@@ -42,11 +41,9 @@ absl::StatusOr<std::vector<std::pair<std::string, std::string>>>
 MotionsToNpzEntries(absl::Span<const Motion> motions,
                     const ExportContext& context);
 
-// Writes MotionsToNpzEntries(...) as a stored zip at `path` (WriteNpz:
-// atomically, through a temporary in the same folder).
-absl::Status WriteMotionsNpz(const std::string& path,
-                             absl::Span<const Motion> motions,
-                             const ExportContext& context);
+// The .npz archive of MotionsToNpzEntries(...), as bytes (SerializeNpz).
+absl::StatusOr<std::string> SerializeMotionsNpz(
+    absl::Span<const Motion> motions, const ExportContext& context);
 
 }  // namespace mugl
 
