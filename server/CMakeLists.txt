@@ -21,6 +21,7 @@ add_library(mugl_server STATIC
   generation_request.cc      # a GenerateRequest -> a scheduler job
   health_state.cc            # grpc.health.v1 serving states
   http_api.cc                # the HTTP/JSON API's routes
+  http_export.cc             # POST /v1/motions:export
   http_json.cc               # protobuf JSON for HTTP bodies
   http_listener.cc           # an HTTP listener on cpp-httplib
   http_motion_framing.cc     # NDJSON, SSE and binary motion frames
@@ -44,7 +45,7 @@ add_library(mugl_server STATIC
 target_include_directories(mugl_server PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_server)
 target_link_libraries(mugl_server PUBLIC
-  mugl_proto mugl_model mugl_motion
+  mugl_proto mugl_model mugl_motion mugl_export
   gRPC::grpc++ gRPC::grpc++_reflection
   prometheus-cpp::core PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json
   absl::status absl::statusor absl::strings absl::str_format absl::time

@@ -8,12 +8,14 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/clock.h"
+#include "server/http_export.h"
 #include "server/http_json.h"
 #include "server/http_motion_framing.h"
 #include "server/http_motion_stream.h"
 #include "server/http_request.h"
 #include "server/http_status.h"
 #include "server/metrics.h"
+#include "server/playground_page.h"
 #include "server/proto_conversion.h"
 #include "server/status_util.h"
 
@@ -183,6 +185,10 @@ void InstallHttpApi(const HttpApiDependencies& deps, httplib::Server& server) {
               [deps](const httplib::Request& req, httplib::Response& res) {
                 HandleGenerate(deps, req, res);
               });
+  server.Post("/v1/motions:export",
+              [deps](const httplib::Request& req, httplib::Response& res) {
+                HandleExport(deps, req, res);
+              });
   server.Get("/v1/actions",
              [deps](const httplib::Request&, httplib::Response& res) {
                ServeModelMessage<v1::ListActionsResponse>(deps, "ListActions",
@@ -193,6 +199,13 @@ void InstallHttpApi(const HttpApiDependencies& deps, httplib::Server& server) {
                ServeModelMessage<v1::ModelInfo>(deps, "GetModelInfo",
                                                 &ModelInfoToProto, res);
              });
+  server.Get("/", [](const httplib::Request&, httplib::Response& res) {
+    const absl::string_view page = PlaygroundPage();
+    res.status = 200;
+    res.set_header("Cache-Control", "no-cache");
+    res.set_header("X-Content-Type-Options", "nosniff");
+    res.set_content(page.data(), page.size(), "text/html; charset=utf-8");
+  });
   server.Get("/healthz", [](const httplib::Request&, httplib::Response& res) {
     SendStatusJson(200, "live", res);
   });

@@ -6,11 +6,14 @@
 //   POST /v1/motions:generate   GenerateRequest JSON -> streamed motions
 //                               (http_motion_framing.h), ?timeout= or a
 //                               Request-Timeout header for the deadline
+//   POST /v1/motions:export     the files mugl-client writes for them
+//                               (http_export.h)
 //   GET  /v1/actions            ListActionsResponse JSON
 //   GET  /v1/model              ModelInfo JSON
 //   GET  /healthz               200 while the process serves HTTP
 //   GET  /readyz                200 once a model is loaded and until draining
 //                               begins, else 503
+//   GET  /                      the playground page (playground_page.h)
 //
 // Errors before the first motion: the HTTP status for the gRPC code
 // (http_status.h) and the JSON error object; after it, the framing's error
