@@ -1,15 +1,21 @@
-# mugl-serve on one Docker host: N mugl-server replicas behind nginx (gRPC,
-# balanced per call), Prometheus scraping every replica, Grafana with the
+# mugl-serve on one Docker host: N mugl-server replicas behind nginx (gRPC
+# and HTTP/JSON, balanced per call), Prometheus scraping every replica, Grafana with the
 # mugl dashboard. From the repository root:
 #
 #   scripts/fetch-weights                    # optional: bakes the weights in
 #   docker compose -f deploy/compose/compose.yaml up -d --build
 #   build/client/cli/mugl-client --target 127.0.0.1:50051 generate \
 #       --class "hand waving" --count 4 --seed 7 --out out/
+#   curl -sS -X POST http://127.0.0.1:8080/v1/motions:generate \
+#       -H 'Content-Type: application/json' \
+#       -d '{"class_name": "hand waving", "count": 2, "seed": 7}'
 #   docker compose -f deploy/compose/compose.yaml up -d --scale mugl=5
 #
 # Ports on the host (loopback only; change the addresses to publish):
 #   50051  gRPC through nginx      9090  Prometheus      3000  Grafana
+#   8080   HTTP/JSON through nginx (and the playground page at /)
+# Inside the network each replica serves gRPC on 50051, HTTP/JSON on 8080
+# and /metrics on 9464; nginx listens on 8080 (gRPC) and 8081 (HTTP).
 # The replicas' admin service stays on each container's loopback:
 #   docker compose -f deploy/compose/compose.yaml exec --index 1 mugl \
 #       mugl-client load-checkpoint /models/new.mugl
@@ -34,6 +40,7 @@ services:
       - --checkpoint=/models/mugl-official-199.mugl
       - --checkpoint_dir=/models
       - --address=0.0.0.0:50051
+      - --http_address=0.0.0.0:8080
       - --admin_address=127.0.0.1:50052
       - --metrics_host=0.0.0.0
       - --metrics_port=9464
@@ -85,6 +92,8 @@ services:
     environment:
       MUGL_LISTEN: "8080"
       MUGL_UPSTREAM_SERVERS: "server mugl:50051 resolve max_fails=1 fail_timeout=5s;"
+      MUGL_HTTP_LISTEN: "8081"
+      MUGL_HTTP_UPSTREAM_SERVERS: "server mugl:8080 resolve max_fails=1 fail_timeout=5s;"
       # Docker's embedded DNS; short validity so scaled replicas join soon.
       MUGL_RESOLVER: "resolver 127.0.0.11 valid=5s ipv6=off;"
     volumes:
@@ -94,6 +103,7 @@ services:
         read_only: true
     ports:
       - "127.0.0.1:50051:8080"
+      - "127.0.0.1:8080:8081"
     healthcheck:
       test: ["CMD-SHELL", "nginx -t -q || exit 1"]
       interval: 30s

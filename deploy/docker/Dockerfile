@@ -6,7 +6,7 @@
 #
 #   scripts/fetch-weights        # optional: bakes the published weights in
 #   docker build -f deploy/docker/Dockerfile -t mugl-serve:dev .
-#   docker run --rm -p 50051:50051 -p 9464:9464 mugl-serve:dev
+#   docker run --rm -p 50051:50051 -p 8080:8080 -p 9464:9464 mugl-serve:dev
 #   # weights mounted at run time instead:
 #   docker run --rm -v "$PWD/weights:/models:ro" -p 50051:50051 mugl-serve:dev
 #
@@ -66,10 +66,11 @@ COPY --from=build --chown=root:root /out/models/ /models/
 
 USER 10001:10001
 WORKDIR /tmp
-# 50051: MotionGenerator, health, reflection. 9464: Prometheus /metrics.
+# 50051: MotionGenerator, health, reflection. 8080: the HTTP/JSON API and
+# the playground page (docs/http.md). 9464: Prometheus /metrics.
 # The admin service (50052) listens on loopback by default: reach it with
 # `docker exec CONTAINER mugl-client load-checkpoint ...`.
-EXPOSE 50051 9464
+EXPOSE 50051 8080 9464
 # The server drains on SIGTERM: health NOT_SERVING, new calls UNAVAILABLE,
 # admitted calls finish within --drain_timeout_s (30 s), exit 0. Give
 # `docker stop` more than that: docker stop -t 40 (compose: stop_grace_period).
@@ -82,6 +83,7 @@ ENTRYPOINT ["/usr/local/bin/mugl-server"]
 CMD ["--checkpoint=/models/mugl-official-199.mugl", \
      "--checkpoint_dir=/models", \
      "--address=0.0.0.0:50051", \
+     "--http_address=0.0.0.0:8080", \
      "--admin_address=127.0.0.1:50052", \
      "--metrics_host=0.0.0.0", "--metrics_port=9464", \
      "--drain_timeout_s=30", \

@@ -85,6 +85,10 @@ mutate compose-schema compose deploy/compose/compose.yaml 's/^    stop_grace_per
 mutate compose-grace compose deploy/compose/compose.yaml 's/stop_grace_period: 40s/stop_grace_period: 10s/' "stop_grace_period"
 mutate dockerfile-root docker deploy/docker/Dockerfile 's/^USER 10001:10001/USER root/' "runs as root"
 mutate dockerfile-lint docker deploy/docker/Dockerfile 's/^STOPSIGNAL SIGTERM/STOPSIGNAL SIGNOPE/' "dockerfile-utils|STOPSIGNAL"
+mutate k8s-http-port-blocked k8s deploy/k8s/base/server-networkpolicy.yaml 's/- port: 8080/- port: 8082/' "HTTP .8080. ports"
+mutate gateway-variable-missing k8s deploy/k8s/base/gateway-deployment.yaml 's/name: MUGL_HTTP_LISTEN/name: MUGL_HTTP_LISTENER/' "exactly the template variables"
+mutate compose-variable-missing compose deploy/compose/compose.yaml '/MUGL_HTTP_UPSTREAM_SERVERS:/d' "exactly the template variables"
+mutate compose-no-http compose deploy/compose/compose.yaml '/--http_address=/d' "serve HTTP/JSON"
 mutate configmap-drift k8s deploy/nginx/mugl.conf.template 's/keepalive 64;/keepalive 65;/' "byte for byte"
 mutate dashboard-metric grafana deploy/grafana/dashboards/mugl.json 's/mugl_queued_motions/mugl_queue_depth/' "mugl_queue_depth"
 
@@ -116,12 +120,17 @@ if [ -x "$nginx_bin" ]; then
   # Kubernetes gateways run 1.28); older nginx checks the rest of it.
   resolve=resolve
   [ "$(printf '%s\n' "$version" 1.27.3 | sort -V | head -n 1)" = 1.27.3 ] || resolve=""
-  render() {  # render NAME LISTEN UPSTREAMS RESOLVER
+  render() {  # render NAME LISTEN UPSTREAMS HTTP_LISTEN HTTP_UPSTREAMS RESOLVER
     local conf
     conf=$(<"$repo/deploy/nginx/mugl.conf.template")
     conf=${conf//'${MUGL_LISTEN}'/$2}
     conf=${conf//'${MUGL_UPSTREAM_SERVERS}'/$3}
-    conf=${conf//'${MUGL_RESOLVER}'/$4}
+    conf=${conf//'${MUGL_HTTP_LISTEN}'/$4}
+    conf=${conf//'${MUGL_HTTP_UPSTREAM_SERVERS}'/$5}
+    conf=${conf//'${MUGL_RESOLVER}'/$6}
+    if grep -q '\${MUGL_' <<<"$conf"; then
+      fail "the template has variables render() does not set: $(grep -o '\${MUGL_[A-Z_]*}' <<<"$conf" | sort -u | tr '\n' ' ')"
+    fi
     mkdir -p "$tmp/nginx-$1/t"
     printf '%s\n' "$conf" >"$tmp/nginx-$1/mugl.conf"
     cat >"$tmp/nginx-$1/nginx.conf" <<EOF
@@ -140,8 +149,10 @@ EOF
       cat "$tmp/nginx-$1.txt"; fail "nginx -t refuses the template rendered for $1"
     fi
   }
-  render test "127.0.0.1:18080" "server 127.0.0.1:40001; server 127.0.0.1:40002; server 127.0.0.1:40003;" ""
-  render compose "18081" "server localhost:50051 $resolve max_fails=1 fail_timeout=5s;" "resolver 127.0.0.1 valid=5s ipv6=off;"
+  render test "127.0.0.1:18080" "server 127.0.0.1:40001; server 127.0.0.1:40002; server 127.0.0.1:40003;" \
+    "127.0.0.1:18082" "server 127.0.0.1:40011; server 127.0.0.1:40012; server 127.0.0.1:40013;" ""
+  render compose "18081" "server localhost:50051 $resolve max_fails=1 fail_timeout=5s;" \
+    "18083" "server localhost:8080 $resolve max_fails=1 fail_timeout=5s;" "resolver 127.0.0.1 valid=5s ipv6=off;"
 else
   say "nginx is not installed (Debian: nginx-light): the template is not checked by nginx here"
 fi

@@ -21,7 +21,9 @@
 //   support) and rules (multi-stage Debian 12, non-root user, health check,
 //   STOPSIGNAL).
 // - nginx: the gateway ConfigMap carries deploy/nginx/mugl.conf.template
-//   byte for byte.
+//   byte for byte; the compose nginx and the Kubernetes gateway set exactly
+//   the template's variables, and the HTTP/JSON port (--http_address) is
+//   carried from the replicas through nginx to the published ports.
 // - Grafana and Prometheus: the dashboard's queries name only metrics that
 //   server/metrics.cc defines; the scrape config targets the metrics port.
 //
@@ -62,6 +64,11 @@ function check(cond, where, message) {
   return cond;
 }
 const rel = (p) => path.relative(repo, p);
+// The ${MUGL_...} variables the nginx template uses (envsubst renders them).
+const templateVariables = () =>
+  [...new Set([...fs.readFileSync(path.join(deploy, "nginx/mugl.conf.template"), "utf8")
+    .matchAll(/\$\{(MUGL_[A-Z0-9_]*)\}/g)].map((m) => m[1]))].sort();
+const sameList = (a, b) => JSON.stringify([...a].sort()) === JSON.stringify([...b].sort());
 const readYamlDocs = (file) =>
   YAML.parseAllDocuments(fs.readFileSync(file, "utf8")).map((d) => {
     if (d.errors.length) throw new Error(`${rel(file)}: ${d.errors[0].message}`);
@@ -407,6 +414,7 @@ function checkK8sRules(objects, name) {
   const c = pod.containers.find((x) => x.name === "mugl-server");
   const a = c.args;
   const grpcPort = Number(flagValue(a, "address")?.split(":").pop());
+  const httpPort = Number(flagValue(a, "http_address")?.split(":").pop());
   const drain = Number(flagValue(a, "drain_timeout_s") ?? 30);
   const preStop = c.lifecycle?.preStop?.exec?.command;
   const preStopSleep = preStop?.[0] === "sleep" ? Number(preStop[1]) : 0;
@@ -449,6 +457,16 @@ function checkK8sRules(objects, name) {
   const allowedPorts = (np?.spec.ingress ?? []).flatMap((r) => (r.ports ?? []).map((p) => p.port));
   check(np && allowedPorts.length > 0 && !allowedPorts.includes(adminPort) && (np.spec.ingress ?? []).every((r) => r.ports), where,
         `NetworkPolicy admits only ports ${allowedPorts.join(", ")} (not ${adminPort})`);
+  // The HTTP/JSON API: on, with a container port, a Service port and a
+  // NetworkPolicy rule like gRPC's.
+  check(httpPort > 0 && httpPort !== grpcPort && flagValue(a, "http_address").startsWith("0.0.0.0:"), where,
+        `--http_address serves HTTP/JSON on port ${httpPort} of the pod`);
+  const httpContainerPort = c.ports.find((p) => p.containerPort === httpPort);
+  check(httpContainerPort?.name === "http", where, `container port "http" is ${httpPort}`);
+  check(svc?.spec.ports.some((p) => p.targetPort === "http" || p.targetPort === httpPort), where,
+        "the mugl-server Service carries the HTTP port");
+  check(allowedPorts.includes(grpcPort) && allowedPorts.includes(httpPort), where,
+        `NetworkPolicy admits the gRPC (${grpcPort}) and HTTP (${httpPort}) ports`);
   for (const o of objects) {
     const sel = o.kind === "Service" ? o.spec.selector
       : o.kind === "PodDisruptionBudget" ? o.spec.selector.matchLabels
@@ -466,6 +484,23 @@ function checkK8sRules(objects, name) {
           env.MUGL_UPSTREAM_SERVERS.includes(`:${grpcPort} `), where, "gateway re-resolves the headless Service on the gRPC port");
     check(/^resolver \S+/.test(env.MUGL_RESOLVER ?? ""), where, "gateway has a resolver");
     check(Number(env.MUGL_LISTEN) === gw.spec.template.spec.containers[0].ports[0].containerPort, where, "gateway listens on its container port");
+    const gwPorts = gw.spec.template.spec.containers[0].ports;
+    check(/resolve/.test(env.MUGL_HTTP_UPSTREAM_SERVERS) && env.MUGL_HTTP_UPSTREAM_SERVERS.includes(`mugl-server.$(POD_NAMESPACE).svc`) &&
+          env.MUGL_HTTP_UPSTREAM_SERVERS.includes(`:${httpPort} `), where, "gateway re-resolves the headless Service on the HTTP port");
+    const gwHttp = gwPorts.find((p) => p.name === "http");
+    check(gwHttp && Number(env.MUGL_HTTP_LISTEN) === gwHttp.containerPort && gwHttp.containerPort !== Number(env.MUGL_LISTEN), where,
+          `gateway listens for HTTP on its container port "http" (${env.MUGL_HTTP_LISTEN})`);
+    const gwEnvNames = gw.spec.template.spec.containers[0].env.map((e) => e.name).filter((n) => n.startsWith("MUGL_"));
+    check(sameList(gwEnvNames, templateVariables()), where,
+          `gateway sets exactly the template variables (${templateVariables().join(", ")}; it sets ${gwEnvNames.join(", ")})`);
+    const gwSvc = by("Service", "mugl");
+    for (const name of ["grpc", "http"]) {
+      check(gwSvc?.spec.ports.some((p) => p.targetPort === name), where, `Service mugl carries the gateway's ${name} port`);
+    }
+    const gwNp = by("NetworkPolicy", "mugl-gateway");
+    const gwAllowed = (gwNp?.spec.ingress ?? []).flatMap((r) => (r.ports ?? []).map((p) => p.port));
+    check(gwPorts.every((p) => gwAllowed.includes(p.containerPort)), where,
+          `gateway NetworkPolicy admits its ports ${gwPorts.map((p) => p.containerPort).join(", ")}`);
   }
   for (const o of objects) {
     forEachContainer(o, (ct) => {
@@ -598,6 +633,16 @@ async function checkCompose() {
   check(/mugl-client health/.test(JSON.stringify(mugl.healthcheck?.test)), where, "health check through grpc.health.v1 (mugl-client health)");
   const nginxEnv = svc.nginx.environment;
   check(nginxEnv.MUGL_UPSTREAM_SERVERS?.includes(`mugl:${flagValue(mugl.command, "address").split(":").pop()}`), where, "nginx balances over the mugl service's gRPC port");
+  const httpPort = flagValue(mugl.command, "http_address")?.split(":").pop();
+  check(Number(httpPort) > 0 && nginxEnv.MUGL_HTTP_UPSTREAM_SERVERS?.includes(`mugl:${httpPort} `), where,
+        `the replicas serve HTTP/JSON (--http_address, port ${httpPort}) and nginx balances over it`);
+  const published = (svc.nginx.ports ?? []).map((p) => String(p).split(":").pop());
+  check(published.includes(String(nginxEnv.MUGL_LISTEN)) && published.includes(String(nginxEnv.MUGL_HTTP_LISTEN)), where,
+        `nginx publishes its gRPC (${nginxEnv.MUGL_LISTEN}) and HTTP (${nginxEnv.MUGL_HTTP_LISTEN}) ports`);
+  check((svc.nginx.ports ?? []).every((p) => String(p).startsWith("127.0.0.1:")), where, "nginx publishes on the host's loopback only");
+  const composeVars = Object.keys(nginxEnv).filter((n) => n.startsWith("MUGL_"));
+  check(sameList(composeVars, templateVariables()), where,
+        `nginx sets exactly the template variables (${templateVariables().join(", ")}; it sets ${composeVars.join(", ")})`);
   check(svc.nginx.volumes.some((v) => v.source.endsWith("nginx/mugl.conf.template") && v.target.startsWith("/etc/nginx/templates/")), where,
         "nginx renders deploy/nginx/mugl.conf.template");
   const prom = readYamlDocs(path.join(deploy, "prometheus/prometheus.yml"))[0];

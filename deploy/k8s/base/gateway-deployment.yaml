@@ -1,4 +1,5 @@
-# The gateway: nginx balancing every gRPC call over the mugl-server pods
+# The gateway: nginx balancing every gRPC call (port 8080) and every HTTP/JSON
+# request (port 8081) over the mugl-server pods
 # (deploy/nginx/mugl.conf.template, carried by the mugl-gateway-nginx
 # ConfigMap). It re-resolves the headless Service every 5 s, so new pods
 # join, and draining or deleted ones leave, without a reload.
@@ -59,11 +60,18 @@ spec:
               value: "8080"
             - name: MUGL_UPSTREAM_SERVERS
               value: "server mugl-server.$(POD_NAMESPACE).svc.cluster.local:50051 resolve max_fails=1 fail_timeout=5s;"
+            - name: MUGL_HTTP_LISTEN
+              value: "8081"
+            - name: MUGL_HTTP_UPSTREAM_SERVERS
+              value: "server mugl-server.$(POD_NAMESPACE).svc.cluster.local:8080 resolve max_fails=1 fail_timeout=5s;"
             - name: MUGL_RESOLVER
               value: "resolver kube-dns.kube-system.svc.cluster.local valid=5s ipv6=off;"
           ports:
             - name: grpc
               containerPort: 8080
+              protocol: TCP
+            - name: http
+              containerPort: 8081
               protocol: TCP
           readinessProbe:
             # Through nginx to a replica's health: ready when some replica

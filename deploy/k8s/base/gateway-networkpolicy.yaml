@@ -1,4 +1,5 @@
-# The gateway is the entry point: anyone may reach its gRPC port.
+# The gateway is the entry point: anyone may reach its gRPC (8080) and
+# HTTP/JSON (8081) ports.
 apiVersion: networking.k8s.io/v1
 kind: NetworkPolicy
 metadata:
@@ -14,4 +15,6 @@ spec:
   ingress:
     - ports:
         - port: 8080
+          protocol: TCP
+        - port: 8081
           protocol: TCP

@@ -1,5 +1,6 @@
-# The address clients use: mugl.<namespace>.svc:50051 (the gateway pods).
-# Only the gRPC port; an overlay may make it a LoadBalancer (overlays/example).
+# The address clients use (the gateway pods): mugl.<namespace>.svc:50051 for
+# gRPC, mugl.<namespace>.svc:8080 for HTTP/JSON. An overlay may make it a
+# LoadBalancer (overlays/example).
 apiVersion: v1
 kind: Service
 metadata:
@@ -16,3 +17,8 @@ spec:
       targetPort: grpc
       protocol: TCP
       appProtocol: kubernetes.io/h2c
+    - name: http
+      port: 8080
+      targetPort: http
+      protocol: TCP
+      appProtocol: http

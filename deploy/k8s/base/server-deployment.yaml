@@ -61,6 +61,8 @@ spec:
             - --checkpoint=/models/current.mugl
             - --checkpoint_dir=/models
             - --address=0.0.0.0:50051
+            # The HTTP/JSON API (docs/http.md), beside gRPC.
+            - --http_address=0.0.0.0:8080
             # Loopback only: not reachable from the network at all.
             - --admin_address=127.0.0.1:50052
             - --metrics_host=0.0.0.0
@@ -76,12 +78,17 @@ spec:
             - name: grpc
               containerPort: 50051
               protocol: TCP
+            - name: http
+              containerPort: 8080
+              protocol: TCP
             - name: metrics
               containerPort: 9464
               protocol: TCP
           # Native gRPC probes (grpc.health.v1): SERVING once the checkpoint
           # is loaded and warmed up, NOT_SERVING before that and from the
-          # start of the drain on.
+          # start of the drain on. (The HTTP port's GET /readyz and /healthz
+          # answer from the same state; one protocol probes both, since one
+          # process serves both.)
           startupProbe:
             grpc:
               port: 50051

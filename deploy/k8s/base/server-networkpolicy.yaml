@@ -1,5 +1,5 @@
 # Who may reach a mugl-server pod: the gateway and other pods of this
-# namespace on the gRPC port, Prometheus (a namespace named "monitoring") on
+# namespace on the gRPC and HTTP/JSON ports, Prometheus (a namespace named "monitoring") on
 # the metrics port. Nothing else, and nobody on 50052: ModelAdmin listens on
 # loopback and is reached with `kubectl exec POD -- mugl-client
 # load-checkpoint ...` (deploy/README.md).
@@ -20,6 +20,8 @@ spec:
         - podSelector: {}
       ports:
         - port: 50051
+          protocol: TCP
+        - port: 8080
           protocol: TCP
     - from:
         - namespaceSelector:

@@ -1,5 +1,6 @@
-# Clients outside the cluster reach the gateway (gRPC only; the admin service
-# is on each pod's loopback and has no Service port anywhere).
+# Clients outside the cluster reach the gateway (gRPC on 50051, HTTP/JSON on
+# 8080; the admin service is on each pod's loopback and has no Service port
+# anywhere).
 apiVersion: v1
 kind: Service
 metadata:

@@ -35,10 +35,10 @@ patches:
       name: mugl-server
     patch: |-
       - op: test
-        path: /spec/template/spec/containers/0/args/9
+        path: /spec/template/spec/containers/0/args/10
         value: --model_threads=2
       - op: replace
-        path: /spec/template/spec/containers/0/args/9
+        path: /spec/template/spec/containers/0/args/10
         value: --model_threads=4
       - op: replace
         path: /spec/template/spec/containers/0/resources/requests/cpu
