@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Three mugl-server replicas on loopback behind Debian's nginx, configured from
 # deploy/nginx/mugl.conf.template (the file the compose file and the
-# Kubernetes gateway use), driven by mugl-loadgen through nginx.
+# Kubernetes gateway use), driven by mugl-loadgen (gRPC) and curl (HTTP/JSON)
+# through nginx.
 #
 #   tests/deploy/replicas_test.sh BUILD_DIR     (ctest: deploy_replicas)
 #
@@ -14,6 +15,13 @@
 #      write byte-identical files to mugl-sample's for the same requests.
 #   3. The dashboard: every metric deploy/grafana's dashboard queries is in a
 #      replica's /metrics.
+#   3b. HTTP/JSON through nginx's HTTP/1.1 server block: 30 NDJSON
+#      generate requests (count 3, different seeds, one at a time) all 200
+#      with motions 0..2; one of them byte-identical to the same request sent
+#      straight to each replica; GET /v1/actions and /v1/model equal a
+#      replica's; every replica served some of them (protocol="http" in its
+#      /metrics), adding up exactly; SSE framing; a bad request's 400 and a
+#      too large body's 413 reach the client as the replica writes them.
 #   4. Draining: under load through nginx, a replica leaves the balancer
 #      (nginx reload, as readiness and preStop do in Kubernetes) and gets
 #      SIGTERM: every call it had admitted completes, it exits 0, and the run
@@ -22,6 +30,8 @@
 #      left (client-side round robin, as over a headless Service), one gets
 #      SIGKILL: the calls it cut end UNAVAILABLE, the retry policy sends them
 #      whole to the survivor, and the tally has no motion lost or duplicated.
+#   6. No replica left: HTTP through nginx answers 503 with Retry-After and
+#      the template's JSON error object.
 #
 # Environment (all optional): MUGL_SERVER, MUGL_CLIENT, MUGL_LOADGEN,
 # MUGL_SAMPLE, MUGL_IMPORT (binaries, default BUILD_DIR/...), MUGL_CHECKPOINT
@@ -125,10 +135,10 @@ say "checkpoint $checkpoint"
 # Ports 0: each replica picks free ports and prints them. One model thread
 # each (three replicas share the machine's cores).
 replicas=3
-declare -a rpid rport radmin rmetrics
+declare -a rpid rport radmin rmetrics rhttp
 for i in $(seq 1 $replicas); do
   "$server_bin" --checkpoint="$checkpoint" \
-    --address=127.0.0.1:0 --admin_address=127.0.0.1:0 \
+    --address=127.0.0.1:0 --admin_address=127.0.0.1:0 --http_address=127.0.0.1:0 \
     --metrics_host=127.0.0.1 --metrics_port=0 \
     --model_threads=1 --drain_timeout_s=20 --max_batch_delay_us=2000 \
     >"$tmp/replica$i.out" 2>"$tmp/replica$i.log" &
@@ -145,24 +155,38 @@ for i in $(seq 1 $replicas); do
   rport[$i]=$(sed -n 's/.* port=\([0-9]*\).*/\1/p' <<<"$line")
   radmin[$i]=$(sed -n 's/.* admin_port=\([0-9]*\).*/\1/p' <<<"$line")
   rmetrics[$i]=$(sed -n 's/.* metrics_port=\([0-9]*\).*/\1/p' <<<"$line")
+  rhttp[$i]=$(sed -n 's/.* http_port=\([0-9]*\).*/\1/p' <<<"$line")
+  [ "${rhttp[$i]:-0}" -gt 0 ] || die "replica $i printed no http_port: $line"
   "$client_bin" --target "127.0.0.1:${rport[$i]}" --deadline 10 health >/dev/null \
     || die "replica $i is not SERVING"
-  say "replica $i: pid ${rpid[$i]} grpc ${rport[$i]} admin ${radmin[$i]} metrics ${rmetrics[$i]}"
+  say "replica $i: pid ${rpid[$i]} grpc ${rport[$i]} http ${rhttp[$i]} admin ${radmin[$i]} metrics ${rmetrics[$i]}"
 done
 
 # --- nginx from the shared template -----------------------------------------
-nginx_port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
-upstreams=""
-for i in $(seq 1 $replicas); do
-  upstreams+="server 127.0.0.1:${rport[$i]} max_fails=1 fail_timeout=10s; "
-done
-# The substitution envsubst (and the nginx image) would make, in bash.
-conf=$(<"$repo/deploy/nginx/mugl.conf.template")
-conf=${conf//'${MUGL_LISTEN}'/127.0.0.1:$nginx_port}
-conf=${conf//'${MUGL_UPSTREAM_SERVERS}'/$upstreams}
-conf=${conf//'${MUGL_RESOLVER}'/}
-grep -q '\${MUGL_' <<<"$conf" && die "the template has a variable this test does not set: $(grep -o '\${MUGL_[A-Z_]*}' <<<"$conf" | sort -u | tr '\n' ' ')"
-printf '%s\n' "$conf" >"$tmp/mugl.conf"
+free_port() {
+  python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'
+}
+nginx_port=$(free_port)
+nginx_http_port=$(free_port)
+[ "$nginx_http_port" != "$nginx_port" ] || nginx_http_port=$(free_port)
+# render_conf I...: $tmp/mugl.conf from the template, balancing over replicas
+# I... (the substitution envsubst, and the nginx image, would make, in bash).
+render_conf() {
+  local i conf upstreams="" http_upstreams=""
+  for i in "$@"; do
+    upstreams+="server 127.0.0.1:${rport[$i]} max_fails=1 fail_timeout=10s; "
+    http_upstreams+="server 127.0.0.1:${rhttp[$i]} max_fails=1 fail_timeout=10s; "
+  done
+  conf=$(<"$repo/deploy/nginx/mugl.conf.template")
+  conf=${conf//'${MUGL_LISTEN}'/127.0.0.1:$nginx_port}
+  conf=${conf//'${MUGL_UPSTREAM_SERVERS}'/$upstreams}
+  conf=${conf//'${MUGL_HTTP_LISTEN}'/127.0.0.1:$nginx_http_port}
+  conf=${conf//'${MUGL_HTTP_UPSTREAM_SERVERS}'/$http_upstreams}
+  conf=${conf//'${MUGL_RESOLVER}'/}
+  grep -q '\${MUGL_' <<<"$conf" && die "the template has a variable this test does not set: $(grep -o '\${MUGL_[A-Z_]*}' <<<"$conf" | sort -u | tr '\n' ' ')"
+  printf '%s\n' "$conf" >"$tmp/mugl.conf"
+}
+render_conf $(seq 1 $replicas)
 mkdir -p "$tmp/nginx-temp"
 cat >"$tmp/nginx.conf" <<EOF
 # The test's own nginx: everything in $tmp.
@@ -192,7 +216,13 @@ for _ in $(seq 100); do
   sleep 0.1
 done
 "$client_bin" --target "$lb" --deadline 5 health >/dev/null || die "health through nginx is not SERVING"
-ok "nginx (pid $nginx_pid) on $lb in front of ports ${rport[*]}"
+lb_http=127.0.0.1:$nginx_http_port
+for _ in $(seq 50); do
+  curl -fsS --max-time 2 "http://$lb_http/readyz" >/dev/null 2>&1 && break
+  sleep 0.1
+done
+curl -fsS --max-time 5 "http://$lb_http/readyz" >/dev/null || die "GET /readyz through nginx's HTTP port is not 200"
+ok "nginx (pid $nginx_pid) on $lb (gRPC) in front of ports ${rport[*]}, on $lb_http (HTTP) in front of ports ${rhttp[*]}"
 
 # ModelAdmin is not reachable through the load balancer.
 "$client_bin" --admin-target "$lb" --deadline 5 load-checkpoint "$checkpoint" >"$tmp/admin.out" 2>&1
@@ -205,8 +235,9 @@ ok "ModelAdmin through nginx is refused (exit $code: $(head -c 160 "$tmp/admin.o
 scrape() {  # scrape I -> the replica's /metrics on stdout
   curl -fsS --max-time 5 "http://127.0.0.1:${rmetrics[$1]}/metrics"
 }
-generate_ok() {  # generate_ok METRICS_TEXT -> Generate calls that ended OK
-  awk '/^mugl_requests_total\{/ && /method="Generate"/ && /code="OK"/ {s += $NF} END {printf "%d\n", s}'
+generate_ok() {  # generate_ok [PROTOCOL] <METRICS_TEXT -> Generate calls that ended OK
+  awk -v proto="${1:-}" '/^mugl_requests_total\{/ && /method="Generate"/ && /code="OK"/ &&
+    (proto == "" || index($0, "protocol=\"" proto "\"")) {s += $NF} END {printf "%d\n", s}'
 }
 json_get() {  # json_get FILE EXPR -> python expression over the JSON object r
   python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"
@@ -313,9 +344,10 @@ done
 retried=$(json_get "$tmp/run1.json" 'r["requests"]["retry_attempts"]')
 [ "$total" = $((requests + retried)) ] || die "the replicas served $total Generate calls; the run made $requests (+$retried retries)"
 ok "every replica served traffic; together exactly the run's $requests calls"
-upstreams_seen=$(grep -o 'upstream=127.0.0.1:[0-9]*' "$tmp/nginx-access.log" | sort -u | wc -l)
-[ "$upstreams_seen" = $replicas ] || die "nginx's access log names $upstreams_seen upstreams, not $replicas"
-ok "nginx's access log shows all $replicas upstreams"
+# gRPC lines only (they carry grpc_status=; the HTTP server block logs too).
+upstreams_seen=$(grep 'grpc_status=' "$tmp/nginx-access.log" | grep -o 'upstream=127.0.0.1:[0-9]*' | sort -u | wc -l)
+[ "$upstreams_seen" = $replicas ] || die "nginx's access log names $upstreams_seen gRPC upstreams, not $replicas"
+ok "nginx's access log shows all $replicas gRPC upstreams"
 
 # --- 2. same motions as mugl-sample -----------------------------------------
 # (class id, count, seed, viewpoint, format): one- and two-person classes,
@@ -355,6 +387,126 @@ while read -r m; do
 done <"$tmp/dashboard-metrics.txt"
 [ -z "$missing" ] || die "metrics the dashboard queries that replica 1 does not export:$missing"
 ok "every metric the Grafana dashboard queries is exported by a replica ($(wc -l <"$tmp/dashboard-metrics.txt") series names)"
+
+# --- 3b. HTTP/JSON through nginx ---------------------------------------------
+# One request at a time: batch composition can change the last bits of a
+# motion, so a request alone on an idle replica is what is compared.
+post() {  # post URL BODY OUT [CURL_ARGS...] -> "HTTP_STATUS CONTENT_TYPE" on stdout
+  local url=$1 body=$2 out=$3
+  shift 3
+  curl -sS --max-time 30 -o "$out" -w '%{http_code} %{content_type}' \
+    -H 'Content-Type: application/json' --data-binary "$body" "$@" "$url"
+}
+# check_ndjson COUNT CLASS_ID FILE...: each FILE holds motions 0..COUNT-1 of
+# class CLASS_ID, one JSON object a line (one python for all: it starts slowly).
+check_ndjson() {
+  python3 - "$@" <<'PY'
+import json, sys
+count, class_id, paths = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3:]
+failed = 0
+for path in paths:
+    lines = open(path, "rb").read().split(b"\n")
+    if lines[-1] == b"":
+        lines.pop()
+    motions = [json.loads(l) for l in lines]
+    problems = []
+    if len(motions) != count:
+        problems.append(f"{len(motions)} lines, not {count}")
+    for want, m in enumerate(motions):
+        if "error" in m:
+            problems.append(f"line {want}: {m['error']}")
+            continue
+        if int(m["index"]) != want:
+            problems.append(f"line {want}: index {m['index']}")
+        if m["classId"] != class_id:
+            problems.append(f"line {want}: classId {m['classId']}")
+        if not m["joints"] or len(m["joints"]) != m["numPeople"] * m["numFrames"] * m["numJoints"] * 3:
+            problems.append(f"line {want}: {len(m['joints'])} joint values for shape "
+                            f"{m['numPeople']}x{m['numFrames']}x{m['numJoints']}x3")
+    if problems:
+        failed += 1
+        print(f"{path}: " + "; ".join(problems))
+sys.exit(1 if failed else 0)
+PY
+}
+declare -a http_before
+for i in $(seq 1 $replicas); do
+  http_before[$i]=$(scrape "$i" | generate_ok http) || die "cannot scrape replica $i's /metrics"
+done
+mkdir -p "$tmp/http"
+http_requests=30
+http_started=$(date +%s%N)
+for n in $(seq 1 $http_requests); do
+  seed=$((1000 + 7 * n))
+  body="{\"classId\": 22, \"count\": 3, \"seed\": \"$seed\"}"
+  got=$(post "http://$lb_http/v1/motions:generate" "$body" "$tmp/http/lb-$n.ndjson") \
+    || die "HTTP generate $n through nginx: curl failed ($got)"
+  [ "$got" = "200 application/x-ndjson" ] || { head -c 300 "$tmp/http/lb-$n.ndjson"; die "HTTP generate $n through nginx: $got, not 200 application/x-ndjson"; }
+done
+http_ms=$(( ($(date +%s%N) - http_started) / 1000000 ))
+check_ndjson 3 22 "$tmp"/http/lb-*.ndjson || die "HTTP generate through nginx: wrong motions"
+ok "HTTP: $http_requests POST /v1/motions:generate through nginx (count 3, seeds 1007..$((1000 + 7 * http_requests)), one at a time, $http_ms ms): all 200 NDJSON, 3 motions each, index 0..2"
+
+# The same request straight to every replica: the same bytes.
+same_body='{"classId": 22, "count": 3, "seed": "1007"}'
+for i in $(seq 1 $replicas); do
+  got=$(post "http://127.0.0.1:${rhttp[$i]}/v1/motions:generate" "$same_body" "$tmp/http/direct-$i.ndjson") \
+    || die "HTTP generate straight to replica $i: curl failed"
+  [ "$got" = "200 application/x-ndjson" ] || die "HTTP generate straight to replica $i: $got"
+  cmp -s "$tmp/http/lb-1.ndjson" "$tmp/http/direct-$i.ndjson" \
+    || die "HTTP generate seed 1007: through nginx and straight to replica $i differ ($(cmp "$tmp/http/lb-1.ndjson" "$tmp/http/direct-$i.ndjson" 2>&1 | head -n 1))"
+done
+ok "HTTP: seed 1007 through nginx is byte for byte what each replica answers directly ($(wc -c <"$tmp/http/lb-1.ndjson") bytes)"
+
+for path in /v1/actions /v1/model; do
+  f=${path//\//_}
+  curl -fsS --max-time 10 -o "$tmp/http/lb$f.json" "http://$lb_http$path" || die "GET $path through nginx failed"
+  curl -fsS --max-time 10 -o "$tmp/http/direct$f.json" "http://127.0.0.1:${rhttp[1]}$path" || die "GET $path from replica 1 failed"
+  cmp -s "$tmp/http/lb$f.json" "$tmp/http/direct$f.json" || die "GET $path through nginx differs from replica 1's"
+done
+actions=$(python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print(len(r.get("actions", [])))' "$tmp/http/lb_v1_actions.json") \
+  || die "GET /v1/actions through nginx is not JSON"
+[ "$actions" -gt 0 ] || die "GET /v1/actions through nginx lists no action"
+ok "HTTP: GET /v1/actions ($actions actions) and GET /v1/model through nginx equal replica 1's"
+
+# Server-Sent Events pass through too.
+got=$(post "http://$lb_http/v1/motions:generate" '{"classId": 8, "count": 2, "seed": "5"}' "$tmp/http/lb.sse" \
+  -H 'Accept: text/event-stream') || die "SSE generate through nginx: curl failed"
+[[ "$got" == "200 text/event-stream"* ]] || die "SSE generate through nginx: $got"
+events=$(grep -c '^data: ' "$tmp/http/lb.sse")
+[ "$events" -ge 2 ] || { head -c 300 "$tmp/http/lb.sse"; die "SSE generate through nginx: $events data lines, not 2 or more"; }
+ok "HTTP: SSE through nginx ($got, $events data lines)"
+
+total=0
+for i in $(seq 1 $replicas); do
+  served=$(( $(scrape "$i" | generate_ok http) - http_before[$i] ))
+  say "replica $i served $served HTTP Generate calls"
+  [ "$served" -gt 0 ] || die "replica $i served no HTTP Generate call through nginx"
+  total=$((total + served))
+done
+# The 30 through nginx, one straight to each replica, and the SSE one.
+[ "$total" = $((http_requests + replicas + 1)) ] \
+  || die "the replicas counted $total HTTP Generate calls OK (protocol=\"http\"); the test made $((http_requests + replicas + 1))"
+ok "HTTP: every replica served some; together exactly the $((http_requests + replicas + 1)) calls made"
+
+# Errors: the replica's status, headers that matter and JSON body unchanged.
+bad='{"classId": 22, "count": 0, "seed": "1"}'
+got_lb=$(post "http://$lb_http/v1/motions:generate" "$bad" "$tmp/http/bad-lb.json") || die "bad request through nginx: curl failed"
+got_direct=$(post "http://127.0.0.1:${rhttp[1]}/v1/motions:generate" "$bad" "$tmp/http/bad-direct.json") || die "bad request to replica 1: curl failed"
+[ "$got_lb" = "400 application/json" ] || die "bad request through nginx: $got_lb, not 400 application/json"
+[ "$got_direct" = "$got_lb" ] || die "bad request: $got_lb through nginx, $got_direct from replica 1"
+cmp -s "$tmp/http/bad-lb.json" "$tmp/http/bad-direct.json" \
+  || die "bad request: nginx's body $(cat "$tmp/http/bad-lb.json") differs from replica 1's $(cat "$tmp/http/bad-direct.json")"
+[ "$(json_get "$tmp/http/bad-lb.json" 'r["code"]')" = INVALID_ARGUMENT ] || die "bad request: $(cat "$tmp/http/bad-lb.json")"
+ok "HTTP: a bad request through nginx: $got_lb $(cat "$tmp/http/bad-lb.json"), as replica 1 answers it"
+big="{\"classId\": 22, \"count\": 1, \"seed\": \"1\", \"pad\": \"$(head -c 70000 /dev/zero | tr '\0' a)\"}"
+got_lb=$(post "http://$lb_http/v1/motions:generate" "$big" "$tmp/http/big-lb.json") || die "large body through nginx: curl failed"
+got_direct=$(post "http://127.0.0.1:${rhttp[1]}/v1/motions:generate" "$big" "$tmp/http/big-direct.json") || die "large body to replica 1: curl failed"
+[ "$got_lb" = "413 application/json" ] && [ "$got_direct" = "$got_lb" ] \
+  || die "a 70 kB body: $got_lb through nginx, $got_direct from replica 1 (want 413 application/json from both)"
+cmp -s "$tmp/http/big-lb.json" "$tmp/http/big-direct.json" \
+  || die "a 70 kB body: nginx answers $(cat "$tmp/http/big-lb.json"), replica 1 $(cat "$tmp/http/big-direct.json")"
+ok "HTTP: a 70 kB body through nginx: $got_lb $(cat "$tmp/http/big-lb.json"), as replica 1 answers it"
 
 # --- 4. SIGTERM to a replica under load, through nginx -----------------------
 # As in Kubernetes (readiness NOT_SERVING, preStop, then SIGTERM), the replica
@@ -403,13 +555,7 @@ run_loadgen run2 --target "$lb" --concurrency 8 --requests $requests --duration 
 load_pid=$!
 pids+=("$load_pid")
 wait_traffic 1 $load_pid
-upstreams=""
-for i in 2 3; do upstreams+="server 127.0.0.1:${rport[$i]} max_fails=1 fail_timeout=10s; "; done
-conf=$(<"$repo/deploy/nginx/mugl.conf.template")
-conf=${conf//'${MUGL_LISTEN}'/127.0.0.1:$nginx_port}
-conf=${conf//'${MUGL_UPSTREAM_SERVERS}'/$upstreams}
-conf=${conf//'${MUGL_RESOLVER}'/}
-printf '%s\n' "$conf" >"$tmp/mugl.conf"
+render_conf 2 3
 # Long calls on replica 1 itself (256 upsampled motions each, 8 at a time),
 # so that its drain has work to finish: every one it admitted must complete.
 # 64 of them, so that a fast machine cannot finish them all between two
@@ -498,5 +644,18 @@ ok "run 3: $retried requests failed UNAVAILABLE on the killed replica (cut, or r
 survivor=$(scrape 3 | generate_ok)
 "$client_bin" --target "$lb" --deadline 10 health >/dev/null || die "health through nginx is not SERVING with one replica left"
 ok "replica 3 carries on ($survivor Generate calls in all); health through nginx SERVING"
+
+# --- 6. no replica left: HTTP's JSON 503 -----------------------------------
+kill -TERM "${rpid[3]}"
+wait_exit "${rpid[3]}" 30
+[ "$exit_code" = 0 ] || die "replica 3 exited $exit_code after SIGTERM, not 0"
+curl -sS --max-time 30 -D "$tmp/http/none.headers" -o "$tmp/http/none.json" -w '%{http_code}' \
+  "http://$lb_http/v1/actions" >"$tmp/http/none.code" || die "GET /v1/actions with no replica: curl failed"
+[ "$(<"$tmp/http/none.code")" = 503 ] || die "GET /v1/actions with no replica: HTTP $(<"$tmp/http/none.code"), not 503"
+grep -qi '^retry-after: ' "$tmp/http/none.headers" || die "the 503 with no replica has no Retry-After"
+grep -qi '^content-type: application/json' "$tmp/http/none.headers" || die "the 503 with no replica is not application/json"
+[ "$(json_get "$tmp/http/none.json" 'r["code"] + " " + r["message"]')" = "UNAVAILABLE no mugl-server replica answered" ] \
+  || die "the 503 with no replica: $(cat "$tmp/http/none.json")"
+ok "HTTP with no replica left: 503, Retry-After, $(cat "$tmp/http/none.json")"
 
 say "PASSED"
