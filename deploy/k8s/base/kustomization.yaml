@@ -1,5 +1,5 @@
 # mugl-serve on Kubernetes, the base: mugl-server pods behind an nginx
-# gateway (gRPC, balanced per call), with probes, drain, disruption budget,
+# gateway (gRPC and HTTP/JSON, balanced per call), with probes, drain, disruption budget,
 # autoscaling and network policy. deploy/README.md explains the choices;
 # overlays/example shows how to adapt it.
 #
