@@ -3,8 +3,10 @@
 # mugl-client and mugl-loadgen do not link libtorch).
 #
 # cli/: mugl-client, the gRPC command-line client; loadgen/: mugl-loadgen,
-# the load generator bench/serve runs. The file exporters mugl-client writes
+# the load generator bench/serve runs; python/: the Python package
+# mugl_client (target mugl_python). The file exporters mugl-client writes
 # with (mugl_export) are in motion/export/, shared with mugl-sample and the
 # server.
 add_subdirectory(cli)
 add_subdirectory(loadgen)
+add_subdirectory(python)

@@ -6,3 +6,6 @@
 
 # --- client/cli and client/loadgen ------------------------------------------
 include(${CMAKE_CURRENT_LIST_DIR}/tests_cli.cmake)
+
+# --- client/python: the Python package ---------------------------------------
+include(${CMAKE_CURRENT_LIST_DIR}/python/tests.cmake)

@@ -1,0 +1,29 @@
+"""mugl_client: the Python client of mugl-serve.
+
+Client / AsyncClient (generation), AdminClient (checkpoint swaps), Motion
+(numpy arrays), typed errors, and the JSON/NPZ writers of mugl-client's
+layouts. `mugl_client.torch` (needs PyTorch) has MotionStream, a DataLoader
+dataset of synthetic motions. See docs/python.md.
+"""
+from ._version import __version__
+from .admin import AdminClient
+from .aio import AsyncClient
+from .client import Client
+from .errors import (CancelledError, DeadlineExceededError,
+                     FailedPreconditionError, InternalError,
+                     InvalidArgumentError, MalformedMotionError, MuglError,
+                     NotFoundError, PermissionDeniedError,
+                     ResourceExhaustedError, UnauthenticatedError,
+                     UnavailableError, UnimplementedError)
+from .export import write_json, write_npz
+from .model_info import Action, ModelInfo
+from .motion import Motion
+
+__all__ = [
+    "__version__", "Client", "AsyncClient", "AdminClient", "Motion",
+    "ModelInfo", "Action", "write_json", "write_npz", "MuglError",
+    "CancelledError", "DeadlineExceededError", "FailedPreconditionError",
+    "InternalError", "InvalidArgumentError", "MalformedMotionError",
+    "NotFoundError", "PermissionDeniedError", "ResourceExhaustedError",
+    "UnauthenticatedError", "UnavailableError", "UnimplementedError",
+]

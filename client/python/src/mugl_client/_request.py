@@ -1,0 +1,40 @@
+"""Building a mugl.v1.GenerateRequest from generate()'s arguments. Pure
+functions; thread-safe. Range checks are the server's (its messages name the
+field); only types and the frame's name are checked here."""
+from __future__ import annotations
+
+from ._proto import motion_pb2
+
+# Frame names generate() accepts -> proto values ("y-up" as in mugl-client).
+FRAMES = {
+    "camera": motion_pb2.COORDINATE_FRAME_CAMERA,
+    "y_up_centered": motion_pb2.COORDINATE_FRAME_Y_UP_CENTERED,
+    "y-up": motion_pb2.COORDINATE_FRAME_Y_UP_CENTERED,
+    "y_up": motion_pb2.COORDINATE_FRAME_Y_UP_CENTERED,
+}
+
+
+def generate_request(action, count: int = 1, seed: int = 0,
+                     viewpoint: int = 0, frame: str = "camera",
+                     upsample: bool = False,
+                     rotations: bool = False) -> motion_pb2.GenerateRequest:
+    """`action` is a class id (int) or name (str, matched by the server
+    case-insensitively)."""
+    if frame not in FRAMES:
+        raise ValueError(f"frame: {frame!r} is not one of "
+                         f"{', '.join(sorted(FRAMES))}")
+    request = motion_pb2.GenerateRequest(
+        count=int(count), seed=int(seed), viewpoint=int(viewpoint),
+        frame=FRAMES[frame], upsample=bool(upsample),
+        include_rotations=bool(rotations))
+    if isinstance(action, bool) or not isinstance(action, (int, str)):
+        if hasattr(action, "__index__") and not isinstance(action, bool):
+            action = int(action)  # numpy integers
+        else:
+            raise TypeError("action: a class id (int) or name (str), not "
+                            f"{type(action).__name__}")
+    if isinstance(action, str):
+        request.class_name = action
+    else:
+        request.class_id = action
+    return request

@@ -1,0 +1,122 @@
+"""`Client`: the blocking client of mugl-server's MotionGenerator service.
+
+    with mugl_client.Client("127.0.0.1:50051") as client:
+        for motion in client.generate("hugging", count=4, seed=7):
+            print(motion.index, motion.joints.shape)
+
+A Client owns one gRPC channel. Its methods may be called from several
+threads at once (gRPC channels are thread-safe); a generate() iterator
+belongs to the thread consuming it. Across processes (e.g. DataLoader
+workers) make one Client per process: a channel must not cross a fork.
+"""
+from __future__ import annotations
+
+import time
+from typing import Iterator
+
+import grpc
+
+from . import _channel, _request, _retry
+from ._proto import motion_pb2, motion_pb2_grpc
+from .errors import RETRYABLE_CODES, error_from_rpc
+from .model_info import Action, ModelInfo
+from .motion import Motion
+
+GENERATE_METHOD = "/mugl.v1.MotionGenerator/Generate"
+
+
+class Client:
+    """`target` is host:port. `tls_root_certs`: None for plaintext, else the
+    PEM roots to trust (bytes, or a file's path). `timeout_s`: the deadline
+    of each call (for generate(), of the whole stream), None for none.
+    `retries`: how many times a call failing RESOURCE_EXHAUSTED or
+    UNAVAILABLE is retried, with exponential backoff (0: never)."""
+
+    def __init__(self, target: str, *, tls_root_certs=None,
+                 timeout_s: float | None = None, retries: int = 0):
+        if retries < 0:
+            raise ValueError("retries: must be >= 0")
+        self.target = target
+        self.timeout_s = timeout_s
+        self.retries = int(retries)
+        self._channel = _channel.sync_channel(target, tls_root_certs)
+        self._stub = motion_pb2_grpc.MotionGeneratorStub(self._channel)
+        # Generate's replies as bytes: Motion.from_bytes reads their float
+        # arrays straight from the wire bytes.
+        self._generate = self._channel.unary_stream(
+            GENERATE_METHOD,
+            request_serializer=motion_pb2.GenerateRequest.SerializeToString,
+            response_deserializer=None)
+
+    # -- lifetime --
+    def close(self) -> None:
+        self._channel.close()
+
+    def __enter__(self) -> "Client":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- calls --
+    def _unary(self, method, request):
+        for attempt in range(self.retries + 1):
+            try:
+                return method(request, timeout=self.timeout_s)
+            except grpc.RpcError as e:
+                error = error_from_rpc(e)
+                if error.code not in RETRYABLE_CODES or attempt == self.retries:
+                    raise error from None
+            time.sleep(_retry.backoff_s(attempt))
+        raise AssertionError("unreachable")
+
+    def actions(self) -> list[Action]:
+        """The model's action classes, in id order."""
+        response = self._unary(self._stub.ListActions,
+                               motion_pb2.ListActionsRequest())
+        return [Action.from_proto(a) for a in response.actions]
+
+    def model_info(self) -> ModelInfo:
+        """What the current model is (version, skeleton, classes...)."""
+        return ModelInfo.from_proto(
+            self._unary(self._stub.GetModelInfo,
+                        motion_pb2.GetModelInfoRequest()))
+
+    def generate(self, action, count: int = 1, seed: int = 0,
+                 viewpoint: int = 0, frame: str = "camera",
+                 upsample: bool = False,
+                 rotations: bool = False) -> Iterator[Motion]:
+        """Yields `count` Motions of class `action` (an id or a name) as they
+        stream in, in index order. Motion i is a function of (model, class,
+        viewpoint, seed, i, options); seed 0 lets the server pick one (every
+        Motion.seed says which). With retries, a call that fails retryably
+        part-way is sent again with the seed pinned and resumes after the
+        last motion received, so no motion is yielded twice. Raises a
+        MuglError subclass (errors.py) when the call fails. Closing the
+        iterator early cancels the call."""
+        request = _request.generate_request(action, count, seed, viewpoint,
+                                            frame, upsample, rotations)
+        return self._generate_stream(request)
+
+    def _generate_stream(self, request) -> Iterator[Motion]:
+        received = 0  # motions 0 .. received - 1 have been yielded
+        attempt = 0
+        while True:
+            call = self._generate(request, timeout=self.timeout_s)
+            try:
+                for data in call:
+                    motion = Motion.from_bytes(data)
+                    if motion.index < received:
+                        continue  # a resumed call repeats the first ones
+                    request.seed = motion.seed  # pin a server-picked seed
+                    received = motion.index + 1
+                    yield motion
+                return
+            except grpc.RpcError as e:
+                error = error_from_rpc(e)
+                if error.code not in RETRYABLE_CODES or attempt >= self.retries:
+                    raise error from None
+            finally:
+                call.cancel()  # no-op when the call has finished
+            time.sleep(_retry.backoff_s(attempt))
+            attempt += 1
