@@ -33,8 +33,11 @@ ADMIN_TOKEN = "python-test-token-1234"
 
 
 def pytest_sessionfinish(session, exitstatus):
+    # 0: every test passed or skipped; NO_TESTS_COLLECTED: the module itself
+    # was skipped (pytest.importorskip at its top).
     reporter = session.config.pluginmanager.get_plugin("terminalreporter")
-    if reporter is None or exitstatus != 0:
+    if reporter is None or exitstatus not in (pytest.ExitCode.OK,
+                                              pytest.ExitCode.NO_TESTS_COLLECTED):
         return
     passed = len(reporter.stats.get("passed", []))
     skipped = len(reporter.stats.get("skipped", []))
