@@ -9,6 +9,8 @@ import re
 import subprocess
 import sys
 
+import pytest
+
 import mugl_client
 from conftest import BUILD_DIR, SOURCE_DIR
 
@@ -38,6 +40,8 @@ def test_stubs_are_generated_inside_the_package():
 
 
 def test_pip_installs_the_build_output(tmp_path):
+    pytest.importorskip("ensurepip", reason="no venv support (Debian: "
+                        "python3-venv)")
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages",
                     str(venv)], check=True, timeout=60)

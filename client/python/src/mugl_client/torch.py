@@ -63,7 +63,7 @@ class MotionStream(IterableDataset):
 
     def __init__(self, target: str, classes: Sequence, *,
                  num_motions: int | None = None, base_seed: int = 1,
-                 motions_per_request: int = 64, viewpoint: int = 0,
+                 motions_per_request: int = 256, viewpoint: int = 0,
                  frame: str = "camera", upsample: bool = False,
                  rotations: bool = False, max_frames: int | None = None,
                  tls_root_certs=None, timeout_s: float | None = 60.0,
