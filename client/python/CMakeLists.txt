@@ -44,8 +44,16 @@ foreach(source ${sources})
   list(APPEND copied ${to})
 endforeach()
 
-# Metadata with the project's version.
-configure_file(_version.py.in ${package_dir}/_version.py @ONLY)
+# Metadata with the project's version (configured beside the package and
+# copied in, so that the package folder is rebuilt whole if removed).
+configure_file(_version.py.in ${CMAKE_CURRENT_BINARY_DIR}/_version.py @ONLY)
+add_custom_command(OUTPUT ${package_dir}/_version.py
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_BINARY_DIR}/_version.py
+    ${package_dir}/_version.py
+  DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/_version.py
+  COMMENT "mugl_client/_version.py"
+  VERBATIM)
+list(APPEND copied ${package_dir}/_version.py)
 configure_file(pyproject.toml.in ${CMAKE_CURRENT_BINARY_DIR}/pyproject.toml
                @ONLY)
 configure_file(README.md ${CMAKE_CURRENT_BINARY_DIR}/README.md COPYONLY)
