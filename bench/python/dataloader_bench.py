@@ -8,8 +8,9 @@ over mugl_client.torch.MotionStream (docs/python.md, "Throughput").
 
 starts a mugl-server on 127.0.0.1 port 0 (stopped by its PID at the end), or
 use --target HOST:PORT for a running one. Each run is one pass over
---motions motions (a fresh DataLoader: worker start-up included); the loop
-body touches every batch (a mean over the joints, as a model's first layer
+--motions motions (a fresh DataLoader: worker start-up included), through
+MotionLoader (--loader packed, the default) or a plain DataLoader with
+collate_motions (--loader plain); the loop body touches every batch (a mean over the joints, as a model's first layer
 would read them). Prints each run and the median of --runs runs.
 """
 from __future__ import annotations
@@ -27,7 +28,7 @@ import time
 
 import torch
 
-from mugl_client.torch import MotionStream, collate_motions
+from mugl_client.torch import MotionLoader, MotionStream, collate_motions
 
 
 def start_server(binary: str, checkpoint: str, log) -> tuple[
@@ -61,10 +62,14 @@ def one_run(args, target: str, run: int) -> float:
     stream = MotionStream(target, classes=args.classes,
                           num_motions=args.motions, base_seed=1 + run * 100003,
                           motions_per_request=args.motions_per_request)
-    loader = torch.utils.data.DataLoader(
-        stream, batch_size=args.batch_size, num_workers=args.workers,
-        collate_fn=collate_motions, timeout=120 if args.workers else 0,
-        persistent_workers=False)
+    timeout = 120 if args.workers else 0
+    if args.loader == "packed":
+        loader = MotionLoader(stream, args.batch_size,
+                              num_workers=args.workers, timeout=timeout)
+    else:
+        loader = torch.utils.data.DataLoader(
+            stream, batch_size=args.batch_size, num_workers=args.workers,
+            collate_fn=collate_motions, timeout=timeout)
     start = time.perf_counter()
     received = 0
     checksum = 0.0
@@ -84,6 +89,10 @@ def main() -> None:
     parser.add_argument("--server", help="mugl-server binary to start")
     parser.add_argument("--checkpoint", help="checkpoint for --server")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--loader", choices=("packed", "plain"),
+                        default="packed",
+                        help="MotionLoader (compact arrays through the pipe)"
+                        " or a plain DataLoader with collate_motions")
     parser.add_argument("--batch-size", type=int, default=64)
     parser.add_argument("--motions", type=int, default=12800)
     parser.add_argument("--motions-per-request", type=int, default=256)
@@ -119,7 +128,8 @@ def main() -> None:
                   + (f", server {server_us[-1]:.0f} us" if server_pid
                      else ""), flush=True)
         print(f"median of {args.runs} runs: {statistics.median(rates):,.0f} "
-              f"motions/s ({args.workers} workers, batch {args.batch_size}, "
+              f"motions/s ({args.loader}, {args.workers} workers, batch "
+              f"{args.batch_size}, "
               f"{args.motions} motions a run, {os.cpu_count()} cores, load "
               f"average {os.getloadavg()[0]:.1f})")
         if server_pid:

@@ -12,7 +12,8 @@ torch = pytest.importorskip(
 
 import numpy as np  # noqa: E402
 
-from mugl_client.torch import MotionStream, collate_motions  # noqa: E402
+from mugl_client.torch import (MotionLoader, MotionStream,  # noqa: E402
+                               collate_motions)
 
 CLASSES = ["hugging", 9, "kicking"]
 
@@ -108,3 +109,24 @@ def test_collate_pads_to_the_longest_motion_with_lengths_and_mask(server):
     assert batch["class_id"].dtype == torch.int64
     untrimmed = collate_motions(samples, trim=False)
     assert untrimmed["joints"].shape[1] == 64
+
+
+def test_motion_loader_gives_collate_motions_batches(server):
+    plain = torch.utils.data.DataLoader(
+        stream(server, rotations=True), batch_size=8, num_workers=2,
+        collate_fn=collate_motions, timeout=60)
+    packed = MotionLoader(stream(server, rotations=True), batch_size=8,
+                          num_workers=2, timeout=60)
+    count = 0
+    for a, b in zip(plain, packed):
+        assert a.keys() == b.keys()
+        for key in a:
+            assert a[key].dtype == b[key].dtype, key
+            assert a[key].shape == b[key].shape, key
+            if key in ("joints", "trajectory", "rotations"):
+                np.testing.assert_allclose(a[key].numpy(), b[key].numpy(),
+                                           atol=1e-5, err_msg=key)
+            else:
+                assert torch.equal(a[key], b[key]), key
+        count += len(a["lengths"])
+    assert count == 37

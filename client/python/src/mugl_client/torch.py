@@ -20,12 +20,20 @@ k = w, w + W, w + 2W, ...: the workers' (seed, index) ranges are disjoint, no
 motion is ever duplicated, and together they cover the whole sequence. Each
 worker opens its own channel (in __iter__, after the fork).
 
+`MotionLoader(stream, batch_size, num_workers=2)` is such a DataLoader that
+gives the same batches faster: its workers send compact, unpadded numpy
+arrays through the DataLoader's pipe (`pack_motions`) and the batch is padded
+in the training process (`unpack_motions`), instead of padded tensors through
+shared memory, whose fresh pages every batch must fault in on both sides
+(docs/python.md, "Throughput").
+
 Needs PyTorch (Debian: python3-torch); the rest of mugl_client does not.
 A MotionStream is a description, safe to pickle into workers; each iterator
 belongs to the worker iterating it.
 """
 from __future__ import annotations
 
+import copy
 import itertools
 from typing import Iterator, Sequence
 
@@ -57,7 +65,9 @@ class MotionStream(IterableDataset):
     `classes`: ids or names, cycled over requests. `num_motions`: motions in
     the whole stream (over all workers), None for an endless stream.
     `base_seed` >= 1. Longer motions than `max_frames` are an error (the
-    default fits every motion of the published model). Other arguments as
+    default fits every motion of the published model). With padded=False
+    the arrays are the motion's own numpy arrays, (F, P, J, 3) etc., as
+    pack_motions (MotionLoader) wants them. Other arguments as
     Client.generate and Client (`retries` defaults to 2 here: a training job
     should ride out a full queue)."""
 
@@ -66,8 +76,8 @@ class MotionStream(IterableDataset):
                  motions_per_request: int = 256, viewpoint: int = 0,
                  frame: str = "camera", upsample: bool = False,
                  rotations: bool = False, max_frames: int | None = None,
-                 tls_root_certs=None, timeout_s: float | None = 60.0,
-                 retries: int = 2):
+                 padded: bool = True, tls_root_certs=None,
+                 timeout_s: float | None = 60.0, retries: int = 2):
         super().__init__()
         if not classes:
             raise ValueError("classes: give at least one class")
@@ -88,6 +98,7 @@ class MotionStream(IterableDataset):
         self.upsample = upsample
         self.rotations = rotations
         self.max_frames = max_frames or max_frames_for(upsample)
+        self.padded = padded
         self.tls_root_certs = tls_root_certs
         self.timeout_s = timeout_s
         self.retries = retries
@@ -141,9 +152,10 @@ class MotionStream(IterableDataset):
                              f"{motion.num_frames} frames and "
                              f"{motion.num_people} people; max_frames is "
                              f"{self.max_frames}")
+        pad = self._pad if self.padded else (lambda values: values)
         sample = {
-            "joints": self._pad(motion.joints),
-            "trajectory": self._pad(motion.trajectory),
+            "joints": pad(motion.joints),
+            "trajectory": pad(motion.trajectory),
             "length": motion.num_frames,
             "num_people": motion.num_people,
             "class_id": motion.class_id,
@@ -151,7 +163,7 @@ class MotionStream(IterableDataset):
             "index": motion.index,
         }
         if self.rotations:
-            sample["rotations"] = self._pad(motion.rotations)
+            sample["rotations"] = pad(motion.rotations)
         return sample
 
 
@@ -176,3 +188,76 @@ def collate_motions(samples: Sequence[dict], trim: bool = True) -> dict:
     batch["mask"] = (_torch.arange(frames).unsqueeze(0)
                      < lengths.unsqueeze(1))
     return batch
+
+
+_ARRAYS = ("joints", "trajectory", "rotations")
+_INTS = ("lengths", "num_people", "class_id", "seed", "index")
+
+
+def pack_motions(samples: Sequence[dict]) -> dict:
+    """A DataLoader worker's half of a batch (collate_fn), for samples of a
+    MotionStream(padded=False): each array key's motions concatenated into
+    one flat float32 numpy array, and the ints as (B,) int64 arrays. Numpy,
+    not tensors, so that the batch travels pickled through the pipe."""
+    if not samples:
+        raise ValueError("pack_motions: no samples")
+    packed = {"lengths": np.array([s["length"] for s in samples], np.int64)}
+    for key in _INTS[1:]:
+        packed[key] = np.array([s[key] for s in samples], dtype=np.int64)
+    for key in _ARRAYS:
+        if key in samples[0]:
+            packed[key] = np.concatenate(
+                [np.ravel(s[key]) for s in samples]).astype(np.float32,
+                                                            copy=False)
+            packed[key + "_tail"] = np.array(samples[0][key].shape[2:],
+                                             dtype=np.int64)
+    return packed
+
+
+def unpack_motions(packed: dict) -> dict:
+    """The training process's half: pack_motions' arrays as the batch
+    collate_motions would have made of the same motions (trimmed)."""
+    lengths = _torch.from_numpy(packed["lengths"])
+    people = packed["num_people"].tolist()
+    frames = int(lengths.max())
+    count = len(people)
+    batch = {}
+    for key in _ARRAYS:
+        if key not in packed:
+            continue
+        tail = tuple(packed[key + "_tail"].tolist())
+        width = int(np.prod(tail)) if tail else 1
+        source = _torch.from_numpy(packed[key])
+        out = _torch.zeros((count, frames, 2) + tail, dtype=_torch.float32)
+        offset = 0
+        for i, (length, p) in enumerate(zip(packed["lengths"].tolist(),
+                                             people)):
+            size = length * p * width
+            out[i, :length, :p] = source[offset:offset + size].view(
+                (length, p) + tail)
+            offset += size
+        batch[key] = out
+    for key in _INTS:
+        batch[key] = _torch.from_numpy(packed[key])
+    batch["mask"] = (_torch.arange(frames).unsqueeze(0)
+                     < lengths.unsqueeze(1))
+    return batch
+
+
+class MotionLoader:
+    """A DataLoader over `stream` (a MotionStream, switched to unpadded
+    samples) yielding collate_motions' batches, with the workers sending
+    compact arrays (pack_motions / unpack_motions). Extra keyword arguments
+    go to torch.utils.data.DataLoader (e.g. persistent_workers, timeout)."""
+
+    def __init__(self, stream: MotionStream, batch_size: int, *,
+                 num_workers: int = 2, **loader_options):
+        stream = copy.copy(stream)
+        stream.padded = False
+        self.loader = _torch.utils.data.DataLoader(
+            stream, batch_size=batch_size, num_workers=num_workers,
+            collate_fn=pack_motions, **loader_options)
+
+    def __iter__(self) -> Iterator[dict]:
+        for packed in self.loader:
+            yield unpack_motions(packed)
