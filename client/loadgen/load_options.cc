@@ -1,5 +1,7 @@
 #include "client/loadgen/load_options.h"
 
+#include <algorithm>
+
 #include "absl/status/status.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
@@ -16,6 +18,15 @@ absl::Status ValidateLoadOptions(const LoadOptions& o) {
   }
   if (o.connections_per_target < 1) {
     return absl::InvalidArgumentError("--connections: must be >= 1");
+  }
+  if (o.protocol != "grpc" && o.protocol != "http") {
+    return absl::InvalidArgumentError("--protocol: grpc or http");
+  }
+  if (o.http_framing != "ndjson" && o.http_framing != "protobuf") {
+    return absl::InvalidArgumentError("--http-framing: ndjson or protobuf");
+  }
+  if (o.http_workers < 0) {
+    return absl::InvalidArgumentError("--http-workers: must be >= 0");
   }
   if ((o.concurrency > 0) == (o.rate > 0)) {
     return absl::InvalidArgumentError(
@@ -55,6 +66,11 @@ absl::Status ValidateLoadOptions(const LoadOptions& o) {
     if (!code.ok()) return code.status();
   }
   return absl::OkStatus();
+}
+
+int HttpWorkers(const LoadOptions& o) {
+  if (o.http_workers > 0) return o.http_workers;
+  return o.concurrency > 0 ? o.concurrency : std::min(o.max_in_flight, 64);
 }
 
 absl::StatusOr<grpc::StatusCode> ParseRetryCode(absl::string_view name) {

@@ -22,8 +22,18 @@ struct LoadOptions {
   // host:port of each replica; requests go round robin, retries to the
   // next one.
   std::vector<std::string> targets = {"localhost:50051"};
-  // Connections (channels) per target; calls are spread over them.
+  // Connections (channels) per target; calls are spread over them (gRPC).
   int connections_per_target = 1;
+
+  // "grpc": MotionGenerator.Generate; "http": POST /v1/motions:generate on
+  // the targets' HTTP listeners (mugl-server --http_address), with the
+  // response framed as "ndjson" or "protobuf" (http_framing).
+  std::string protocol = "grpc";
+  std::string http_framing = "ndjson";
+  // HTTP: worker threads, each with one keep-alive connection per target,
+  // so at most this many calls in flight. 0: the concurrency (closed loop),
+  // or min(max_in_flight, 64) (open loop).
+  int http_workers = 0;
 
   // Closed loop: `concurrency` calls always in flight, each started when
   // another finishes. Open loop: `rate` calls started per second at fixed
@@ -74,6 +84,9 @@ struct LoadOptions {
 // InvalidArgument naming the option (as spelled on the command line) that
 // breaks a rule above.
 absl::Status ValidateLoadOptions(const LoadOptions& options);
+
+// The HTTP workers `options` asks for (http_workers, or its default).
+int HttpWorkers(const LoadOptions& options);
 
 // The code a --retry-codes name stands for (case-insensitive), or
 // InvalidArgument; OK is not a retry code.

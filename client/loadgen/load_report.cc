@@ -63,6 +63,9 @@ bool LoadReport::clean() const {
 LoadReport MakeReport(const LoadOptions& options, const LoadResult& result) {
   LoadReport r;
   r.mode = options.concurrency > 0 ? "closed" : "open";
+  r.protocol = options.protocol == "http"
+                   ? absl::StrCat("http ", options.http_framing)
+                   : options.protocol;
   r.concurrency = options.concurrency;
   r.rate = options.rate;
   r.count = options.count;
@@ -123,8 +126,8 @@ std::string ReportText(const LoadReport& r) {
       r.mode == "closed"
           ? absl::StrCat("closed loop, concurrency ", r.concurrency)
           : absl::StrFormat("open loop, %.1f requests/s", r.rate);
-  absl::StrAppendFormat(&text, "mugl-loadgen: %s, count %d, %.2f s, %s\n", load,
-                        r.count, r.elapsed_seconds,
+  absl::StrAppendFormat(&text, "mugl-loadgen: %s, count %d, %s, %.2f s, %s\n",
+                        load, r.count, r.protocol, r.elapsed_seconds,
                         absl::StrJoin(r.targets, " "));
   absl::StrAppendFormat(
       &text,
@@ -170,6 +173,7 @@ std::string ReportText(const LoadReport& r) {
 nlohmann::json ReportJson(const LoadReport& r) {
   nlohmann::json j;
   j["mode"] = r.mode;
+  j["protocol"] = r.protocol;
   j["concurrency"] = r.concurrency;
   j["rate"] = r.rate;
   j["count"] = r.count;

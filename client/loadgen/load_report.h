@@ -30,7 +30,8 @@ struct LatencySummary {
 LatencySummary Summarize(std::vector<double> milliseconds);
 
 struct LoadReport {
-  std::string mode;  // "closed" or "open"
+  std::string mode;      // "closed" or "open"
+  std::string protocol;  // "grpc", "http ndjson" or "http protobuf"
   int concurrency = 0;
   double rate = 0;  // asked for (open loop)
   int count = 0;    // motions per request

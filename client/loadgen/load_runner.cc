@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "absl/time/clock.h"
-#include "client/loadgen/generate_call.h"
+#include "client/loadgen/grpc_transport.h"
 
 namespace mugl::loadgen {
 
@@ -13,17 +13,17 @@ LoadRunner::LoadRunner(
     const LoadOptions& options,
     std::vector<std::vector<std::shared_ptr<grpc::Channel>>> channels,
     const RequestPlan& plan, int64_t first_number)
+    : LoadRunner(options, std::make_shared<GrpcTransport>(channels), plan,
+                 first_number) {}
+
+LoadRunner::LoadRunner(const LoadOptions& options,
+                       std::shared_ptr<CallTransport> transport,
+                       const RequestPlan& plan, int64_t first_number)
     : options_(options),
       plan_(plan),
       first_number_(first_number),
-      num_targets_(static_cast<int>(channels.size())) {
-  for (const auto& target : channels) {
-    std::vector<std::unique_ptr<v1::MotionGenerator::Stub>> stubs;
-    for (const std::shared_ptr<grpc::Channel>& channel : target) {
-      stubs.push_back(v1::MotionGenerator::NewStub(channel));
-    }
-    stubs_.push_back(std::move(stubs));
-  }
+      num_targets_(static_cast<int>(options.targets.size())),
+      transport_(std::move(transport)) {
   for (const std::string& name : options_.retry_codes) {
     absl::StatusOr<grpc::StatusCode> code = ParseRetryCode(name);
     if (code.ok()) retry_codes_.push_back(*code);
@@ -69,12 +69,12 @@ void LoadRunner::StartRequest(int64_t number, absl::Time scheduled) {
 
 void LoadRunner::StartAttempt(RequestRecord* record, int target) {
   record->BeginAttempt(target);
-  const auto& stubs = stubs_[target];
   // Consecutive attempts of one target spread over its connections.
-  const size_t connection =
-      (record->plan.number + record->attempt_targets.size()) % stubs.size();
-  GenerateCall::Start(
-      stubs[connection].get(), MakeRequest(record->plan),
+  const int64_t connection =
+      record->plan.number +
+      static_cast<int64_t>(record->attempt_targets.size());
+  transport_->StartAttempt(
+      target, connection, MakeRequest(record->plan),
       absl::Microseconds(std::llround(options_.deadline_seconds * 1e6)), record,
       [this](RequestRecord* r, const grpc::Status& status) {
         OnAttemptDone(r, status);
@@ -86,9 +86,8 @@ void LoadRunner::OnAttemptDone(RequestRecord* record,
   record->EndAttempt(status);
   const absl::Time now = absl::Now();
   const int attempts = static_cast<int>(record->attempt_targets.size());
-  const bool retryable =
-      std::find(retry_codes_.begin(), retry_codes_.end(),
-                status.error_code()) != retry_codes_.end();
+  const bool retryable = std::find(retry_codes_.begin(), retry_codes_.end(),
+                                   status.error_code()) != retry_codes_.end();
   if (retryable && attempts <= options_.retries) {
     double factor;
     {

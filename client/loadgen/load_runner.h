@@ -1,13 +1,12 @@
 // Drives one load run: starts Generate calls by the plan (closed loop: a
 // fixed number in flight; open loop: at a fixed rate), sends them round
-// robin over the targets' channels, retries UNAVAILABLE ones on the next
-// target after a backoff (LoadOptions), and keeps a RequestRecord per
-// request. Calls run on gRPC's callback API: gRPC's own few threads serve
-// every stream, so 64 or 1000 concurrent streams cost no thread each.
+// robin over the targets through a CallTransport (gRPC's callback API, or
+// HTTP/1.1 worker threads), retries UNAVAILABLE ones on the next target
+// after a backoff (LoadOptions), and keeps a RequestRecord per request.
 //
 // Who may call it: mugl_loadgen_main.cc and tests. Run() blocks its caller
 // (which paces open-loop arrivals) until every request has finished; the
-// state gRPC's callback threads share is behind mu_.
+// state the transport's threads share is behind mu_.
 #ifndef MUGL_CLIENT_LOADGEN_LOAD_RUNNER_H_
 #define MUGL_CLIENT_LOADGEN_LOAD_RUNNER_H_
 
@@ -23,6 +22,7 @@
 #include "absl/random/random.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "client/loadgen/call_transport.h"
 #include "client/loadgen/load_options.h"
 #include "client/loadgen/request_plan.h"
 #include "client/loadgen/request_record.h"
@@ -43,9 +43,14 @@ struct LoadResult {
 
 class LoadRunner {
  public:
-  // `channels[t]` serve `options.targets[t]`; each holds
-  // options.connections_per_target channels. Request numbers start at
+  // `transport` reaches options.targets (it may be shared with another
+  // runner, e.g. a warm-up's, one run at a time). Request numbers start at
   // `first_number` (a warm-up phase uses other numbers than the run).
+  LoadRunner(const LoadOptions& options,
+             std::shared_ptr<CallTransport> transport, const RequestPlan& plan,
+             int64_t first_number = 0);
+  // gRPC: `channels[t]` serve `options.targets[t]`; each holds
+  // options.connections_per_target channels.
   LoadRunner(const LoadOptions& options,
              std::vector<std::vector<std::shared_ptr<grpc::Channel>>> channels,
              const RequestPlan& plan, int64_t first_number = 0);
@@ -74,8 +79,7 @@ class LoadRunner {
   const int num_targets_;
   // options_.retry_codes, parsed (ValidateLoadOptions accepted them).
   std::vector<grpc::StatusCode> retry_codes_;
-  // stubs_[target][connection]
-  std::vector<std::vector<std::unique_ptr<v1::MotionGenerator::Stub>>> stubs_;
+  const std::shared_ptr<CallTransport> transport_;
   std::atomic<uint64_t> round_robin_{0};
   TimerQueue timers_;
 

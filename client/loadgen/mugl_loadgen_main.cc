@@ -4,6 +4,8 @@
 //
 //   mugl-loadgen --target 127.0.0.1:50051 --concurrency 64 --duration 10
 //   mugl-loadgen --rate 500 --requests 5000 --count 16 --json
+//   mugl-loadgen --protocol http --http-framing protobuf -t 127.0.0.1:8080
+//       --concurrency 16 --count 16 --duration 10
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -17,6 +19,9 @@
 #include "absl/time/clock.h"
 #include "client/cli/channel.h"
 #include "client/cli/exit_code.h"
+#include "client/loadgen/grpc_transport.h"
+#include "client/loadgen/http_actions.h"
+#include "client/loadgen/http_transport.h"
 #include "client/loadgen/load_options.h"
 #include "client/loadgen/load_report.h"
 #include "client/loadgen/load_runner.h"
@@ -65,7 +70,23 @@ int main(int argc, char** argv) {
                  "host:port of a replica; repeat for several (round robin; "
                  "default localhost:50051)");
   app.add_option("--connections", options.connections_per_target,
-                 "Connections per target")
+                 "Connections per target (gRPC)")
+      ->capture_default_str();
+  app.add_option("--protocol", options.protocol,
+                 "grpc, or http: POST /v1/motions:generate on each target's "
+                 "HTTP listener (mugl-server --http_address), HTTP/1.1 "
+                 "keep-alive")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"grpc", "http"}));
+  app.add_option("--http-framing", options.http_framing,
+                 "HTTP responses as ndjson (each line checked, not parsed) or "
+                 "protobuf (length-delimited Motion messages, parsed)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"ndjson", "protobuf"}));
+  app.add_option("--http-workers", options.http_workers,
+                 "HTTP: threads, each with one keep-alive connection per "
+                 "target (the calls in flight at most); 0: the concurrency, "
+                 "or min(--max-in-flight, 64) in an open loop")
       ->capture_default_str();
   app.add_flag("--tls", tls, "Speak TLS (system roots, or --ca-cert)");
   app.add_option("--ca-cert", ca_cert, "PEM roots to trust (implies --tls)");
@@ -142,9 +163,15 @@ int main(int argc, char** argv) {
     return Fail(2, std::string(valid.message()));
   }
 
-  // Channels, connected before the clock starts.
+  const bool http = options.protocol == "http";
+  if (http && (tls || !ca_cert.empty())) {
+    return Fail(2, "--tls: not supported with --protocol http yet");
+  }
+
+  // gRPC: channels, connected before the clock starts.
   std::vector<std::vector<std::shared_ptr<grpc::Channel>>> channels;
   for (const std::string& target : options.targets) {
+    if (http) break;
     std::vector<std::shared_ptr<grpc::Channel>> of_target;
     for (int c = 0; c < options.connections_per_target; ++c) {
       mugl::client::ChannelOptions channel_options;
@@ -172,9 +199,23 @@ int main(int argc, char** argv) {
   }
 
   // The classes, for random draws and --class names.
-  auto stub = mugl::v1::MotionGenerator::NewStub(channels[0][0]);
-  mugl::v1::ListActionsResponse actions;
-  {
+  std::vector<std::string> names;
+  std::shared_ptr<mugl::loadgen::CallTransport> transport;
+  if (http) {
+    absl::StatusOr<std::vector<std::string>> fetched =
+        mugl::loadgen::FetchActionNamesOverHttp(options.targets[0],
+                                                absl::Seconds(connect_timeout));
+    if (!fetched.ok()) return Fail(4, std::string(fetched.status().message()));
+    names = *std::move(fetched);
+    transport = std::make_shared<mugl::loadgen::HttpTransport>(
+        options.targets,
+        options.http_framing == "protobuf"
+            ? mugl::loadgen::HttpFraming::kProtobuf
+            : mugl::loadgen::HttpFraming::kNdjson,
+        mugl::loadgen::HttpWorkers(options));
+  } else {
+    auto stub = mugl::v1::MotionGenerator::NewStub(channels[0][0]);
+    mugl::v1::ListActionsResponse actions;
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() +
                          std::chrono::seconds(10));
@@ -184,9 +225,11 @@ int main(int argc, char** argv) {
       return Fail(4, mugl::client::DescribeFailure("ListActions",
                                                    options.targets[0], status));
     }
+    for (const auto& action : actions.actions()) {
+      names.push_back(action.name());
+    }
+    transport = std::make_shared<mugl::loadgen::GrpcTransport>(channels);
   }
-  std::vector<std::string> names;
-  for (const auto& action : actions.actions()) names.push_back(action.name());
   mugl::ClassLookup classes(names);
   if (!class_text.empty()) {
     absl::StatusOr<int> id = classes.Resolve(class_text, "--class");
@@ -206,7 +249,7 @@ int main(int argc, char** argv) {
     warmup.requests = 0;
     warmup.duration_seconds = options.warmup_seconds;
     // Numbers far from the run's, so warm-up requests are other requests.
-    mugl::loadgen::LoadRunner runner(warmup, channels, plan, int64_t{1} << 40);
+    mugl::loadgen::LoadRunner runner(warmup, transport, plan, int64_t{1} << 40);
     runner.Run();
   }
   if (!quiet) {
@@ -215,10 +258,11 @@ int main(int argc, char** argv) {
         << (options.concurrency > 0
                 ? absl::StrCat("closed loop, concurrency ", options.concurrency)
                 : absl::StrCat("open loop, ", options.rate, " requests/s"))
-        << ", count " << options.count << ", on "
-        << absl::StrJoin(options.targets, " ") << "\n";
+        << ", count " << options.count << ", "
+        << (http ? absl::StrCat("HTTP ", options.http_framing) : "gRPC")
+        << ", on " << absl::StrJoin(options.targets, " ") << "\n";
   }
-  mugl::loadgen::LoadRunner runner(options, channels, plan);
+  mugl::loadgen::LoadRunner runner(options, transport, plan);
   const mugl::loadgen::LoadResult result = runner.Run();
   const mugl::loadgen::LoadReport report =
       mugl::loadgen::MakeReport(options, result);

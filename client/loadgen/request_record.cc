@@ -1,5 +1,7 @@
 #include "client/loadgen/request_record.h"
 
+#include <string>
+
 namespace mugl::loadgen {
 
 RequestRecord::RequestRecord(const PlannedRequest& planned,
@@ -14,14 +16,20 @@ void RequestRecord::BeginAttempt(int target_index) {
 }
 
 void RequestRecord::RecordMotion(const v1::Motion& motion, absl::Time now) {
+  RecordMotionFields(motion.index(), motion.class_id(), motion.seed(),
+                     motion.model_version(), now);
+}
+
+void RequestRecord::RecordMotionFields(int64_t index, int32_t class_id,
+                                       uint64_t seed, absl::string_view version,
+                                       absl::Time now) {
   if (!first_motion.has_value()) first_motion = now;
-  const int64_t index = motion.index();
-  if (index < 0 || index >= plan.count || motion.seed() != plan.seed ||
-      motion.class_id() != plan.class_id) {
+  if (index < 0 || index >= plan.count || seed != plan.seed ||
+      class_id != plan.class_id) {
     ++invalid;
     return;
   }
-  model_version = motion.model_version();
+  if (model_version != version) model_version = std::string(version);
   if (this_attempt_[index] != 0) {
     ++duplicated;
     return;

@@ -8,7 +8,8 @@
 //   duplicated   an index received twice within one attempt (a server bug)
 //   redelivered  an index a previous attempt had already delivered (the cost
 //                of retrying a call cut mid-stream; not counted in unique)
-//   invalid      a motion whose index, seed or class is not the request's
+//   invalid      a motion whose index, seed or class is not the request's,
+//                or (HTTP) a frame that is not a readable motion
 //   missing      count - unique
 //
 // Not synchronised: one attempt at a time writes it (its gRPC callbacks are
@@ -24,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "client/loadgen/request_plan.h"
 #include "mugl/v1/motion.pb.h"
@@ -37,6 +39,10 @@ struct RequestRecord {
   void BeginAttempt(int target_index);
   // One motion of the current attempt arrived at `now`.
   void RecordMotion(const v1::Motion& motion, absl::Time now);
+  // The same from the fields a caller read without parsing a whole Motion
+  // (the HTTP NDJSON reader: index, class, seed and model version only).
+  void RecordMotionFields(int64_t index, int32_t class_id, uint64_t seed,
+                          absl::string_view model_version, absl::Time now);
   // The current attempt ended with `status`.
   void EndAttempt(const grpc::Status& status);
   // The request is over (no more attempts) at `now`.

@@ -2,7 +2,8 @@
 // 127.0.0.1 and checks its counts against the server's own Prometheus
 // metrics, scraped over HTTP; then kills one of two mugl-server processes
 // mid-load and checks that the calls it cut were retried on the other, with
-// no motion lost or duplicated.
+// no motion lost or duplicated. The same runs over HTTP (--protocol http,
+// both framings) against the server's HTTP listener.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -43,6 +44,7 @@ class LoadgenTest : public ::testing::Test {
     options.address = "127.0.0.1:0";
     options.admin_address = "127.0.0.1:0";
     options.metrics_address = "127.0.0.1:0";
+    options.http_address = "127.0.0.1:0";
     options.checkpoint_path = *checkpoint_;
     auto server = MuglServer::Start(options);
     ASSERT_TRUE(server.ok()) << server.status();
@@ -62,10 +64,16 @@ class LoadgenTest : public ::testing::Test {
 
   // Runs mugl-loadgen --json with `args`; returns its report.
   static nlohmann::json Loadgen(std::vector<std::string> args,
-                                int want_exit = 0) {
+                                int want_exit = 0, bool http = false) {
     std::vector<std::string> argv = {
         BuiltTool("client/loadgen/mugl-loadgen"), "--target",
-        absl::StrCat("127.0.0.1:", server_->port()), "--json", "--quiet"};
+        absl::StrCat("127.0.0.1:",
+                     http ? server_->http_port() : server_->port()),
+        "--json", "--quiet"};
+    if (http) {
+      argv.push_back("--protocol");
+      argv.push_back("http");
+    }
     argv.insert(argv.end(), args.begin(), args.end());
     CommandResult result = RunCommand(argv);
     EXPECT_EQ(result.exit_code, want_exit) << result.err << result.out;
@@ -187,8 +195,7 @@ TEST_F(LoadgenTest, BadOptionsAndUnknownClasses) {
   Loadgen({"--concurrency", "1", "--requests", "1", "--retry-codes",
            "UNAVAILABLE,BOGUS"},
           2);
-  Loadgen({"--concurrency", "1", "--requests", "1", "--retry-codes", "OK"},
-          2);
+  Loadgen({"--concurrency", "1", "--requests", "1", "--retry-codes", "OK"}, 2);
   std::vector<std::string> argv = {BuiltTool("client/loadgen/mugl-loadgen"),
                                    "--target",
                                    absl::StrCat("127.0.0.1:", server_->port()),
@@ -206,6 +213,100 @@ TEST_F(LoadgenTest, BadOptionsAndUnknownClasses) {
                   absl::StrCat("127.0.0.1:", UnusedPort()), "--concurrency",
                   "1", "--requests", "1", "--connect-timeout", "1"});
   EXPECT_EQ(down.exit_code, 4) << down.err;
+}
+
+TEST_F(LoadgenTest, HttpRunsInBothFramingsCountLikeTheServersMetrics) {
+  const std::map<std::string, std::string> http_generate_ok = {
+      {"protocol", "http"}, {"method", "Generate"}, {"code", "OK"}};
+  for (const std::string framing : {"ndjson", "protobuf"}) {
+    SCOPED_TRACE(framing);
+    const std::string before = Scrape();
+    nlohmann::json report =
+        Loadgen({"--http-framing", framing, "--concurrency", "4", "--requests",
+                 "40", "--count", "3", "--warmup", "0.2"},
+                0, /*http=*/true);
+    const std::string after = ScrapeAfter(before, 40);
+    EXPECT_EQ(report["protocol"], "http " + framing);
+    EXPECT_EQ(report["mode"], "closed");
+    EXPECT_EQ(report["requests"]["started"], 40);
+    EXPECT_EQ(report["requests"]["ok"], 40);
+    EXPECT_EQ(report["requests"]["failed"], 0);
+    EXPECT_EQ(report["motions"]["expected"], 120);
+    EXPECT_EQ(report["motions"]["received"], 120);
+    EXPECT_EQ(report["motions"]["missing"], 0);
+    EXPECT_EQ(report["motions"]["duplicated"], 0);
+    EXPECT_EQ(report["motions"]["invalid"], 0);
+    EXPECT_TRUE(report["clean"].get<bool>());
+    EXPECT_GT(report["latency_ms"]["p50"].get<double>(), 0);
+    EXPECT_LE(report["time_to_first_motion_ms"]["p50"].get<double>(),
+              report["latency_ms"]["max"].get<double>());
+    // The model version is read from each motion (NDJSON: a line's tail).
+    EXPECT_EQ(report["requests_by_model_version"]["v1"], 40);
+    // The warm-up's calls are in the metrics too; the run's 40 at least, and
+    // the motions the server generated for HTTP calls are the ones received
+    // plus the warm-up's (which the report leaves out).
+    EXPECT_GE(MetricValue(after, "mugl_requests_total", http_generate_ok) -
+                  MetricValue(before, "mugl_requests_total", http_generate_ok),
+              40);
+    // Nothing went over gRPC, and no HTTP call ended otherwise than OK.
+    EXPECT_EQ(MetricValue(after, "mugl_requests_total",
+                          {{"protocol", "grpc"}, {"method", "Generate"}}),
+              MetricValue(before, "mugl_requests_total",
+                          {{"protocol", "grpc"}, {"method", "Generate"}}));
+    EXPECT_EQ(MetricValue(after, "mugl_requests_total",
+                          {{"protocol", "http"}, {"method", "Generate"}}) -
+                  MetricValue(before, "mugl_requests_total",
+                              {{"protocol", "http"}, {"method", "Generate"}}),
+              MetricValue(after, "mugl_requests_total", http_generate_ok) -
+                  MetricValue(before, "mugl_requests_total", http_generate_ok));
+  }
+  // Without a warm-up the server's counts equal the report's exactly.
+  const std::string before = Scrape();
+  nlohmann::json report =
+      Loadgen({"--http-framing", "protobuf", "--rate", "100", "--duration",
+               "0.5", "--count", "2", "--class", "class_019"},
+              0, /*http=*/true);
+  const std::string after = ScrapeAfter(before, 50);
+  EXPECT_EQ(report["mode"], "open");
+  EXPECT_EQ(report["requests"]["ok"], 50);
+  EXPECT_EQ(report["motions"]["received"], 100);
+  EXPECT_TRUE(report["clean"].get<bool>());
+  EXPECT_EQ(MetricValue(after, "mugl_requests_total", http_generate_ok) -
+                MetricValue(before, "mugl_requests_total", http_generate_ok),
+            50);
+  EXPECT_EQ(MetricValue(after, "mugl_motions_generated_total") -
+                MetricValue(before, "mugl_motions_generated_total"),
+            100);
+}
+
+TEST_F(LoadgenTest, RefusedHttpRequestsAreCountedWithTheirCode) {
+  // count 300 is beyond the server's limit (256): HTTP 400, whose error
+  // object says INVALID_ARGUMENT; not a retry code, so one attempt each.
+  for (const std::string framing : {"ndjson", "protobuf"}) {
+    SCOPED_TRACE(framing);
+    nlohmann::json report = Loadgen({"--http-framing", framing, "--concurrency",
+                                     "2", "--requests", "6", "--count", "300"},
+                                    1, /*http=*/true);
+    EXPECT_EQ(report["requests"]["started"], 6);
+    EXPECT_EQ(report["requests"]["ok"], 0);
+    EXPECT_EQ(report["requests"]["failed"], 6);
+    EXPECT_EQ(report["requests"]["retried"], 0);
+    EXPECT_EQ(report["errors_by_code"]["INVALID_ARGUMENT"], 6) << report;
+    EXPECT_EQ(report["errors_by_code"].size(), 1u) << report;
+    EXPECT_EQ(report["motions"]["received"], 0);
+    EXPECT_EQ(report["motions"]["missing"], 1800);
+    EXPECT_FALSE(report["clean"].get<bool>());
+  }
+  // An HTTP target nobody listens on: exit 4, as for gRPC.
+  CommandResult down = RunCommand(
+      {BuiltTool("client/loadgen/mugl-loadgen"), "--protocol", "http",
+       "--target", absl::StrCat("127.0.0.1:", UnusedPort()), "--concurrency",
+       "1", "--requests", "1", "--connect-timeout", "1"});
+  EXPECT_EQ(down.exit_code, 4) << down.err;
+  // Framings are checked.
+  Loadgen({"--protocol", "http", "--http-framing", "sse", "--concurrency", "1",
+           "--requests", "1"},
+          2);
 }
 
 // Two mugl-server processes; one is killed (SIGKILL) while the load runs.

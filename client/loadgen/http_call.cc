@@ -1,0 +1,312 @@
+#include "client/loadgen/http_call.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <utility>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "client/loadgen/load_options.h"
+
+namespace mugl::loadgen {
+namespace {
+
+constexpr size_t kMaxErrorBody = 64 * 1024;
+// The fields after the float arrays (frame, seed, viewpoint, upsampled,
+// modelVersion) fit well within this many bytes at a line's end.
+constexpr size_t kTailBytes = 512;
+
+grpc::StatusCode CodeForHttpStatus(int http_status) {
+  switch (http_status) {
+    case 400:
+      return grpc::StatusCode::INVALID_ARGUMENT;
+    case 401:
+      return grpc::StatusCode::UNAUTHENTICATED;
+    case 403:
+      return grpc::StatusCode::PERMISSION_DENIED;
+    case 404:
+      return grpc::StatusCode::NOT_FOUND;
+    case 408:
+    case 504:
+      return grpc::StatusCode::DEADLINE_EXCEEDED;
+    case 409:
+      return grpc::StatusCode::ABORTED;
+    case 412:
+      return grpc::StatusCode::FAILED_PRECONDITION;
+    case 413:
+    case 414:
+    case 429:
+    case 431:
+      return grpc::StatusCode::RESOURCE_EXHAUSTED;
+    case 499:
+      return grpc::StatusCode::CANCELLED;
+    case 501:
+      return grpc::StatusCode::UNIMPLEMENTED;
+    case 502:
+    case 503:
+      return grpc::StatusCode::UNAVAILABLE;
+    default:
+      return http_status < 500 ? grpc::StatusCode::INVALID_ARGUMENT
+                               : grpc::StatusCode::INTERNAL;
+  }
+}
+
+// The status an {"code": ..., "message": ...} object stands for, if `text`
+// is one.
+std::optional<grpc::Status> StatusOfErrorObject(absl::string_view text) {
+  nlohmann::json object = nlohmann::json::parse(text, nullptr, false);
+  if (!object.is_object() || !object.contains("code") ||
+      !object["code"].is_string()) {
+    return std::nullopt;
+  }
+  absl::StatusOr<grpc::StatusCode> code =
+      ParseRetryCode(object["code"].get<std::string>());
+  if (!code.ok()) return std::nullopt;
+  std::string message;
+  if (object.contains("message") && object["message"].is_string()) {
+    message = object["message"].get<std::string>();
+  }
+  return grpc::Status(*code, message);
+}
+
+// Reads the digits of an unsigned number at `text[*at]`, moving past them.
+bool ConsumeNumber(absl::string_view text, size_t* at, uint64_t* value) {
+  const size_t start = *at;
+  while (*at < text.size() && text[*at] >= '0' && text[*at] <= '9') ++*at;
+  return *at > start &&
+         absl::SimpleAtoi(text.substr(start, *at - start), value);
+}
+
+bool ConsumeLiteral(absl::string_view text, size_t* at,
+                    absl::string_view literal) {
+  if (text.substr(*at, literal.size()) != literal) return false;
+  *at += literal.size();
+  return true;
+}
+
+// Splits a response body into motions as its chunks arrive and records
+// them; remembers the error frame that ends a failed stream.
+class MotionStreamReader {
+ public:
+  MotionStreamReader(HttpFraming framing, RequestRecord* record)
+      : framing_(framing), record_(record) {}
+
+  void Feed(const char* data, size_t size) {
+    if (error_text_.has_value()) {
+      error_text_->append(data, std::min(size, kMaxErrorBody));
+      return;
+    }
+    buffer_.append(data, size);
+    size_t consumed = 0;
+    if (framing_ == HttpFraming::kNdjson) {
+      size_t newline;
+      while ((newline = buffer_.find('\n', consumed)) != std::string::npos) {
+        OnLine(absl::string_view(buffer_).substr(consumed, newline - consumed));
+        consumed = newline + 1;
+        if (error_text_.has_value()) break;
+      }
+    } else {
+      while (!error_text_.has_value()) {
+        uint64_t length = 0;
+        size_t at = consumed;
+        if (!ReadVarint(&at, &length)) break;
+        if (length == 0) {  // the error object follows, to the end
+          error_text_ = buffer_.substr(at);
+          consumed = buffer_.size();
+          break;
+        }
+        if (buffer_.size() - at < length) break;
+        if (motion_.ParseFromArray(buffer_.data() + at,
+                                   static_cast<int>(length))) {
+          record_->RecordMotion(motion_, absl::Now());
+        } else {
+          record_->RecordMotionFields(-1, 0, 0, "", absl::Now());
+        }
+        consumed = at + length;
+      }
+    }
+    buffer_.erase(0, consumed);
+  }
+
+  // The stream's outcome once the body is complete.
+  grpc::Status Finish() {
+    if (error_text_.has_value()) {
+      // NDJSON: {"error": {...}}; protobuf: the object itself.
+      absl::string_view text = *error_text_;
+      std::optional<grpc::Status> status;
+      if (framing_ == HttpFraming::kNdjson) {
+        nlohmann::json line = nlohmann::json::parse(text, nullptr, false);
+        if (line.is_object() && line.contains("error")) {
+          status = StatusOfErrorObject(line["error"].dump());
+        }
+      } else {
+        status = StatusOfErrorObject(text);
+      }
+      if (status.has_value()) return *status;
+      return grpc::Status(
+          grpc::StatusCode::INTERNAL,
+          absl::StrCat("unreadable error frame: ", text.substr(0, 200)));
+    }
+    if (!buffer_.empty()) {  // a partial frame
+      return grpc::Status(grpc::StatusCode::INTERNAL,
+                          "the stream ended inside a motion frame");
+    }
+    return grpc::Status::OK;
+  }
+
+ private:
+  void OnLine(absl::string_view line) {
+    if (line.empty()) return;
+    if (line.substr(0, 9) == "{\"error\":") {
+      error_text_ = std::string(line);
+      return;
+    }
+    // {"index":"<i>","classId":<c>, ... ,"seed":"<s>", ...
+    // "modelVersion":"<v>"}
+    size_t at = 0;
+    uint64_t index = 0, class_id = 0, seed = 0;
+    absl::string_view version;
+    const bool head_ok = ConsumeLiteral(line, &at, "{\"index\":\"") &&
+                         ConsumeNumber(line, &at, &index) &&
+                         ConsumeLiteral(line, &at, "\",\"classId\":") &&
+                         ConsumeNumber(line, &at, &class_id) &&
+                         line.back() == '}';
+    bool tail_ok = false;
+    if (head_ok) {
+      const size_t tail_start =
+          line.size() > kTailBytes ? line.size() - kTailBytes : 0;
+      const absl::string_view tail = line.substr(tail_start);
+      size_t seed_at = tail.rfind("\"seed\":\"");
+      const size_t version_at = tail.rfind("\"modelVersion\":\"");
+      if (seed_at != absl::string_view::npos &&
+          version_at != absl::string_view::npos) {
+        seed_at += 8;
+        const size_t version_start = version_at + 16;
+        const size_t version_end = tail.find('"', version_start);
+        tail_ok = ConsumeNumber(tail, &seed_at, &seed) &&
+                  version_end != absl::string_view::npos;
+        if (tail_ok) {
+          version = tail.substr(version_start, version_end - version_start);
+        }
+      }
+    }
+    if (!head_ok || !tail_ok) {
+      record_->RecordMotionFields(-1, 0, 0, "", absl::Now());
+      return;
+    }
+    record_->RecordMotionFields(static_cast<int64_t>(index),
+                                static_cast<int32_t>(class_id), seed, version,
+                                absl::Now());
+  }
+
+  // A varint at buffer_[*at]; false if it is not complete yet.
+  bool ReadVarint(size_t* at, uint64_t* value) {
+    uint64_t result = 0;
+    for (int shift = 0; shift < 64 && *at < buffer_.size(); shift += 7) {
+      const auto byte = static_cast<uint8_t>(buffer_[(*at)++]);
+      result |= static_cast<uint64_t>(byte & 0x7f) << shift;
+      if ((byte & 0x80) == 0) {
+        *value = result;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  const HttpFraming framing_;
+  RequestRecord* const record_;
+  std::string buffer_;  // the part of the body not split yet
+  std::optional<std::string> error_text_;
+  v1::Motion motion_;
+};
+
+}  // namespace
+
+std::string GenerateRequestJson(const v1::GenerateRequest& request) {
+  return absl::StrCat(
+      "{\"classId\":", request.class_id(), ",\"count\":", request.count(),
+      ",\"seed\":\"", request.seed(), "\",\"viewpoint\":", request.viewpoint(),
+      ",\"frame\":\"", v1::CoordinateFrame_Name(request.frame()),
+      "\",\"upsample\":", request.upsample() ? "true" : "false",
+      ",\"includeRotations\":", request.include_rotations() ? "true" : "false",
+      "}");
+}
+
+grpc::StatusCode CodeOfHttpError(int http_status, absl::string_view body,
+                                 std::string* message) {
+  if (std::optional<grpc::Status> status = StatusOfErrorObject(body);
+      status.has_value() && !status->ok()) {
+    *message = status->error_message();
+    return status->error_code();
+  }
+  *message = absl::StrCat("HTTP ", http_status, ": ", body.substr(0, 200));
+  return CodeForHttpStatus(http_status);
+}
+
+grpc::Status RunHttpAttempt(httplib::Client& client, HttpFraming framing,
+                            const v1::GenerateRequest& request,
+                            absl::Duration deadline, RequestRecord* record) {
+  const absl::Time give_up = absl::Now() + deadline;
+  // The server ends the stream at the deadline; the socket timeouts are a
+  // second's margin behind it.
+  const int64_t connect_us =
+      std::min<int64_t>(absl::ToInt64Microseconds(deadline), 10'000'000);
+  const int64_t socket_us = absl::ToInt64Microseconds(deadline) + 1'000'000;
+  client.set_connection_timeout(connect_us / 1'000'000, connect_us % 1'000'000);
+  client.set_read_timeout(socket_us / 1'000'000, socket_us % 1'000'000);
+  client.set_write_timeout(socket_us / 1'000'000, socket_us % 1'000'000);
+
+  MotionStreamReader reader(framing, record);
+  int http_status = 0;
+  std::string error_body;
+  httplib::Request req;
+  req.method = "POST";
+  req.path = absl::StrCat("/v1/motions:generate?timeout=",
+                          absl::ToInt64Microseconds(deadline), "us");
+  req.headers = {
+      {"Accept", framing == HttpFraming::kProtobuf ? "application/x-protobuf"
+                                                   : "application/x-ndjson"},
+      {"Accept-Encoding", "identity"}};
+  req.body = GenerateRequestJson(request);
+  req.set_header("Content-Type", "application/json");
+  req.response_handler = [&http_status](const httplib::Response& response) {
+    http_status = response.status;
+    return true;
+  };
+  req.content_receiver = [&](const char* data, size_t size, uint64_t,
+                             uint64_t) {
+    if (http_status == 200) {
+      reader.Feed(data, size);
+    } else if (error_body.size() < kMaxErrorBody) {
+      error_body.append(data,
+                        std::min(size, kMaxErrorBody - error_body.size()));
+    }
+    return absl::Now() < give_up;
+  };
+  httplib::Response res;
+  httplib::Error error = httplib::Error::Success;
+  const bool sent = client.send(req, res, error);
+  if (!sent) {
+    if (absl::Now() >= give_up) {
+      return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                          "deadline exceeded (client side)");
+    }
+    // The server went away or refused the connection: as gRPC's
+    // UNAVAILABLE, so that retries treat it alike.
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                        absl::StrCat("HTTP: ", httplib::to_string(error)));
+  }
+  if (res.status != 200) {
+    if (error_body.empty()) error_body = res.body;
+    std::string message;
+    const grpc::StatusCode code =
+        CodeOfHttpError(res.status, error_body, &message);
+    return grpc::Status(code, message);
+  }
+  return reader.Finish();
+}
+
+}  // namespace mugl::loadgen
