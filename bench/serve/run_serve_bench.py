@@ -9,7 +9,12 @@ with mugl-loadgen over loopback:
   1. single-motion requests from 64 concurrent clients (closed loop),
   2. count=16 requests from 16 concurrent streams (closed loop),
   3. single-motion requests in an open loop at half the rate scenario 1
-     saturated at with batching, for its p99.
+     saturated at with batching, for its p99;
+
+and, on the batching server's HTTP listener (--http_address; issue 13), the
+same over HTTP/1.1 keep-alive (mugl-loadgen --protocol http): scenario 2 with
+NDJSON and with length-delimited protobuf responses, scenarios 1 and 3 with
+NDJSON. The HTTP NDJSON / gRPC ratio for count=16 is printed at the end.
 
 Each measurement is repeated (--repeat) with the two servers interleaved, and
 the table shows medians. Prints one table and the targets met or missed.
@@ -39,7 +44,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 def start_server(binary, checkpoint, extra):
     args = [binary, "--checkpoint=" + checkpoint, "--address=127.0.0.1:0",
             "--admin_address=127.0.0.1:0", "--metrics_host=127.0.0.1",
-            "--metrics_port=0"] + extra
+            "--metrics_port=0", "--http_address=127.0.0.1:0"] + extra
     process = subprocess.Popen(args, stdout=subprocess.PIPE,
                                stderr=subprocess.DEVNULL, text=True)
     deadline = time.time() + 120
@@ -50,6 +55,7 @@ def start_server(binary, checkpoint, extra):
         if line.startswith("mugl-server listening port="):
             fields = dict(f.split("=") for f in line.split()[2:])
             process.metrics_port = int(fields["metrics_port"])
+            process.http_target = "127.0.0.1:%s" % fields["http_port"]
             return process, "127.0.0.1:%s" % fields["port"]
     process.kill()
     sys.exit("mugl-server did not start: " + " ".join(args))
@@ -178,27 +184,43 @@ def main():
             "single": ["--concurrency", "64", "--count", "1"] + timing,
             "stream16": ["--concurrency", "16", "--count", "16"] + timing,
         }
+        # (scenario, transport): the gRPC rows on both servers, the HTTP
+        # rows on the batching one.
+        http_ndjson = ["--protocol", "http", "--http-framing", "ndjson"]
+        http_protobuf = ["--protocol", "http", "--http-framing", "protobuf"]
+        runs = [("single", "dynamic", []), ("single", "off", []),
+                ("single", "http ndjson", http_ndjson),
+                ("stream16", "dynamic", []), ("stream16", "off", []),
+                ("stream16", "http ndjson", http_ndjson),
+                ("stream16", "http protobuf", http_protobuf)]
         reports = {}
-        for rep in range(options.repeat):
-            for scenario, args in scenarios.items():
-                for batching in ("dynamic", "off"):
-                    print("run %d/%d: %s, batching %s" % (
-                        rep + 1, options.repeat, scenario, batching),
-                          file=sys.stderr)
-                    reports.setdefault((scenario, batching), []).append(
-                        loadgen(loadgen_bin, servers[batching][1], args,
-                                servers[batching][0]))
 
-        saturated = median([r["requests_per_second"]
-                            for r in reports[("single", "dynamic")]])
-        half = saturated / 2
+        def run(key, server_name, args, rep):
+            process, grpc_target = servers[server_name]
+            target = grpc_target if "--protocol" not in args else \
+                process.http_target
+            print("run %d/%d: %s, %s" % (rep + 1, options.repeat, key[0],
+                                         key[1]), file=sys.stderr)
+            reports.setdefault(key, []).append(
+                loadgen(loadgen_bin, target, args, process))
+
         for rep in range(options.repeat):
-            print("run %d/%d: open loop at %.0f requests/s" % (
-                rep + 1, options.repeat, half), file=sys.stderr)
-            reports.setdefault(("half", "dynamic"), []).append(loadgen(
-                loadgen_bin, servers["dynamic"][1],
-                ["--rate", "%.1f" % half, "--count", "1"] + timing,
-                servers["dynamic"][0]))
+            for scenario, transport, extra in runs:
+                server_name = "off" if transport == "off" else "dynamic"
+                run((scenario, transport), server_name,
+                    scenarios[scenario] + extra, rep)
+
+        # Open loop at half of each protocol's own saturated rate.
+        half = median([r["requests_per_second"]
+                       for r in reports[("single", "dynamic")]]) / 2
+        half_http = median([r["requests_per_second"]
+                            for r in reports[("single", "http ndjson")]]) / 2
+        for rep in range(options.repeat):
+            run(("half", "dynamic"), "dynamic",
+                ["--rate", "%.1f" % half, "--count", "1"] + timing, rep)
+            run(("half", "http ndjson"), "dynamic",
+                ["--rate", "%.1f" % half_http, "--count", "1"] + timing +
+                http_ndjson, rep)
     finally:
         stop_servers([process for process, _ in servers.values()])
     load_after = os.getloadavg()
@@ -223,6 +245,14 @@ def main():
         ("stream16", "dynamic"): "count=16, 16 streams           dynamic",
         ("stream16", "off"): "count=16, 16 streams           max_batch_size=1",
         ("half", "dynamic"): "1 motion, open loop %6.0f/s   dynamic" % half,
+        ("single", "http ndjson"):
+            "HTTP 1 motion/request, 64 conns  NDJSON",
+        ("stream16", "http ndjson"):
+            "HTTP count=16, 16 streams        NDJSON",
+        ("stream16", "http protobuf"):
+            "HTTP count=16, 16 streams        protobuf",
+        ("half", "http ndjson"):
+            "HTTP 1 motion, open loop %6.0f/s NDJSON" % half_http,
     }
     print("mugl-serve service benchmark: %d x %.0f s per row (medians), "
           "loopback, %d cores" % (options.repeat, options.duration,
@@ -236,7 +266,8 @@ def main():
     print("1st p50: time to first motion. server, client: cores busy (CPU "
           "seconds per second, warm-up included). batch, call ms, wait ms: "
           "the server's mean motions per model call, model-call duration and "
-          "queue wait (its Prometheus histograms).")
+          "queue wait (its Prometheus histograms). gRPC rows without HTTP "
+          "in the label; HTTP rows on the dynamic-batching server.")
     stream = row(("stream16", "dynamic"))[0]
     speedup = row(("single", "dynamic"))[0] / max(row(("single", "off"))[0], 1e-9)
     p99_half = row(("half", "dynamic"))[3]
@@ -245,6 +276,17 @@ def main():
           "(< 20: %s)" % (stream, "met" if stream >= 5000 else "MISSED",
                           speedup, "met" if speedup >= 5 else "MISSED",
                           p99_half, "met" if p99_half < 20 else "MISSED"))
+    ndjson = row(("stream16", "http ndjson"))[0]
+    protobuf = row(("stream16", "http protobuf"))[0]
+    p99_half_http = row(("half", "http ndjson"))[3]
+    print("HTTP targets: count=16 NDJSON / gRPC %.2f (>= 0.5: %s), protobuf "
+          "/ gRPC %.2f (>= 0.5: %s); HTTP p99 at half saturation %.2f ms "
+          "(< 20: %s)" % (
+              ndjson / max(stream, 1e-9),
+              "met" if ndjson >= stream / 2 else "MISSED",
+              protobuf / max(stream, 1e-9),
+              "met" if protobuf >= stream / 2 else "MISSED",
+              p99_half_http, "met" if p99_half_http < 20 else "MISSED"))
     print("load average (1, 5, 15 min): before %.2f %.2f %.2f, after "
           "%.2f %.2f %.2f" % (load_before + load_after))
     if options.json_out:

@@ -51,6 +51,9 @@ void HttpTransport::Work() {
       client = std::make_unique<httplib::Client>(
           absl::StrCat("http://", targets_[attempt.target]));
       client->set_keep_alive(true);
+      // Small writes (the request's headers, then its body) must not wait
+      // for the server's delayed ACK (Nagle): 40 ms a request on Linux.
+      client->set_tcp_nodelay(true);
       client->set_decompress(false);
     }
     const grpc::Status status = RunHttpAttempt(
