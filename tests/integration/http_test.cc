@@ -21,6 +21,11 @@
 #include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
+#include "motion/export/export_bundle.h"
+#include "motion/export/export_context.h"
+#include "motion/export/export_files.h"
+#include "motion/export/export_format.h"
+#include "motion/export/file_stem.h"
 #include "server/http_json.h"
 #include "server/server.h"
 #include "tests/integration/integration_support.h"
@@ -165,7 +170,7 @@ TEST_F(HttpTest, MotionsEqualGrpcFloatForFloatInEveryFraming) {
   ASSERT_EQ(grpc.motions.size(), 3u);
 
   // lowerCamel and proto field names alike.
-  for (const std::string body :
+  for (const std::string& body :
        {std::string("{\"classId\":55,\"count\":3,\"seed\":\"1234\","
                     "\"viewpoint\":1,\"includeRotations\":true}"),
         std::string("{\"class_id\":55,\"count\":3,\"seed\":1234,"
@@ -398,6 +403,82 @@ TEST_F(HttpTest, UnavailableBusyDeadlineAndInternalMapToTheirStatuses) {
               "broke\"}}");
     EXPECT_EQ(ParseNdjson(lines[0] + "\n" + lines[1]).size(), 2u);
   }
+}
+
+TEST_F(HttpTest, ExportsAreTheFilesOfTheExporters) {
+  ASSERT_NO_FATAL_FAILURE(Start(Options(path_)));
+  const std::string body =
+      "{\"classId\":55,\"count\":3,\"seed\":\"21\","
+      "\"includeRotations\":true}";
+  // The same motions from the server's own generator (one batch of the
+  // three, as the server makes it), written by the exporters here.
+  const std::shared_ptr<const server::LoadedModel> model =
+      server_->registry().Current();
+  ASSERT_NE(model, nullptr);
+  OutputOptions options;
+  options.include_rotations = true;
+  absl::StatusOr<std::vector<Motion>> motions =
+      model->generator->GenerateRequest(55, 21, 3, 0, options);
+  ASSERT_TRUE(motions.ok()) << motions.status();
+  absl::StatusOr<ExportContext> context =
+      ExportContextFromManifest(model->manifest());
+  ASSERT_TRUE(context.ok());
+
+  for (const char* format : {"json", "npz", "bvh", "html"}) {
+    SCOPED_TRACE(format);
+    absl::StatusOr<ExportFormat> parsed = ParseExportFormat(format);
+    ASSERT_TRUE(parsed.ok());
+    // Motion 1 alone.
+    httplib::Result one = Post(
+        body, absl::StrCat("/v1/motions:export?format=", format, "&index=1"));
+    ASSERT_TRUE(one);
+    ASSERT_EQ(one->status, 200) << one->body.substr(0, 300);
+    absl::StatusOr<std::vector<ExportFile>> expected = RenderExportFiles(
+        absl::MakeConstSpan(&(*motions)[1], 1), *parsed, *context);
+    ASSERT_TRUE(expected.ok()) << expected.status();
+    absl::StatusOr<ExportFile> bundle = BundleExportFiles(
+        *expected,
+        ArchiveFileStem(absl::MakeConstSpan(&(*motions)[1], 1), *context));
+    ASSERT_TRUE(bundle.ok());
+    EXPECT_EQ(one->get_header_value("Content-Disposition"),
+              absl::StrCat("attachment; filename=\"", bundle->name, "\""));
+    EXPECT_EQ(one->get_header_value("Content-Type"), bundle->media_type);
+    EXPECT_TRUE(one->body == bundle->bytes) << "motion 1 differs";
+    // All three: one zip (or the one npz).
+    httplib::Result all =
+        Post(body, absl::StrCat("/v1/motions:export?format=", format));
+    ASSERT_TRUE(all);
+    ASSERT_EQ(all->status, 200);
+    expected = RenderExportFiles(*motions, *parsed, *context);
+    ASSERT_TRUE(expected.ok());
+    bundle = BundleExportFiles(*expected, ArchiveFileStem(*motions, *context));
+    ASSERT_TRUE(bundle.ok());
+    EXPECT_TRUE(all->body == bundle->bytes) << "all motions differ";
+  }
+  // Refusals: a format, an index, BVH without rotations.
+  struct Case {
+    std::string path, body;
+    int status;
+    std::string part;
+  };
+  const Case refusals[] = {
+      {"/v1/motions:export", body, 400, "format: give"},
+      {"/v1/motions:export?format=gif", body, 400, "unknown export format"},
+      {"/v1/motions:export?format=json&index=3", body, 400,
+       "index: 3 is not below count 3"},
+      {"/v1/motions:export?format=json&index=-1", body, 400, "index"},
+      {"/v1/motions:export?format=bvh", "{\"classId\":55,\"count\":1}", 412,
+       "BVH needs the joint rotations"},
+  };
+  for (const Case& c : refusals) {
+    httplib::Result res = Post(c.body, c.path);
+    ASSERT_TRUE(res) << c.path;
+    EXPECT_EQ(res->status, c.status) << c.path << " " << res->body;
+    EXPECT_TRUE(absl::StrContains(res->body, c.part)) << res->body;
+  }
+  EXPECT_EQ(Metric("mugl_requests_total",
+                   {"protocol=\"http\"", "method=\"Export\"", "code=\"OK\""}),
+            8);
 }
 
 // A raw HTTP/1.1 connection to the server: for readers that misbehave.

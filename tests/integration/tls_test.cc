@@ -1,5 +1,8 @@
-// TLS on both ports with a self-signed certificate made by the test with the
-// openssl command (skipped when it is missing).
+// TLS on every port (gRPC, admin, HTTP) with a self-signed certificate made
+// by the test with the openssl command (skipped when it is missing).
+#include <httplib.h>
+
+#include <algorithm>
 #include <cstdlib>
 
 #include "absl/strings/str_cat.h"
@@ -31,6 +34,8 @@ class TlsTest : public ::testing::Test {
     options.tls_cert_path = dir_ + "/cert.pem";
     options.tls_key_path = dir_ + "/key.pem";
     options.admin_token = "tls-token";
+    options.http_address = "127.0.0.1:0";
+    options.http_threads = 4;
     server_ = StartServer(options);
     ASSERT_NE(server_, nullptr);
   }
@@ -72,6 +77,30 @@ TEST_F(TlsTest, PlaintextClientsAreRefused) {
     EXPECT_EQ(result.status.error_code(), grpc::StatusCode::UNAVAILABLE)
         << result.status.error_message();
   }
+}
+
+TEST_F(TlsTest, TheHttpPortSpeaksHttpsOnly) {
+  httplib::SSLClient https("127.0.0.1", server_->http_port());
+  https.set_ca_cert_path((dir_ + "/cert.pem").c_str());
+  https.enable_server_certificate_verification(true);
+  https.set_read_timeout(30, 0);
+  httplib::Result res =
+      https.Post("/v1/motions:generate", "{\"classId\":3,\"count\":2}",
+                 "application/json");
+  ASSERT_TRUE(res) << httplib::to_string(res.error());
+  EXPECT_EQ(res->status, 200) << res->body;
+  EXPECT_EQ(std::count(res->body.begin(), res->body.end(), '\n'), 2);
+
+  // A client that does not trust the certificate is refused, and plain HTTP
+  // gets no answer.
+  httplib::SSLClient untrusting("127.0.0.1", server_->http_port());
+  untrusting.enable_server_certificate_verification(true);
+  untrusting.set_ca_cert_path("/nonexistent.pem");
+  EXPECT_FALSE(untrusting.Get("/healthz"));
+  httplib::Client plain("127.0.0.1", server_->http_port());
+  plain.set_read_timeout(5, 0);
+  httplib::Result plain_res = plain.Get("/healthz");
+  EXPECT_TRUE(!plain_res || plain_res->status != 200);
 }
 
 TEST_F(TlsTest, HalfAConfigurationIsAnError) {
