@@ -82,10 +82,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string dir = argv[1];
-  for (const char* sub :
-       {"checkpoint_fuzzer", "manifest_fuzzer", "npy_fuzzer",
-        "torch_file_fuzzer", "dataset_fuzzer", "request_fuzzer",
-        "json_request_fuzzer"}) {
+  for (const char* sub : {"checkpoint_fuzzer", "manifest_fuzzer", "npy_fuzzer",
+                          "torch_file_fuzzer", "dataset_fuzzer",
+                          "request_fuzzer", "json_request_fuzzer"}) {
     mkdir((dir + "/" + sub).c_str(), 0755);
   }
   mugl::Checkpoint small;

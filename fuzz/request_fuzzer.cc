@@ -9,47 +9,21 @@
 #include <cstdlib>
 #include <memory>
 
-#include "absl/time/clock.h"
-#include "google/protobuf/stubs/logging.h"
+#include "fuzz/fuzz_model.h"
 #include "model/generator.h"
-#include "model/random_checkpoint.h"
 #include "mugl/v1/motion.pb.h"
-#include "server/loaded_model.h"
 #include "server/proto_conversion.h"
 #include "server/request_validation.h"
 
-namespace {
-
-const mugl::server::LoadedModel& Model() {
-  static const mugl::server::LoadedModel* model = [] {
-    absl::StatusOr<mugl::Checkpoint> checkpoint = mugl::MakeRandomCheckpoint(
-        mugl::SyntheticManifest("fuzz-random"), /*seed=*/1);
-    if (!checkpoint.ok()) std::abort();
-    mugl::GeneratorOptions options;
-    options.num_threads = 1;
-    absl::StatusOr<std::unique_ptr<mugl::Generator>> generator =
-        mugl::Generator::Create(*checkpoint, options);
-    if (!generator.ok()) std::abort();
-    return new mugl::server::LoadedModel(std::move(*generator), "fuzz",
-                                         absl::Now(), 1);
-  }();
-  return *model;
-}
-
-}  // namespace
-
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  // Invalid UTF-8 in class_name is refused by protobuf's parser with a log
-  // line per input; the refusal is what is fuzzed, the line is noise.
-  google::protobuf::SetLogHandler(
-      [](google::protobuf::LogLevel, const char*, int, const std::string&) {});
+  mugl::fuzz::QuietProtobufLog();
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   mugl::v1::GenerateRequest request;
   if (!request.ParseFromArray(data, static_cast<int>(size))) return 0;
-  const mugl::server::LoadedModel& model = Model();
+  const mugl::server::LoadedModel& model = mugl::fuzz::FuzzModel();
   mugl::server::RequestLimits limits;
   limits.max_count = 256;
   absl::StatusOr<mugl::server::ValidatedGenerateRequest> valid =

@@ -566,17 +566,14 @@ long_pid=$!
 pids+=("$long_pid")
 kill -HUP $nginx_pid
 active=0
-most=0
-first=""
-for n in $(seq 1500); do   # calls in progress there (30 s at most), ideally all 8
+# Until the long calls are all in (8 at a time, for 64 calls: they stay in
+# flight for seconds). Not "until the count drops": run 2's calls on replica 1
+# finish after nginx's reload and can take the count to 0 before the long
+# ones arrive (seen under a loaded ctest -j2).
+for _ in $(seq 1500); do   # 30 s at most
   active=$(scrape 1 | awk '/^mugl_active_generate_calls /{print $2}')
   active=${active:-0}
   [ "$active" -ge 8 ] && break
-  # Some are in: stop waiting once they start to finish, or after 0.3 s.
-  [ "$active" -lt "$most" ] && break
-  [ "$active" -gt "$most" ] && most=$active
-  [ "$active" -ge 1 ] && [ -z "$first" ] && first=$n
-  [ -n "$first" ] && [ $((n - first)) -ge 15 ] && break
   kill -0 "$long_pid" 2>/dev/null || break
   sleep 0.02
 done
