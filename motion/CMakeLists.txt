@@ -8,6 +8,7 @@ add_library(mugl_motion STATIC
   class_lookup.cc   # classes by id or case-insensitive name
   file_io.cc        # whole-file reads, atomic file writes
   frame.cc          # camera <-> y-up person-centred frames
+  http_status_codes.cc  # HTTP statuses <-> canonical status codes
   kinematics.cc     # skeleton, forward kinematics on plain arrays
   manifest.cc       # the native checkpoint's JSON manifest
   npy.cc            # numpy .npy read/write, .npz archives of them

@@ -9,6 +9,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "motion/http_status_codes.h"
 #include "server/http_status.h"
 
 namespace mugl::server {
@@ -54,7 +55,7 @@ void SetTimeout(absl::Duration timeout,
 void SetError(httplib::Response& res, int http_status,
               const std::string& message) {
   res.status = http_status;
-  res.set_content(ErrorObjectJson(StatusCodeForHttp(http_status), message),
+  res.set_content(ErrorObjectJson(CodeForHttpStatus(http_status), message),
                   "application/json");
 }
 

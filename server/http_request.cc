@@ -7,6 +7,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "server/http_json.h"
+#include "motion/http_status_codes.h"
 #include "server/http_status.h"
 
 namespace mugl::server {
@@ -59,7 +60,7 @@ absl::Status CheckJsonContentType(const httplib::Request& req) {
 }  // namespace
 
 void SendHttpError(const absl::Status& status, httplib::Response& res) {
-  res.status = HttpStatusFor(status.code());
+  res.status = HttpStatusForCode(status.code());
   if (const int retry = RetryAfterSeconds(status.code()); retry > 0) {
     res.set_header("Retry-After", std::to_string(retry));
   }

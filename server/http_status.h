@@ -1,8 +1,7 @@
-// How the HTTP API reports a status: the HTTP status that stands for each
-// gRPC code (400 INVALID_ARGUMENT, 404 NOT_FOUND, 412 FAILED_PRECONDITION,
-// 429 RESOURCE_EXHAUSTED, 503 UNAVAILABLE, 504 DEADLINE_EXCEEDED, 500
-// INTERNAL, ...), and the JSON error object the body or a stream's last line
-// carries: {"code": "INVALID_ARGUMENT", "message": "count: 0 is out of ..."}.
+// How the HTTP API reports a status: the JSON error object the body or a
+// stream's last line carries, {"code": "INVALID_ARGUMENT", "message": "count:
+// 0 is out of ..."}, and when a retry helps. The HTTP status that stands for
+// each code is motion/http_status_codes.h's table (shared with clients).
 // The one place where the HTTP side turns an absl::Status into what it sends,
 // as status_util.h is for gRPC.
 //
@@ -16,14 +15,6 @@
 #include "absl/strings/string_view.h"
 
 namespace mugl::server {
-
-// The HTTP status code for `code` (200 for OK).
-int HttpStatusFor(absl::StatusCode code);
-
-// The gRPC code an HTTP status stands for in the metrics and in the error
-// object of a response the library produced itself (e.g. 413 from the body
-// limit): 400 INVALID_ARGUMENT, 404 NOT_FOUND, 413 RESOURCE_EXHAUSTED, ...
-absl::StatusCode StatusCodeForHttp(int http_status);
 
 // {"code":"<NAME>","message":"<message>"}, valid JSON for any message bytes
 // (invalid UTF-8 is replaced).

@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "client/loadgen/load_options.h"
+#include "motion/http_status_codes.h"
 
 namespace mugl::loadgen {
 namespace {
@@ -19,39 +20,9 @@ constexpr size_t kMaxErrorBody = 64 * 1024;
 // modelVersion) fit well within this many bytes at a line's end.
 constexpr size_t kTailBytes = 512;
 
-grpc::StatusCode CodeForHttpStatus(int http_status) {
-  switch (http_status) {
-    case 400:
-      return grpc::StatusCode::INVALID_ARGUMENT;
-    case 401:
-      return grpc::StatusCode::UNAUTHENTICATED;
-    case 403:
-      return grpc::StatusCode::PERMISSION_DENIED;
-    case 404:
-      return grpc::StatusCode::NOT_FOUND;
-    case 408:
-    case 504:
-      return grpc::StatusCode::DEADLINE_EXCEEDED;
-    case 409:
-      return grpc::StatusCode::ABORTED;
-    case 412:
-      return grpc::StatusCode::FAILED_PRECONDITION;
-    case 413:
-    case 414:
-    case 429:
-    case 431:
-      return grpc::StatusCode::RESOURCE_EXHAUSTED;
-    case 499:
-      return grpc::StatusCode::CANCELLED;
-    case 501:
-      return grpc::StatusCode::UNIMPLEMENTED;
-    case 502:
-    case 503:
-      return grpc::StatusCode::UNAVAILABLE;
-    default:
-      return http_status < 500 ? grpc::StatusCode::INVALID_ARGUMENT
-                               : grpc::StatusCode::INTERNAL;
-  }
+grpc::StatusCode GrpcCodeForHttpStatus(int http_status) {
+  // absl's codes have gRPC's numbers.
+  return static_cast<grpc::StatusCode>(CodeForHttpStatus(http_status));
 }
 
 // The status an {"code": ..., "message": ...} object stands for, if `text`
@@ -243,7 +214,7 @@ grpc::StatusCode CodeOfHttpError(int http_status, absl::string_view body,
     return status->error_code();
   }
   *message = absl::StrCat("HTTP ", http_status, ": ", body.substr(0, 200));
-  return CodeForHttpStatus(http_status);
+  return GrpcCodeForHttpStatus(http_status);
 }
 
 grpc::Status RunHttpAttempt(httplib::Client& client, HttpFraming framing,

@@ -125,30 +125,7 @@ TEST(HttpJsonTest, RequestsTakeBothNameStylesAndRefuseUnknownFields) {
   }
 }
 
-TEST(HttpStatusTest, EveryCodeHasItsHttpStatus) {
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kOk), 200);
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kInvalidArgument), 400);
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kNotFound), 404);
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kFailedPrecondition), 412);
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kResourceExhausted), 429);
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kUnavailable), 503);
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kDeadlineExceeded), 504);
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kInternal), 500);
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kUnauthenticated), 401);
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kPermissionDenied), 403);
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kUnimplemented), 501);
-  EXPECT_EQ(HttpStatusFor(absl::StatusCode::kCancelled), 499);
-  // And back, for what the library answers itself.
-  for (absl::StatusCode code :
-       {absl::StatusCode::kInvalidArgument, absl::StatusCode::kNotFound,
-        absl::StatusCode::kFailedPrecondition,
-        absl::StatusCode::kResourceExhausted, absl::StatusCode::kUnavailable,
-        absl::StatusCode::kDeadlineExceeded, absl::StatusCode::kInternal}) {
-    EXPECT_EQ(StatusCodeForHttp(HttpStatusFor(code)), code)
-        << absl::StatusCodeToString(code);
-  }
-  EXPECT_EQ(StatusCodeForHttp(413), absl::StatusCode::kResourceExhausted);
-  EXPECT_EQ(StatusCodeForHttp(431), absl::StatusCode::kResourceExhausted);
+TEST(HttpStatusTest, RetryAfterOnlyWhereARetryHelps) {
   EXPECT_EQ(RetryAfterSeconds(absl::StatusCode::kResourceExhausted), 1);
   EXPECT_EQ(RetryAfterSeconds(absl::StatusCode::kUnavailable), 1);
   EXPECT_EQ(RetryAfterSeconds(absl::StatusCode::kInvalidArgument), 0);
