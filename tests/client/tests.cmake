@@ -9,3 +9,16 @@ include(${CMAKE_CURRENT_LIST_DIR}/tests_cli.cmake)
 
 # --- client/python: the Python package ---------------------------------------
 include(${CMAKE_CURRENT_LIST_DIR}/python/tests.cmake)
+
+# --- client/blender: the Blender add-on ---------------------------------------
+# Debian's headless Blender (scripts/setup installs it) runs the add-on from
+# its zip against mugl-server with the published weights; skips (77) with a
+# message when blender, the zip, the binary or the weights are absent (the
+# glTF import test also while the server has no glTF export).
+foreach(mode generate gltf)
+  add_test(NAME blender_addon_${mode}
+    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/blender/blender_addon_test.sh
+      ${PROJECT_BINARY_DIR} ${mode})
+  set_tests_properties(blender_addon_${mode} PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS blender)
+endforeach()

@@ -1,0 +1,138 @@
+"""Import MUGL file: glTF/GLB through Blender's glTF importer, BVH through
+its BVH importer, each followed by the fixes that make the result play as
+the Generate operator's armatures do (motion frame t at scene frame 1 + t,
+the scene at the motion's fps, every person's action active).
+
+Main thread only (it runs bpy.ops and edits bpy.data).
+"""
+
+import builtins
+import json
+import os
+import struct
+
+import bpy
+
+from . import rig
+
+
+class ImportFailed(Exception):
+    """An import that could not be done, with the message to report."""
+
+
+def _gltf_document(path):
+    """The glTF JSON of a .gltf or .glb file."""
+    with open(path, "rb") as stream:
+        data = stream.read()
+    if data[:4] == b"glTF":
+        if len(data) < 20:
+            raise ImportFailed(f"{path}: a truncated GLB file")
+        length, kind = struct.unpack_from("<II", data, 12)
+        if kind != 0x4E4F534A:  # "JSON"
+            raise ImportFailed(f"{path}: the GLB's first chunk is not JSON")
+        data = data[20:20 + length]
+    try:
+        return json.loads(data.decode("utf-8"))
+    except ValueError:
+        raise ImportFailed(f"{path} is not a glTF file") from None
+
+
+def gltf_fps(document):
+    """The frame rate of the first animation: its keys are one frame apart
+    (extras.fps when the exporter wrote it)."""
+    for holder in [document.get("extras")] + [a.get("extras") for a in
+                                               document.get("animations", [])]:
+        if isinstance(holder, dict) and holder.get("fps"):
+            return float(holder["fps"])
+    animations = document.get("animations") or []
+    if not animations or not animations[0].get("samplers"):
+        return None
+    accessor = document["accessors"][animations[0]["samplers"][0]["input"]]
+    count, low, high = accessor["count"], accessor["min"][0], accessor["max"][0]
+    if count < 2 or high <= low:
+        return None
+    return (count - 1) / (high - low)
+
+
+def _activate_nla_actions(objects):
+    """Blender's glTF importer leaves all but one action in NLA tracks: give
+    each object with none active the action of its first strip."""
+    for obj in objects:
+        data = obj.animation_data
+        if data is None or data.action is not None:
+            continue
+        for track in list(data.nla_tracks):
+            if track.strips:
+                data.action = track.strips[0].action
+                data.nla_tracks.remove(track)
+                break
+
+
+def _retime(objects, import_fps, motion_fps):
+    """Keys at t * import_fps (the importer's frames) -> frame 1 + t at
+    motion_fps; returns the number of motion frames."""
+    scale = motion_fps / import_fps
+    last = 0.0
+    actions = {o.animation_data.action for o in objects
+               if o.animation_data and o.animation_data.action}
+    for action in actions:
+        for curve in action.fcurves:
+            for key in curve.keyframe_points:
+                for point in (key.co, key.handle_left, key.handle_right):
+                    point.x = rig.FIRST_FRAME + point.x * scale
+                last = max(last, key.co.x)
+            curve.update()
+    return int(round(last)) - rig.FIRST_FRAME + 1
+
+
+def import_gltf(context, path):
+    document = _gltf_document(path)
+    motion_fps = gltf_fps(document)
+    before = set(bpy.data.objects)
+    result = bpy.ops.import_scene.gltf(filepath=path)
+    if "FINISHED" not in result:
+        raise ImportFailed(f"Blender's glTF importer could not read {path}")
+    imported = [o for o in bpy.data.objects if o not in before]
+    _activate_nla_actions(imported)
+    if motion_fps:
+        # The importer puts time t at frame t * scene.render.fps (it ignores
+        # fps_base, so 7.5 fps cannot be set before it runs).
+        frames = _retime(imported, float(context.scene.render.fps), motion_fps)
+        rig.set_scene_timing(context.scene, motion_fps, frames)
+    return imported
+
+
+def _open_without_universal_newlines(real_open):
+    def patched(file, mode="r", *args, **kwargs):
+        if isinstance(mode, str) and "U" in mode:
+            mode = mode.replace("U", "") or "r"
+        return real_open(file, mode, *args, **kwargs)
+    return patched
+
+
+def import_bvh(context, path):
+    """Blender 3.4's BVH importer opens with mode 'rU', which Python 3.11
+    removed: open() is wrapped for this one call and restored after."""
+    before = set(bpy.data.objects)
+    real_open = builtins.open
+    builtins.open = _open_without_universal_newlines(real_open)
+    try:
+        result = bpy.ops.import_anim.bvh(
+            filepath=path, global_scale=1.0, axis_forward="-Z", axis_up="Y",
+            update_scene_fps=True, update_scene_duration=True,
+            rotate_mode="NATIVE")
+    finally:
+        builtins.open = real_open
+    if "FINISHED" not in result:
+        raise ImportFailed(f"Blender's BVH importer could not read {path}")
+    return [o for o in bpy.data.objects if o not in before]
+
+
+def import_file(context, path):
+    """Imports one .gltf, .glb or .bvh file; returns the new objects."""
+    extension = os.path.splitext(path)[1].lower()
+    if extension in (".gltf", ".glb"):
+        return import_gltf(context, path)
+    if extension == ".bvh":
+        return import_bvh(context, path)
+    raise ImportFailed(f"{path}: not a .gltf, .glb or .bvh file")

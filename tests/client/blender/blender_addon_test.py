@@ -1,0 +1,278 @@
+"""The MUGL add-on in a headless Blender against a real mugl-server.
+
+Run by blender_addon_test.sh as
+  blender -b --factory-startup --python blender_addon_test.py -- \
+      --mode generate|gltf --addon-zip ZIP --address 127.0.0.1:PORT \
+      --down-address 127.0.0.1:PORT2 [--gltf-dir DIR]... [--screenshot PNG]
+It installs and enables the add-on from its zip, runs its Generate operator,
+and checks every bone head's world position on every frame against the
+server's JSON export of the same request (1e-4 m); checks the errors an
+unknown class and a server that is down report; with --screenshot renders one frame. In gltf
+mode it imports the glTF/GLB files of each --gltf-dir (Import MUGL file;
+each beside the JSON export of the same request) and checks them the same
+way. Exits 0 when all passed, 1 otherwise.
+"""
+
+import argparse
+import io
+import json
+import math
+import sys
+import time
+import traceback
+import urllib.request
+import zipfile
+
+import bpy
+from mathutils import Matrix, Vector
+
+TOLERANCE_M = 1e-4
+Y_UP_TO_BLENDER = Matrix.Rotation(math.radians(90.0), 3, "X")
+failures = []
+
+
+def check(condition, message):
+    if not condition:
+        failures.append(message)
+        print(f"blender_addon_test: FAIL: {message}", flush=True)
+    return condition
+
+
+def arguments():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--addon-zip", required=True)
+    parser.add_argument("--address", required=True)
+    parser.add_argument("--down-address", required=True)
+    parser.add_argument("--mode", choices=("generate", "gltf"), default="generate")
+    parser.add_argument("--gltf-dir", action="append", default=[])
+    parser.add_argument("--screenshot")
+    return parser.parse_args(sys.argv[sys.argv.index("--") + 1:])
+
+
+def json_export(address, request):
+    """The server's format=json export of request: {index: motion JSON}."""
+    body = json.dumps(request).encode("utf-8")
+    http_request = urllib.request.Request(
+        f"http://{address}/v1/motions:export?format=json", data=body,
+        headers={"Content-Type": "application/json"})
+    with urllib.request.urlopen(http_request, timeout=60) as response:
+        data = response.read()
+    if data[:2] == b"PK":
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            files = [json.loads(archive.read(n)) for n in archive.namelist()]
+    else:
+        files = [json.loads(data)]
+    return {int(f["index"]): f for f in files}
+
+
+def expected_point(point):
+    return Y_UP_TO_BLENDER @ Vector(point)
+
+
+def max_bone_error(armature, frame_of, person, export, first_frame):
+    """Largest |bone head - JSON joint| over every frame and bone, with the
+    positions taken in frame_of's space (the motion's world frame)."""
+    scene = bpy.context.scene
+    names = export["joint_names"]
+    worst = 0.0
+    for t in range(export["num_frames"]):
+        scene.frame_set(first_frame + t)
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        evaluated = armature.evaluated_get(depsgraph)
+        to_frame = (frame_of.matrix_world.inverted() if frame_of is not None
+                    else Matrix.Identity(4)) @ evaluated.matrix_world
+        for j, name in enumerate(names):
+            got = to_frame @ evaluated.pose.bones[name].head
+            want = expected_point(export["joints"][t][person][j])
+            worst = max(worst, (got - want).length)
+    return worst
+
+
+def run_generate(settings, address, class_name, count, seed, upsample):
+    settings.server_address = address
+    settings.class_name = class_name
+    settings.count = count
+    settings.seed = seed
+    settings.viewpoint = 0
+    settings.upsample = upsample
+    settings.timeout_s = 20.0
+    before = set(bpy.data.objects)
+    started = time.monotonic()
+    result = bpy.ops.mugl.generate()
+    print(f"blender_addon_test: generate {class_name} count={count} "
+          f"upsample={upsample}: {result} in {time.monotonic() - started:.2f} s")
+    return [o for o in bpy.data.objects if o not in before]
+
+
+def test_generate(args, settings):
+    # The upsampled motion first, removed after its check, so that the
+    # native pair is the scene the screenshot shows.
+    for upsample, count in ((True, 1), (False, 2)):
+        for leftover in [o for o in bpy.data.objects if o.name.startswith("MUGL ")]:
+            bpy.data.objects.remove(leftover)
+        new = run_generate(settings, args.address, "hugging", count, 7, upsample)
+        export = json_export(args.address, {
+            "className": "hugging", "count": count, "seed": "7", "viewpoint": 0,
+            "frame": "COORDINATE_FRAME_Y_UP_CENTERED", "upsample": upsample,
+            "includeRotations": True})
+        empties = sorted((o for o in new if o.type == "EMPTY"), key=lambda o: o["mugl_index"])
+        check(len(empties) == count, f"{count} motion frames, got {len(empties)}")
+        scene = bpy.context.scene
+        fps = export[0]["fps"]
+        check(abs(scene.render.fps / scene.render.fps_base - fps) < 1e-6,
+              f"scene fps {scene.render.fps}/{scene.render.fps_base} != {fps}")
+        longest = max(e["num_frames"] for e in export.values())
+        check(scene.frame_start == 1 and scene.frame_end == longest,
+              f"frame range {scene.frame_start}..{scene.frame_end}, want 1..{longest}")
+        for empty in empties:
+            motion = export[empty["mugl_index"]]
+            people = sorted((o for o in empty.children if o.type == "ARMATURE"),
+                            key=lambda o: o.name)
+            check(len(people) == motion["num_people"],
+                  f"{empty.name}: {len(people)} armatures, want {motion['num_people']}")
+            for person, armature in enumerate(people):
+                want_name = (f"MUGL hugging seed7 #{motion['index']} person {person + 1}")
+                check(armature.name == want_name, f"name {armature.name!r} != {want_name!r}")
+                check(len(armature.data.bones) == 24, f"{armature.name}: 24 bones")
+                error = max_bone_error(armature, empty, person, motion, 1)
+                print(f"blender_addon_test: {armature.name} ({motion['num_frames']} "
+                      f"frames, {fps:g} fps): max bone head error {error:.2e} m")
+                check(error <= TOLERANCE_M, f"{armature.name}: error {error:.3e} m")
+            if len(people) == 2:
+                colours = [p.pose.bones[0].bone_group.color_set for p in people]
+                check(colours[0] != colours[1], f"people share a colour: {colours}")
+        if count == 2:
+            check(abs(empties[0].location.x - empties[1].location.x) > 0.5,
+                  "the two motions are side by side")
+
+
+def expect_error(settings, address, class_name, needle, timeout_s):
+    settings.server_address = address
+    settings.class_name = class_name
+    settings.count = 1
+    settings.timeout_s = timeout_s
+    started = time.monotonic()
+    try:
+        bpy.ops.mugl.generate()
+    except RuntimeError as error:
+        elapsed = time.monotonic() - started
+        text = str(error)
+        print(f"blender_addon_test: {class_name!r} at {address}: report {text!r} "
+              f"after {elapsed:.2f} s")
+        check(text.startswith("Error:"), f"not an ERROR report: {text!r}")
+        check(needle in text, f"{needle!r} not in the report {text!r}")
+        check(elapsed < timeout_s + 2.0, f"the report took {elapsed:.1f} s")
+        return
+    check(False, f"{class_name!r} at {address}: no ERROR report")
+
+
+def test_errors(args, settings):
+    expect_error(settings, args.address, "no such class", "unknown class", 5.0)
+    expect_error(settings, args.down_address, "hugging", "cannot reach mugl-server", 5.0)
+
+
+def test_gltf(args):
+    import glob
+    import os
+    paths = sorted(p for d in args.gltf_dir for p in glob.glob(os.path.join(d, "*.gl*")))
+    check(paths, f"no glTF files in {args.gltf_dir}")
+    for path in paths:
+        stem = os.path.splitext(path)[0]
+        with open(stem + ".json") as stream:
+            export = json.load(stream)
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        before = set(bpy.data.objects)
+        result = bpy.ops.mugl.import_file(filepath=path)
+        check(result == {"FINISHED"}, f"import {path}: {result}")
+        new = [o for o in bpy.data.objects if o not in before]
+        armatures = [o for o in new if o.type == "ARMATURE"]
+        check(len(armatures) == export["num_people"],
+              f"{path}: {len(armatures)} armatures, want {export['num_people']}")
+        scene = bpy.context.scene
+        check(abs(scene.render.fps / scene.render.fps_base - export["fps"]) < 1e-6,
+              f"{path}: scene fps {scene.render.fps}/{scene.render.fps_base}")
+        check(scene.frame_end - scene.frame_start + 1 == export["num_frames"],
+              f"{path}: frames {scene.frame_start}..{scene.frame_end}")
+        for armature in armatures:
+            check(armature.animation_data and armature.animation_data.action,
+                  f"{armature.name}: no active action")
+            # Which person: the one whose joints the frame-1 pose matches.
+            errors = [max_bone_error(armature, None, p, export, 1)
+                      for p in range(export["num_people"])]
+            error = min(errors)
+            print(f"blender_addon_test: {os.path.basename(path)} {armature.name}: "
+                  f"max bone head error {error:.2e} m")
+            check(error <= TOLERANCE_M, f"{path} {armature.name}: error {error:.3e} m")
+
+
+def render_screenshot(path):
+    """One frame of the generated scene, small, for docs/blender.md."""
+    scene = bpy.context.scene
+    scene.frame_set(scene.frame_start + (scene.frame_end - scene.frame_start) // 2)
+    camera_data = bpy.data.cameras.new("screenshot")
+    camera = bpy.data.objects.new("screenshot", camera_data)
+    scene.collection.objects.link(camera)
+    for name in ("Cube",):
+        if name in bpy.data.objects:
+            bpy.data.objects.remove(bpy.data.objects[name])
+    empties = [o for o in bpy.data.objects if o.type == "EMPTY" and o.name.startswith("MUGL ")]
+    centre = sum((e.location for e in empties), Vector()) / max(1, len(empties))
+    centre.z = 0.8
+    camera.location = centre + Vector((1.0, -5.5, 1.0))
+    camera.rotation_euler = (centre - camera.location).to_track_quat("-Z", "Y").to_euler()
+    scene.camera = camera
+    floor = bpy.data.meshes.new("floor")
+    floor.from_pydata([(-4, -4, 0), (8, -4, 0), (8, 6, 0), (-4, 6, 0)], [], [(0, 1, 2, 3)])
+    scene.collection.objects.link(bpy.data.objects.new("floor", floor))
+    scene.render.resolution_x, scene.render.resolution_y = 640, 360
+    scene.render.resolution_percentage = 100
+    scene.render.image_settings.file_format = "PNG"
+    scene.render.image_settings.color_mode = "RGB"
+    scene.render.image_settings.compression = 100
+    scene.render.filepath = path
+    for engine in ("BLENDER_WORKBENCH", "BLENDER_EEVEE", "CYCLES"):
+        scene.render.engine = engine
+        if engine == "CYCLES":
+            scene.cycles.samples = 16
+            scene.cycles.device = "CPU"
+        try:
+            bpy.ops.render.render(write_still=True)
+            print(f"blender_addon_test: screenshot {path} rendered with {engine}")
+            return
+        except RuntimeError as error:
+            print(f"blender_addon_test: {engine} cannot render here: {error}")
+    print("blender_addon_test: no render engine works headless; no screenshot")
+
+
+def main():
+    args = arguments()
+    bpy.ops.preferences.addon_install(filepath=args.addon_zip, overwrite=True)
+    bpy.ops.preferences.addon_enable(module="mugl_blender")
+    check(hasattr(bpy.context.scene, "mugl"), "the add-on is not enabled")
+    settings = bpy.context.scene.mugl
+    settings.server_address = args.address
+    bpy.ops.mugl.refresh_classes()
+    from mugl_blender import properties
+    check(len(properties.ACTION_NAMES) == 120 and "hugging" in properties.ACTION_NAMES,
+          f"class list: {len(properties.ACTION_NAMES)} names")
+    hits = properties.search_action_names(None, bpy.context, "HUG")
+    check(hits == ["hugging"], f"search 'HUG': {hits}")
+    if args.mode == "generate":
+        test_errors(args, settings)
+        test_generate(args, settings)
+        if args.screenshot:
+            render_screenshot(args.screenshot)
+    else:
+        test_gltf(args)
+
+
+try:
+    main()
+except Exception:
+    traceback.print_exc()
+    failures.append("exception")
+print(f"blender_addon_test: {'FAILED' if failures else 'passed'} "
+      f"({len(failures)} failures)", flush=True)
+sys.stdout.flush()
+import os  # noqa: E402
+os._exit(1 if failures else 0)

@@ -1,0 +1,158 @@
+#!/usr/bin/env bash
+# The Blender add-on (client/blender) in Debian's headless Blender against
+# the real server: starts mugl-server with the published weights and an
+# HTTP address on loopback port 0, reads the bound port from its
+# server_started log line, waits for /readyz, then runs
+#   blender -b --factory-startup --python blender_addon_test.py -- ...
+# which installs the add-on from its zip and checks it.
+#
+#   tests/client/blender/blender_addon_test.sh BUILD_DIR generate
+#       Generate (native and 30 fps) against the JSON export within 1e-4 m,
+#       the class list and its search, the ERROR reports of an unknown class
+#       and of a server that is down; renders one frame of the generated
+#       pair to BUILD_DIR/client/blender/blender.png (docs/images/blender.png).
+#   tests/client/blender/blender_addon_test.sh BUILD_DIR gltf
+#       Import MUGL file on the server's glTF and GLB exports (one and two
+#       people, native and upsampled) against the JSON export within 1e-4 m.
+#
+# Environment (optional): MUGL_SERVER, MUGL_CHECKPOINT, BLENDER (default
+# blender on PATH), MUGL_KEEP_TMP=1.
+# Exit: 0 passed; 77 skipped (blender, the zip, the server binary or the
+# weights missing, or the server without glTF export; the reason is
+# printed); 1 failed. Binds only 127.0.0.1; every wait is bounded; it stops
+# only the server it started, by PID.
+set -uo pipefail
+
+SKIP=77
+here="$(cd "$(dirname "$0")" && pwd)"
+repo="$(cd "$here/../../.." && pwd)"
+build="${1:-$repo/build}"
+mode="${2:-generate}"
+
+say() { echo "blender_addon_test: $*"; }
+skip() { say "SKIPPED: $*"; exit "$SKIP"; }
+
+server_bin=${MUGL_SERVER:-$build/server/mugl-server}
+checkpoint=${MUGL_CHECKPOINT:-$repo/weights/mugl-official-199.mugl}
+blender=${BLENDER:-$(command -v blender || true)}
+addon_zip=$build/client/blender/mugl_blender.zip
+[ -n "$blender" ] && [ -x "$blender" ] ||
+  skip "blender is not installed (Debian: blender; scripts/setup installs it)"
+command -v curl >/dev/null || skip "curl is not installed"
+[ -f "$addon_zip" ] || skip "$addon_zip is not built (target mugl_blender_zip)"
+[ -x "$server_bin" ] || skip "$server_bin is not built"
+[ -f "$checkpoint" ] ||
+  skip "no checkpoint: $checkpoint is absent (scripts/fetch-weights makes it)"
+
+tmp=$(mktemp -d /tmp/mugl-blender-test.XXXXXX)
+server_pid=""
+failed=0
+
+cleanup() {
+  if [ -n "$server_pid" ] && kill -0 "$server_pid" 2>/dev/null; then
+    kill -TERM "$server_pid" 2>/dev/null
+    for _ in $(seq 100); do   # up to 10 s to drain and exit, then SIGKILL
+      kill -0 "$server_pid" 2>/dev/null || break
+      sleep 0.1
+    done
+    kill -0 "$server_pid" 2>/dev/null && kill -KILL "$server_pid" 2>/dev/null
+  fi
+  wait 2>/dev/null
+  if [ "$failed" != 0 ] || [ "${MUGL_KEEP_TMP:-0}" = 1 ]; then
+    say "files kept in $tmp"
+  else
+    rm -rf "$tmp"
+  fi
+}
+trap cleanup EXIT
+trap 'exit 1' INT TERM
+
+die() {
+  failed=1
+  say "FAILED: $*"
+  echo "----- server log (last 30 lines)"
+  tail -n 30 "$tmp/server.log"
+  exit 1
+}
+
+"$server_bin" --checkpoint="$checkpoint" \
+  --address=127.0.0.1:0 --admin_address=127.0.0.1:0 \
+  --metrics_host=127.0.0.1 --metrics_port=0 --http_address=127.0.0.1:0 \
+  >"$tmp/server.out" 2>"$tmp/server.log" &
+server_pid=$!
+
+line=""
+for _ in $(seq 600); do   # up to 60 s: read, verify and warm up the model
+  line=$(grep -m1 "event=server_started" "$tmp/server.log" 2>/dev/null) && break
+  kill -0 "$server_pid" 2>/dev/null || die "mugl-server exited at start"
+  sleep 0.1
+done
+[ -n "$line" ] || die "mugl-server did not start within 60 s"
+http_port=$(sed -n 's/.* http_port=\([0-9]*\).*/\1/p' <<<"$line")
+[ -n "$http_port" ] || die "no http_port= in the server_started line: $line"
+say "mugl-server pid $server_pid, HTTP port $http_port"
+ready=0
+for _ in $(seq 300); do   # up to 60 s
+  if curl -fs -o /dev/null --max-time 2 "http://127.0.0.1:$http_port/readyz"; then
+    ready=1
+    break
+  fi
+  kill -0 "$server_pid" 2>/dev/null || die "mugl-server exited before it was ready"
+  sleep 0.2
+done
+[ $ready = 1 ] || die "GET /readyz did not answer 200 within 60 s"
+
+# A loopback port nobody listens on: bound, then closed ("server down").
+down_port=$(/usr/bin/python3 -c 'import socket
+s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1]); s.close()')
+
+extra=()
+case "$mode" in
+  generate)
+    mkdir -p "$build/client/blender"
+    extra=(--screenshot "$build/client/blender/blender.png")
+    ;;
+  gltf)
+    # The same requests as glTF, GLB and JSON (index 0 of each).
+    gltf_dir=$tmp/gltf
+    mkdir -p "$gltf_dir"
+    export_file() {  # export_file BODY FORMAT OUT: 0, or the HTTP status
+      curl -s --max-time 60 -o "$3" -w '%{http_code}' \
+        "http://127.0.0.1:$http_port/v1/motions:export?format=$2&index=0" \
+        -H 'Content-Type: application/json' -d "$1"
+    }
+    requests=(
+      'hugging_native|{"className":"hugging","count":1,"seed":"7","frame":"COORDINATE_FRAME_Y_UP_CENTERED","includeRotations":true}'
+      'hugging_30fps|{"className":"hugging","count":1,"seed":"7","upsample":true,"frame":"COORDINATE_FRAME_Y_UP_CENTERED","includeRotations":true}'
+      'drink_native|{"className":"drink water","count":1,"seed":"11","frame":"COORDINATE_FRAME_Y_UP_CENTERED","includeRotations":true}'
+    )
+    for entry in "${requests[@]}"; do
+      stem=${entry%%|*}; body=${entry#*|}
+      status=$(export_file "$body" gltf "$gltf_dir/$stem.gltf")
+      if [ "$status" = 400 ] && grep -q format "$gltf_dir/$stem.gltf"; then
+        skip "the server has no glTF export yet: $(cat "$gltf_dir/$stem.gltf")"
+      fi
+      [ "$status" = 200 ] || die "export gltf $stem: HTTP $status $(head -c 300 "$gltf_dir/$stem.gltf")"
+      mkdir -p "$gltf_dir/glb"
+      status=$(export_file "$body" glb "$gltf_dir/glb/$stem.glb")
+      [ "$status" = 200 ] || die "export glb $stem: HTTP $status"
+      status=$(export_file "$body" json "$gltf_dir/$stem.json")
+      [ "$status" = 200 ] || die "export json $stem: HTTP $status"
+      cp "$gltf_dir/$stem.json" "$gltf_dir/glb/$stem.json"
+    done
+    extra=(--gltf-dir "$gltf_dir" --gltf-dir "$gltf_dir/glb")
+    ;;
+  *) die "unknown mode $mode (generate or gltf)" ;;
+esac
+
+# The add-on is installed into a scripts folder of this run only.
+export BLENDER_USER_SCRIPTS=$tmp/blender-scripts BLENDER_USER_CONFIG=$tmp/blender-config
+timeout -k 5 240 "$blender" -b --factory-startup --python-exit-code 1 \
+  --python "$here/blender_addon_test.py" -- --mode "$mode" \
+  --addon-zip "$addon_zip" --address "127.0.0.1:$http_port" \
+  --down-address "127.0.0.1:$down_port" "${extra[@]}" >"$tmp/blender.log" 2>&1
+status=$?
+grep -E "blender_addon_test|Error|Traceback|^  File" "$tmp/blender.log"
+[ $status = 0 ] || die "the Blender test failed (exit $status; log $tmp/blender.log)"
+grep -q "blender_addon_test: passed" "$tmp/blender.log" || die "no pass line from Blender"
+say "passed"
