@@ -110,22 +110,45 @@ def _open_without_universal_newlines(real_open):
     return patched
 
 
+def bvh_fps(path):
+    """1 / the file's Frame Time."""
+    with open(path, encoding="utf-8", errors="replace") as stream:
+        for line in stream:
+            if line.strip().lower().startswith("frame time:"):
+                frame_time = float(line.split(":", 1)[1])
+                # Frame Time has 6 decimals: 0.133333 -> 7.5, 0.033333 -> 30.
+                return round(1.0 / frame_time, 2) if frame_time > 0 else None
+    return None
+
+
 def import_bvh(context, path):
     """Blender 3.4's BVH importer opens with mode 'rU', which Python 3.11
-    removed: open() is wrapped for this one call and restored after."""
+    removed: open() is wrapped for this one call and restored after. The
+    scene gets the file's fps (7.5 as 15 / 2) and its frames, 1..F."""
+    try:
+        motion_fps = bvh_fps(path)
+    except (OSError, ValueError):
+        raise ImportFailed(f"{path} is not a BVH file") from None
     before = set(bpy.data.objects)
     real_open = builtins.open
     builtins.open = _open_without_universal_newlines(real_open)
     try:
         result = bpy.ops.import_anim.bvh(
             filepath=path, global_scale=1.0, axis_forward="-Z", axis_up="Y",
-            update_scene_fps=True, update_scene_duration=True,
+            frame_start=rig.FIRST_FRAME, use_fps_scale=False,
+            update_scene_fps=False, update_scene_duration=False,
             rotate_mode="NATIVE")
     finally:
         builtins.open = real_open
     if "FINISHED" not in result:
         raise ImportFailed(f"Blender's BVH importer could not read {path}")
-    return [o for o in bpy.data.objects if o not in before]
+    imported = [o for o in bpy.data.objects if o not in before]
+    ends = [o.animation_data.action.frame_range[1] for o in imported
+            if o.animation_data and o.animation_data.action]
+    if motion_fps and ends:
+        rig.set_scene_timing(context.scene, motion_fps,
+                             int(round(max(ends))) - rig.FIRST_FRAME + 1)
+    return imported
 
 
 def import_file(context, path):

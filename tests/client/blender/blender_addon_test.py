@@ -180,7 +180,7 @@ def test_gltf(args):
         stem = os.path.splitext(path)[0]
         with open(stem + ".json") as stream:
             export = json.load(stream)
-        bpy.ops.wm.read_factory_settings(use_empty=True)
+        clear_scene()
         before = set(bpy.data.objects)
         result = bpy.ops.mugl.import_file(filepath=path)
         check(result == {"FINISHED"}, f"import {path}: {result}")
@@ -203,6 +203,54 @@ def test_gltf(args):
             print(f"blender_addon_test: {os.path.basename(path)} {armature.name}: "
                   f"max bone head error {error:.2e} m")
             check(error <= TOLERANCE_M, f"{path} {armature.name}: error {error:.3e} m")
+
+
+def clear_scene():
+    for obj in list(bpy.data.objects):
+        bpy.data.objects.remove(obj)
+
+
+def export_files(address, request, export_format):
+    """The files of ?format=export_format&index=0: {name: bytes}."""
+    body = json.dumps(request).encode("utf-8")
+    http_request = urllib.request.Request(
+        f"http://{address}/v1/motions:export?format={export_format}&index=0",
+        data=body, headers={"Content-Type": "application/json"})
+    with urllib.request.urlopen(http_request, timeout=60) as response:
+        data = response.read()
+    with zipfile.ZipFile(io.BytesIO(data)) as archive:
+        return {name: archive.read(name) for name in archive.namelist()}
+
+
+def test_bvh_import(args):
+    """Import MUGL file on the BVH export: Blender 3.4's importer needs the
+    add-on's 'rU' workaround; both people land in one world frame."""
+    import os
+    import tempfile
+    request = {"className": "hugging", "count": 1, "seed": "7",
+               "frame": "COORDINATE_FRAME_Y_UP_CENTERED", "includeRotations": True}
+    export = json_export(args.address, request)[0]
+    clear_scene()
+    folder = tempfile.mkdtemp(prefix="mugl-bvh-")
+    for name, data in sorted(export_files(args.address, request, "bvh").items()):
+        path = os.path.join(folder, name)
+        with open(path, "wb") as stream:
+            stream.write(data)
+        before = set(bpy.data.objects)
+        result = bpy.ops.mugl.import_file(filepath=path)
+        check(result == {"FINISHED"}, f"import {name}: {result}")
+        armatures = [o for o in bpy.data.objects if o not in before and o.type == "ARMATURE"]
+        check(len(armatures) == 1, f"{name}: {len(armatures)} armatures")
+        person = 1 if name.endswith("_p2.bvh") else 0
+        for armature in armatures:
+            error = max_bone_error(armature, None, person, export, 1)
+            print(f"blender_addon_test: {name}: max bone head error {error:.2e} m")
+            check(error <= TOLERANCE_M, f"{name}: error {error:.3e} m")
+    scene = bpy.context.scene
+    check(scene.frame_start == 1 and scene.frame_end == export["num_frames"],
+          f"BVH frame range {scene.frame_start}..{scene.frame_end}")
+    check(abs(scene.render.fps / scene.render.fps_base - export["fps"]) < 1e-6,
+          f"BVH scene fps {scene.render.fps}/{scene.render.fps_base}")
 
 
 def render_screenshot(path):
@@ -262,6 +310,7 @@ def main():
         test_generate(args, settings)
         if args.screenshot:
             render_screenshot(args.screenshot)
+        test_bvh_import(args)
     else:
         test_gltf(args)
 

@@ -36,8 +36,9 @@ server_bin=${MUGL_SERVER:-$build/server/mugl-server}
 checkpoint=${MUGL_CHECKPOINT:-$repo/weights/mugl-official-199.mugl}
 blender=${BLENDER:-$(command -v blender || true)}
 addon_zip=$build/client/blender/mugl_blender.zip
-[ -n "$blender" ] && [ -x "$blender" ] ||
+if [ -z "$blender" ] || [ ! -x "$blender" ]; then
   skip "blender is not installed (Debian: blender; scripts/setup installs it)"
+fi
 command -v curl >/dev/null || skip "curl is not installed"
 [ -f "$addon_zip" ] || skip "$addon_zip is not built (target mugl_blender_zip)"
 [ -x "$server_bin" ] || skip "$server_bin is not built"
