@@ -238,6 +238,8 @@ absl::Status Generator::BuildMotion(const MotionSpec& spec, int length,
   m.num_frames = length;
   m.fps = manifest_.fps;
   m.frame = CoordinateFrame::kCamera;
+  m.viewpoint = spec.viewpoint;
+  m.upsampled = spec.options.upsample;
   const int people = m.num_people;
   const size_t frames = m.num_frames;
   m.joints.resize(frames * people * kJoints * 3);

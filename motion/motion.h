@@ -51,6 +51,8 @@ struct Motion {
   int num_frames = 0;  // valid frames (the length from the length curve)
   float fps = 0;       // frames per second of this motion's frames
   CoordinateFrame frame = CoordinateFrame::kCamera;
+  int viewpoint = 0;       // the camera asked for (MotionSpec::viewpoint)
+  bool upsampled = false;  // whether OutputOptions::upsample made it
   // num_frames x num_people x num_joints x 3, metres.
   std::vector<float> joints;
   // num_frames x num_people x 3, metres: the global translation of each

@@ -59,6 +59,8 @@ absl::StatusOr<Motion> MotionFromProto(const v1::Motion& message) {
   motion.frame = message.frame() == v1::COORDINATE_FRAME_Y_UP_CENTERED
                      ? CoordinateFrame::kYUpCentered
                      : CoordinateFrame::kCamera;
+  motion.viewpoint = message.viewpoint();
+  motion.upsampled = message.upsampled();
   motion.joints = Floats(message.joints());
   motion.trajectory = Floats(message.trajectory());
   motion.rotations = Floats(message.rotations());
