@@ -90,12 +90,8 @@ absl::StatusOr<std::string> MotionToBvh(const Motion& motion,
         absl::StrCat("motion ", motion.index, ": person ", person,
                      " out of range (", motion.num_people, " people)"));
   }
-  if (motion.rotations.empty()) {
-    return absl::FailedPreconditionError(
-        absl::StrCat("motion ", motion.index,
-                     ": BVH needs the joint rotations; generate with "
-                     "rotations included"));
-  }
+  status = RequireRotations(motion, "BVH");
+  if (!status.ok()) return status;
   absl::StatusOr<Motion> yup = MotionInYUp(motion, context);
   if (!yup.ok()) return yup.status();
   // The hierarchy keeps the rest pose's own orientation (for MUGL, SMPL-X's

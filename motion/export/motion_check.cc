@@ -6,6 +6,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
 #include "motion/export/export_context.h"
 #include "motion/motion.h"
 
@@ -62,6 +63,15 @@ absl::Status ValidateMotionForExport(const Motion& motion,
         CheckArray(motion, "rotations", motion.rotations, slots * joints * 4);
   }
   return status;
+}
+
+absl::Status RequireRotations(const Motion& motion,
+                              absl::string_view format_name) {
+  if (!motion.rotations.empty()) return absl::OkStatus();
+  return absl::FailedPreconditionError(
+      absl::StrCat("motion ", motion.index, ": ", format_name,
+                   " needs the joint rotations; generate with rotations "
+                   "included"));
 }
 
 }  // namespace mugl

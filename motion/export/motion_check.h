@@ -5,6 +5,7 @@
 #define MUGL_MOTION_EXPORT_MOTION_CHECK_H_
 
 #include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 #include "motion/export/export_context.h"
 #include "motion/motion.h"
 
@@ -18,6 +19,12 @@ namespace mugl {
 // (ValidateExportContext).
 absl::Status ValidateMotionForExport(const Motion& motion,
                                      const ExportContext& context);
+
+// FailedPrecondition "motion <index>: <format> needs the joint rotations;
+// generate with rotations included" if the motion has none (the formats that
+// animate a skeleton: BVH, glTF); OK otherwise.
+absl::Status RequireRotations(const Motion& motion,
+                              absl::string_view format_name);
 
 }  // namespace mugl
 
