@@ -28,6 +28,8 @@ find_package(Threads REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
+# glTF 2.0 container writing (Debian's libtinygltf-dev) for the glTF export.
+find_package(TinyGLTF CONFIG REQUIRED)
 
 # The BLAS LibTorch already loads (OpenBLAS via the Debian alternative); the
 # fast path calls its CBLAS interface directly on our own buffers.

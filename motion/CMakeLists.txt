@@ -24,6 +24,6 @@ target_link_libraries(mugl_motion PUBLIC
   absl::status absl::statusor absl::strings absl::span absl::flat_hash_map
   absl::flat_hash_set nlohmann_json::nlohmann_json OpenSSL::Crypto)
 
-# export/: mugl_export, the file exporters (JSON, NPY, BVH, HTML) shared by
+# export/: mugl_export, the file exporters (JSON, NPY, BVH, HTML, glTF) shared by
 # mugl-client, mugl-sample and the server; it builds on mugl_motion alone.
 add_subdirectory(export)

@@ -1,6 +1,7 @@
-# mugl_export: writes generated motions as JSON, .npz, BVH and self-contained
-# HTML viewers. Builds on mugl_motion alone: no gRPC, no LibTorch.
+# mugl_export: writes generated motions as JSON, .npz, BVH, self-contained
+# HTML viewers and glTF 2.0 (.gltf, .glb). Builds on mugl_motion alone: no gRPC, no LibTorch.
 add_library(mugl_export STATIC
+  bone_mesh.cc       # the tapered-box body the glTF export skins
   bvh_writer.cc      # BVH, one file per person
   euler.cc           # rotation matrices -> Euler angles for BVH
   export_bundle.cc   # one file, or several as one zip
@@ -10,6 +11,7 @@ add_library(mugl_export STATIC
   exporter.cc        # the exported files written into a folder
   file_stem.cc       # file names of a motion's files
   frame_name.cc      # names of the coordinate frames
+  gltf_writer.cc     # glTF 2.0 scenes: skins, body meshes, the animation
   html_template.cc   # the self-contained viewer page
   html_writer.cc     # HTML viewer files
   joint_names.cc     # joint names of the exported skeleton
@@ -22,4 +24,4 @@ target_include_directories(mugl_export PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_export)
 target_link_libraries(mugl_export PUBLIC mugl_motion
   absl::status absl::statusor absl::strings absl::str_format absl::span
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)

@@ -14,6 +14,7 @@
 #include "motion/export/export_format.h"
 #include "motion/export/file_stem.h"
 #include "motion/export/frame_name.h"
+#include "motion/export/gltf_writer.h"
 #include "motion/export/html_writer.h"
 #include "motion/export/json_writer.h"
 #include "motion/export/motion_check.h"
@@ -32,11 +33,11 @@ absl::Status CheckAll(absl::Span<const Motion> motions, ExportFormat format,
   for (const Motion& m : motions) {
     status = ValidateMotionForExport(m, context);
     if (!status.ok()) return status;
-    if (format == ExportFormat::kBvh && m.rotations.empty()) {
-      return absl::FailedPreconditionError(
-          absl::StrCat("motion ", m.index,
-                       ": BVH needs the joint rotations; generate with "
-                       "rotations included"));
+    if (format == ExportFormat::kBvh) {
+      MUGL_RETURN_IF_ERROR(RequireRotations(m, "BVH"));
+    }
+    if (format == ExportFormat::kGltf || format == ExportFormat::kGlb) {
+      MUGL_RETURN_IF_ERROR(RequireRotations(m, "glTF"));
     }
     if (format == ExportFormat::kNpy && m.frame != motions[0].frame) {
       return absl::InvalidArgumentError(absl::StrCat(
@@ -55,6 +56,25 @@ absl::Status CheckAll(absl::Span<const Motion> motions, ExportFormat format,
     }
   }
   return absl::OkStatus();
+}
+
+// The one file of motion `m` in a one-file-per-motion format.
+absl::StatusOr<std::string> RenderOneFile(const Motion& m, ExportFormat format,
+                                          const ExportContext& context) {
+  switch (format) {
+    case ExportFormat::kJson:
+      return MotionJsonText(m, context);
+    case ExportFormat::kHtml:
+      return MotionToHtml(m, context);
+    case ExportFormat::kGltf:
+      return MotionToGltf(m, context);
+    case ExportFormat::kGlb:
+      return MotionToGlb(m, context);
+    case ExportFormat::kNpy:
+    case ExportFormat::kBvh:
+      break;
+  }
+  return absl::InternalError("not a one-file-per-motion format");
 }
 
 }  // namespace
@@ -78,6 +98,8 @@ std::vector<std::string> ExportFileNames(absl::Span<const Motion> motions,
       break;
     case ExportFormat::kJson:
     case ExportFormat::kHtml:
+    case ExportFormat::kGltf:
+    case ExportFormat::kGlb:
       for (const Motion& m : motions) {
         names.push_back(MotionFileStem(m, context) + extension);
       }
@@ -111,9 +133,7 @@ absl::StatusOr<std::vector<ExportFile>> RenderExportFiles(
       }
       continue;
     }
-    MUGL_ASSIGN_OR_RETURN(std::string text, format == ExportFormat::kJson
-                                                ? MotionJsonText(m, context)
-                                                : MotionToHtml(m, context));
+    MUGL_ASSIGN_OR_RETURN(std::string text, RenderOneFile(m, format, context));
     files.push_back(
         {MotionFileStem(m, context) + extension, std::move(text), media_type});
   }

@@ -39,7 +39,7 @@ std::vector<std::string> ExportFileNames(absl::Span<const Motion> motions,
 // checked first, as ExportMotions does: InvalidArgument
 // (ValidateExportContext, ValidateMotionForExport, two motions with the same
 // file name, motions of different frames in one archive), FailedPrecondition
-// (BVH of a motion without rotations).
+// (BVH or glTF of a motion without rotations).
 absl::StatusOr<std::vector<ExportFile>> RenderExportFiles(
     absl::Span<const Motion> motions, ExportFormat format,
     const ExportContext& context);

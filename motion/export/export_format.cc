@@ -16,8 +16,11 @@ absl::StatusOr<ExportFormat> ParseExportFormat(absl::string_view name) {
   if (lower == "npy" || lower == "npz") return ExportFormat::kNpy;
   if (lower == "bvh") return ExportFormat::kBvh;
   if (lower == "html") return ExportFormat::kHtml;
-  return absl::InvalidArgumentError(absl::StrCat(
-      "unknown export format \"", name, "\"; choose json, npy, bvh or html"));
+  if (lower == "gltf") return ExportFormat::kGltf;
+  if (lower == "glb") return ExportFormat::kGlb;
+  return absl::InvalidArgumentError(
+      absl::StrCat("unknown export format \"", name,
+                   "\"; choose json, npy, bvh, html, gltf or glb"));
 }
 
 absl::string_view ExportFormatName(ExportFormat format) {
@@ -30,6 +33,10 @@ absl::string_view ExportFormatName(ExportFormat format) {
       return "bvh";
     case ExportFormat::kHtml:
       return "html";
+    case ExportFormat::kGltf:
+      return "gltf";
+    case ExportFormat::kGlb:
+      return "glb";
   }
   return "unknown";
 }
@@ -44,6 +51,10 @@ absl::string_view ExportFileExtension(ExportFormat format) {
       return ".bvh";
     case ExportFormat::kHtml:
       return ".html";
+    case ExportFormat::kGltf:
+      return ".gltf";
+    case ExportFormat::kGlb:
+      return ".glb";
   }
   return "";
 }
@@ -58,6 +69,10 @@ absl::string_view ExportMediaType(ExportFormat format) {
       return "text/plain; charset=utf-8";
     case ExportFormat::kHtml:
       return "text/html; charset=utf-8";
+    case ExportFormat::kGltf:
+      return "model/gltf+json";
+    case ExportFormat::kGlb:
+      return "model/gltf-binary";
   }
   return "application/octet-stream";
 }

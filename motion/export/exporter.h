@@ -9,7 +9,8 @@
 // Formats (docs/formats.md): JSON one "<stem>.json" per motion; NPY one
 // "<archive stem>.npz" for all motions; BVH "<stem>.bvh" per one-person
 // motion and "<stem>_p1.bvh", "<stem>_p2.bvh" per two-person motion; HTML one
-// "<stem>.html" per motion. Stems are MotionFileStem / ArchiveFileStem
+// "<stem>.html" per motion; glTF one "<stem>.gltf" or "<stem>.glb" per motion
+// (both people in one file). Stems are MotionFileStem / ArchiveFileStem
 // (file_stem.h). Existing files of the same name are replaced. The same files
 // in memory, without a folder: RenderExportFiles (export_files.h).
 //
@@ -36,8 +37,8 @@ namespace mugl {
 // rendered before any file is written: InvalidArgument
 // (ValidateExportContext, ValidateMotionForExport, two motions with the same
 // file name, motions of different frames in one archive), FailedPrecondition
-// (BVH of a motion without rotations). Internal if a file cannot be written;
-// files written before that stay.
+// (BVH or glTF of a motion without rotations). Internal if a file cannot be
+// written; files written before that stay.
 absl::StatusOr<std::vector<std::string>> ExportMotions(
     absl::Span<const Motion> motions, ExportFormat format,
     const std::string& out_dir, const ExportContext& context);
