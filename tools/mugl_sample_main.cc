@@ -78,7 +78,7 @@ int WriteDatasetFiles(const mugl::Generator& generator,
 int main(int argc, char** argv) {
   CLI::App app{
       "Generates MUGL motions from a checkpoint, without a server, and writes "
-      "them as JSON, NPY, BVH or HTML files."};
+      "them as JSON, NPY, BVH, HTML or glTF files."};
   std::string checkpoint_path, class_text, latents_path, format_name = "json",
                                                          out_dir = ".";
   std::string frame_name = "camera", path_name = "fast";
@@ -109,12 +109,14 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"camera", "y-up"}));
   app.add_flag("--upsample", upsample,
                "4x temporal upsampling (rotations slerped, bones exact)");
-  app.add_flag("--no-rotations", no_rotations,
-               "Leave the joint rotations out (not with --format bvh)");
+  app.add_flag(
+      "--no-rotations", no_rotations,
+      "Leave the joint rotations out (not with --format bvh, gltf or glb)");
   app.add_option("--latents", latents_path,
                  "Decode these latents instead of sampling: float32 .npy of "
                  "shape (n, 352)");
-  app.add_option("--format,-f", format_name, "json, npy, bvh or html")
+  app.add_option("--format,-f", format_name,
+                 "json, npy, bvh, html, gltf or glb")
       ->capture_default_str();
   app.add_option("--out,-o", out_dir, "Output folder")->capture_default_str();
   app.add_option("--threads", threads, "Threads (0 = one per core)")

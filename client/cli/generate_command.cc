@@ -88,6 +88,12 @@ absl::StatusOr<ExportFormat> ValidateOptions(const GenerateOptions& options) {
         "--no-rotations: BVH files are made of rotations; leave it out with "
         "--format bvh");
   }
+  if ((*format == ExportFormat::kGltf || *format == ExportFormat::kGlb) &&
+      options.no_rotations) {
+    return UsageFailure(
+        "--no-rotations: glTF animations are made of rotations; leave it out "
+        "with --format gltf or glb");
+  }
   if (options.class_text.empty()) {
     return UsageFailure("--class: give a class id or name");
   }

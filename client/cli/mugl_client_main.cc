@@ -93,12 +93,14 @@ int main(int argc, char** argv) {
                          "exact)");
   generate_cmd->add_flag("--no-rotations", generate.no_rotations,
                          "Leave the joint rotations out (not with --format "
-                         "bvh)");
+                         "bvh, gltf or glb)");
   generate_cmd
-      ->add_option("--format,-f", generate.format, "json, npy, bvh or html")
+      ->add_option("--format,-f", generate.format,
+                   "json, npy, bvh, html, gltf or glb")
       ->capture_default_str()
-      ->check(CLI::IsMember({"json", "npy", "npz", "bvh", "html"},
-                            CLI::ignore_case));
+      ->check(
+          CLI::IsMember({"json", "npy", "npz", "bvh", "html", "gltf", "glb"},
+                        CLI::ignore_case));
   generate_cmd
       ->add_option("--out,-o", generate.out_dir,
                    "Output folder (created if missing)")
