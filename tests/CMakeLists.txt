@@ -48,12 +48,14 @@ mugl_add_test(motion/export/euler_test mugl_export)
 mugl_add_test(motion/export/json_writer_test mugl_export_test_support)
 mugl_add_test(motion/export/npz_writer_test mugl_export_test_support)
 mugl_add_test(motion/export/bvh_writer_test mugl_export_test_support)
+mugl_add_test(motion/export/gltf_writer_test mugl_export_test_support)
 mugl_add_test(motion/export/html_writer_test mugl_export_test_support)
 mugl_add_test(motion/export/exporter_test mugl_export_test_support)
 mugl_add_test(motion/export/export_files_test mugl_export_test_support)
 
 # The BVH test also reads the files with three.js's BVHLoader under node
-# (tests/client/node, installed by scripts/setup from its lock file), the
+# (tests/client/node, installed by scripts/setup from its lock file), the glTF
+# test with three.js's GLTFLoader and the Khronos glTF-Validator there, the
 # HTML test decodes Chromium's screenshots with libpng, and the NPZ test
 # inflates with zlib.
 find_package(PNG REQUIRED)
