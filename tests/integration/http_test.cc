@@ -424,7 +424,7 @@ TEST_F(HttpTest, ExportsAreTheFilesOfTheExporters) {
       ExportContextFromManifest(model->manifest());
   ASSERT_TRUE(context.ok());
 
-  for (const char* format : {"json", "npz", "bvh", "html"}) {
+  for (const char* format : {"json", "npz", "bvh", "html", "gltf", "glb"}) {
     SCOPED_TRACE(format);
     absl::StatusOr<ExportFormat> parsed = ParseExportFormat(format);
     ASSERT_TRUE(parsed.ok());

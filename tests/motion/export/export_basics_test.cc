@@ -50,17 +50,24 @@ TEST(ExportFormatTest, ParsesNamesAndRefusesOthers) {
   EXPECT_EQ(*ParseExportFormat("npz"), ExportFormat::kNpy);
   EXPECT_EQ(*ParseExportFormat("Bvh"), ExportFormat::kBvh);
   EXPECT_EQ(*ParseExportFormat("html"), ExportFormat::kHtml);
+  EXPECT_EQ(*ParseExportFormat("glTF"), ExportFormat::kGltf);
+  EXPECT_EQ(*ParseExportFormat("glb"), ExportFormat::kGlb);
   absl::StatusOr<ExportFormat> bad = ParseExportFormat("fbx");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(bad.status().message().find("json, npy, bvh or html"),
+  EXPECT_NE(bad.status().message().find("json, npy, bvh, html, gltf or glb"),
             std::string::npos);
-  for (ExportFormat f : {ExportFormat::kJson, ExportFormat::kNpy,
-                         ExportFormat::kBvh, ExportFormat::kHtml}) {
+  for (ExportFormat f :
+       {ExportFormat::kJson, ExportFormat::kNpy, ExportFormat::kBvh,
+        ExportFormat::kHtml, ExportFormat::kGltf, ExportFormat::kGlb}) {
     EXPECT_EQ(*ParseExportFormat(ExportFormatName(f)), f);
   }
   EXPECT_EQ(ExportFileExtension(ExportFormat::kNpy), ".npz");
   EXPECT_EQ(ExportFileExtension(ExportFormat::kBvh), ".bvh");
+  EXPECT_EQ(ExportFileExtension(ExportFormat::kGltf), ".gltf");
+  EXPECT_EQ(ExportFileExtension(ExportFormat::kGlb), ".glb");
+  EXPECT_EQ(ExportMediaType(ExportFormat::kGltf), "model/gltf+json");
+  EXPECT_EQ(ExportMediaType(ExportFormat::kGlb), "model/gltf-binary");
 }
 
 TEST(JointNamesTest, TwentyFourInSmplxOrder) {

@@ -22,7 +22,8 @@ namespace mugl {
 namespace {
 
 constexpr ExportFormat kFormats[] = {ExportFormat::kJson, ExportFormat::kNpy,
-                                     ExportFormat::kBvh, ExportFormat::kHtml};
+                                     ExportFormat::kBvh,  ExportFormat::kHtml,
+                                     ExportFormat::kGltf, ExportFormat::kGlb};
 
 std::vector<std::string> FilesIn(const std::string& dir) {
   std::vector<std::string> names;
@@ -48,8 +49,10 @@ TEST(ExporterTest, WritesTheNamedFilesOfEveryFormat) {
       {ArchiveFileStem(motions, context) + ".npz"},
       {stem + "_p1.bvh", stem + "_p2.bvh", stem1 + "_p1.bvh",
        stem1 + "_p2.bvh"},
-      {stem + ".html", stem1 + ".html"}};
-  for (int f = 0; f < 4; ++f) {
+      {stem + ".html", stem1 + ".html"},
+      {stem + ".gltf", stem1 + ".gltf"},
+      {stem + ".glb", stem1 + ".glb"}};
+  for (int f = 0; f < 6; ++f) {
     // A folder that does not exist yet, two levels deep.
     const std::string dir = testing::MakeTempDir() + "/out/motions";
     absl::StatusOr<std::vector<std::string>> paths =
