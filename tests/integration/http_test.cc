@@ -478,7 +478,7 @@ TEST_F(HttpTest, ExportsAreTheFilesOfTheExporters) {
   }
   EXPECT_EQ(Metric("mugl_requests_total",
                    {"protocol=\"http\"", "method=\"Export\"", "code=\"OK\""}),
-            8);
+            12);  // two per format
 }
 
 // A raw HTTP/1.1 connection to the server: for readers that misbehave.
