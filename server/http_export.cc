@@ -29,7 +29,7 @@ absl::StatusOr<ExportQuery> ReadExportQuery(const httplib::Request& req) {
   ExportQuery query;
   if (!req.has_param("format")) {
     return absl::InvalidArgumentError(
-        "format: give ?format=json, npz, bvh or html");
+        "format: give ?format=json, npz, bvh, html, gltf or glb");
   }
   absl::StatusOr<ExportFormat> format =
       ParseExportFormat(req.get_param_value("format"));

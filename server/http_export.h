@@ -1,4 +1,4 @@
-// POST /v1/motions:export?format=json|npz|bvh|html[&index=I]: the files
+// POST /v1/motions:export?format=json|npz|bvh|html|gltf|glb[&index=I]: the files
 // mugl-client writes for a GenerateRequest's motions, produced by the same
 // exporters (motion/export/) from the motions the same path generates (same
 // admission, validation and scheduler as /v1/motions:generate). With
