@@ -85,11 +85,31 @@ def _retime(objects, import_fps, motion_fps):
     return int(round(last)) - rig.FIRST_FRAME + 1
 
 
+def _run_gltf_importer(path):
+    """Blender 3.4's glTF importer uses numpy.bool for meshes, which numpy
+    1.24 removed (Debian 12's Blender runs on the system numpy 1.24; the
+    official builds bundle an older one). Give it the builtin bool for the
+    length of the import call only, as numpy.bool was."""
+    try:
+        import numpy
+    except ImportError:
+        return bpy.ops.import_scene.gltf(filepath=path)
+    missing = not hasattr(numpy, "bool") or "bool" in getattr(
+        numpy, "__former_attrs__", {})
+    if missing:
+        numpy.bool = bool
+    try:
+        return bpy.ops.import_scene.gltf(filepath=path)
+    finally:
+        if missing:
+            del numpy.bool
+
+
 def import_gltf(context, path):
     document = _gltf_document(path)
     motion_fps = gltf_fps(document)
     before = set(bpy.data.objects)
-    result = bpy.ops.import_scene.gltf(filepath=path)
+    result = _run_gltf_importer(path)
     if "FINISHED" not in result:
         raise ImportFailed(f"Blender's glTF importer could not read {path}")
     imported = [o for o in bpy.data.objects if o not in before]
