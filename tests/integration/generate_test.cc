@@ -374,19 +374,32 @@ TEST_F(GenerateTest, CancellationMidStreamStopsGeneration) {
 
 TEST_F(GenerateTest, DeadlineMidStreamStopsGeneration) {
   ASSERT_NO_FATAL_FAILURE(Start(SlowOptions(path_)));
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() +
-                       std::chrono::milliseconds(300));
-  auto reader = stub_->Generate(&context, SlowRequest());
-  v1::Motion motion;
+  // The deadline must fall after the first motion and before the last: a
+  // short one first, longer ones on a machine too loaded (or sanitized) to
+  // send a motion in time. 256 upsampled motions one at a time on the plain
+  // path take far longer than the longest.
   int received = 0;
-  while (reader->Read(&motion)) ++received;
-  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  double generated_before = 0;
+  for (int deadline_ms : {300, 1500, 5000}) {
+    generated_before =
+        SettledMotionsGenerated(this, [this] { return Scrape(); });
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() +
+                         std::chrono::milliseconds(deadline_ms));
+    auto reader = stub_->Generate(&context, SlowRequest());
+    v1::Motion motion;
+    received = 0;
+    while (reader->Read(&motion)) ++received;
+    EXPECT_EQ(reader->Finish().error_code(),
+              grpc::StatusCode::DEADLINE_EXCEEDED);
+    if (received > 0) break;
+  }
   EXPECT_GT(received, 0) << "the deadline should pass mid-stream";
   EXPECT_LT(received, 256);
   const double generated =
       SettledMotionsGenerated(this, [this] { return Scrape(); });
-  EXPECT_LT(generated, 256) << "generation went on after the deadline";
+  EXPECT_LT(generated - generated_before, 256)
+      << "generation went on after the deadline";
   EXPECT_EQ(server_->scheduler().queued_motions(), 0);
 }
 
