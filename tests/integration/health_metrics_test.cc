@@ -126,7 +126,10 @@ TEST_F(HealthMetricsTest, DrainingRefusesNewCallsAndFinishesAdmittedOnes) {
   int received = 1;
 
   std::atomic<bool> drained{false};
-  std::thread shutdown([&] { drained = server_->Shutdown(absl::Seconds(30)); });
+  // Room for a loaded, sanitized run (the call outlasted 30 s under TSan
+  // beside a build).
+  std::thread shutdown(
+      [&] { drained = server_->Shutdown(absl::Seconds(120)); });
   const absl::Time until = absl::Now() + absl::Seconds(10);
   while (HealthStatus(channel_, "") != kNotServing && absl::Now() < until) {
     absl::SleepFor(absl::Milliseconds(10));

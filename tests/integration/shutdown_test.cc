@@ -131,7 +131,7 @@ TEST(ShutdownTest, SigtermMidStreamFinishesTheStreamAndExitsZero) {
   // the stream is still being generated when the signal comes.
   ServerProcess server({"--address=127.0.0.1:0", "--admin_address=127.0.0.1:0",
                         "--metrics_host=127.0.0.1", "--metrics_port=0",
-                        "--checkpoint=" + *path, "--drain_timeout_s=30",
+                        "--checkpoint=" + *path, "--drain_timeout_s=120",
                         "--model_threads=1", "--decode_path=plain",
                         "--max_batch_size=1"});
   ASSERT_GT(server.pid(), 0);
@@ -142,8 +142,10 @@ TEST(ShutdownTest, SigtermMidStreamFinishesTheStreamAndExitsZero) {
 
   auto stub = v1::MotionGenerator::NewStub(Connect(port));
   grpc::ClientContext context;
+  // The drain (and the deadline) leave room for a loaded, sanitized run: the
+  // call outlasted a 30 s drain under TSan beside a build.
   context.set_deadline(std::chrono::system_clock::now() +
-                       std::chrono::seconds(60));
+                       std::chrono::seconds(180));
   // Upsampled: slower to generate, and about 37 MB, so flow control keeps
   // the call open until the client reads it.
   v1::GenerateRequest request = MakeRequest(19, 256, 3);
