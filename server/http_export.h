@@ -1,7 +1,7 @@
-// POST /v1/motions:export?format=json|npz|bvh|html|gltf|glb[&index=I]: the files
-// mugl-client writes for a GenerateRequest's motions, produced by the same
-// exporters (motion/export/) from the motions the same path generates (same
-// admission, validation and scheduler as /v1/motions:generate). With
+// POST /v1/motions:export?format=json|npz|bvh|html|gltf|glb[&index=I]: the
+// files mugl-client writes for a GenerateRequest's motions, produced by the
+// same exporters (motion/export/) from the motions the same path generates
+// (same admission, validation and scheduler as /v1/motions:generate). With
 // `index`, motion I of the request alone (motions 0..I are generated: motion
 // I of a request does not depend on the count); without, all of them. One
 // file is sent as itself, several (all motions, or a two-person BVH) as one

@@ -6,8 +6,8 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "server/http_json.h"
 #include "motion/http_status_codes.h"
+#include "server/http_json.h"
 #include "server/http_status.h"
 
 namespace mugl::server {

@@ -18,8 +18,8 @@
 
 namespace mugl::server {
 
-// Answers `status` (not OK): HttpStatusForCode of its code, the error object, and
-// Retry-After: 1 for RESOURCE_EXHAUSTED and UNAVAILABLE.
+// Answers `status` (not OK): HttpStatusForCode of its code, the error object,
+// and Retry-After: 1 for RESOURCE_EXHAUSTED and UNAVAILABLE.
 void SendHttpError(const absl::Status& status, httplib::Response& res);
 
 struct HttpGenerateRequest {
