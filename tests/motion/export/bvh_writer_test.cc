@@ -6,11 +6,7 @@
 // checkpoint and (when present) of the published weights.
 #include "motion/export/bvh_writer.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -25,6 +21,7 @@
 #include "motion/motion.h"
 #include "tests/common/shared_data.h"
 #include "tests/motion/export/bvh_test_reader.h"
+#include "tests/motion/export/node_runner.h"
 #include "tests/motion/export/test_motions.h"
 
 namespace mugl {
@@ -242,40 +239,6 @@ TEST(BvhWriterTest, FileNamesAndErrors) {
 
 // --- three.js's BVHLoader under node ---------------------------------------
 
-std::string NodeScript() {
-  return std::string(MUGL_SOURCE_DIR) + "/tests/client/node/bvh_fk.mjs";
-}
-
-bool HaveNodeAndThree() {
-  struct stat info;
-  const std::string three =
-      std::string(MUGL_SOURCE_DIR) +
-      "/tests/client/node/node_modules/three/package.json";
-  return stat(three.c_str(), &info) == 0 &&
-         std::system("node --version > /dev/null 2>&1") == 0;
-}
-
-// Runs the node reader on `path`; null JSON on failure.
-nlohmann::json RunNodeReader(const std::string& path) {
-  const std::string command =
-      absl::StrCat("node '", NodeScript(), "' '", path, "' 2>&1");
-  std::FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return nullptr;
-  std::string out;
-  char buffer[65536];
-  size_t n;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) {
-    out.append(buffer, n);
-  }
-  const int status = pclose(pipe);
-  nlohmann::json json = nlohmann::json::parse(out, nullptr, false);
-  if (status != 0 || json.is_discarded()) {
-    ADD_FAILURE() << "node reader failed: " << out.substr(0, 2000);
-    return nullptr;
-  }
-  return json;
-}
-
 void ExpectThreeReproduces(const std::vector<Motion>& motions,
                            const ExportContext& context) {
   const std::string dir = testing::MakeTempDir();
@@ -286,7 +249,8 @@ void ExpectThreeReproduces(const std::vector<Motion>& motions,
   for (const Motion& m : motions) {
     for (int p = 0; p < m.num_people; ++p) {
       ASSERT_LT(next, paths->size());
-      const nlohmann::json read = RunNodeReader((*paths)[next++]);
+      const nlohmann::json read =
+          testing::RunNodeScript("bvh_fk.mjs", {(*paths)[next++]});
       ASSERT_TRUE(read.is_object());
       const std::vector<std::string> names =
           read["names"].get<std::vector<std::string>>();
@@ -317,7 +281,7 @@ void ExpectThreeReproduces(const std::vector<Motion>& motions,
 }
 
 TEST(BvhWriterThreeJsTest, RandomCheckpoint) {
-  if (!HaveNodeAndThree()) {
+  if (!testing::HaveNodePackage("three")) {
     GTEST_SKIP() << "needs node and three.js: npm ci --prefix "
                  << MUGL_SOURCE_DIR << "/tests/client/node";
   }
@@ -334,7 +298,7 @@ TEST(BvhWriterThreeJsTest, RandomCheckpoint) {
 
 TEST(BvhWriterThreeJsTest, PublishedWeights) {
   MUGL_SKIP_WITHOUT_SHARED(testing::kPublishedWeightsFile);
-  if (!HaveNodeAndThree()) {
+  if (!testing::HaveNodePackage("three")) {
     GTEST_SKIP() << "needs node and three.js: npm ci --prefix "
                  << MUGL_SOURCE_DIR << "/tests/client/node";
   }
