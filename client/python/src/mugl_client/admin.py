@@ -10,13 +10,9 @@ Thread-safe like Client (one channel; calls from any thread).
 from __future__ import annotations
 
 import os
-import time
-
-import grpc
 
 from . import _channel, _retry
 from ._proto import admin_pb2, admin_pb2_grpc, motion_pb2
-from .errors import RETRYABLE_CODES, error_from_rpc
 from .model_info import ModelInfo
 
 MAX_TOKEN_FILE_BYTES = 1 << 20
@@ -68,16 +64,9 @@ class AdminClient:
         self.close()
 
     def _unary(self, method, request):
-        for attempt in range(self.retries + 1):
-            try:
-                return method(request, timeout=self.timeout_s,
-                              metadata=self._metadata)
-            except grpc.RpcError as e:
-                error = error_from_rpc(e)
-                if error.code not in RETRYABLE_CODES or attempt == self.retries:
-                    raise error from None
-            time.sleep(_retry.backoff_s(attempt))
-        raise AssertionError("unreachable")
+        return _retry.call_with_retries(
+            lambda: method(request, timeout=self.timeout_s,
+                           metadata=self._metadata), self.retries)
 
     def load_checkpoint(self, path: str) -> ModelInfo:
         """Loads, verifies, warms up and swaps in the checkpoint at `path` on

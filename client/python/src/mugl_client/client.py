@@ -60,15 +60,8 @@ class Client:
 
     # -- calls --
     def _unary(self, method, request):
-        for attempt in range(self.retries + 1):
-            try:
-                return method(request, timeout=self.timeout_s)
-            except grpc.RpcError as e:
-                error = error_from_rpc(e)
-                if error.code not in RETRYABLE_CODES or attempt == self.retries:
-                    raise error from None
-            time.sleep(_retry.backoff_s(attempt))
-        raise AssertionError("unreachable")
+        return _retry.call_with_retries(
+            lambda: method(request, timeout=self.timeout_s), self.retries)
 
     def actions(self) -> list[Action]:
         """The model's action classes, in id order."""
