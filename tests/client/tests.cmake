@@ -20,5 +20,6 @@ foreach(mode generate gltf)
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/blender/blender_addon_test.sh
       ${PROJECT_BINARY_DIR} ${mode})
   set_tests_properties(blender_addon_${mode} PROPERTIES
-    SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS blender)
+    SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS blender
+    ENVIRONMENT "MUGL_SHARED_DIR=${MUGL_SHARED_DIR}")
 endforeach()

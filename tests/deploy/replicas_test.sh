@@ -117,18 +117,14 @@ die() {
 ok() { say "ok: $*"; }
 
 # --- the checkpoint ----------------------------------------------------------
-checkpoint=${MUGL_CHECKPOINT:-$repo/weights/mugl-official-199.mugl}
-if [ ! -f "$checkpoint" ]; then
-  shared=${MUGL_OFFICIAL_DIR:-$repo/../shared/mugl-official}
-  if [ -f "$shared/model_199.pt" ] && [ -x "$import_bin" ]; then
-    say "importing the published weights from $shared"
-    "$import_bin" --release "$shared" --out "$tmp/mugl.mugl" >"$tmp/import.log" 2>&1 \
-      || { cat "$tmp/import.log"; die "mugl-import failed"; }
-    checkpoint=$tmp/mugl.mugl
-  else
-    skip "no checkpoint: weights/mugl-official-199.mugl is absent (scripts/fetch-weights makes it) and so is ../shared/mugl-official"
-  fi
-fi
+# shellcheck source=tests/common/test_checkpoint.bash
+source "$repo/tests/common/test_checkpoint.bash"
+test_checkpoint_resolve "$import_bin" "$tmp"
+case $? in
+  0) ;;
+  1) skip "$checkpoint_missing" ;;
+  *) die "mugl-import failed" ;;
+esac
 say "checkpoint $checkpoint"
 
 # --- three replicas ----------------------------------------------------------

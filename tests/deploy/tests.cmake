@@ -11,4 +11,5 @@ set_tests_properties(deploy_static PROPERTIES
 add_test(NAME deploy_replicas
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/replicas_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(deploy_replicas PROPERTIES
-  SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS deploy RUN_SERIAL TRUE)
+  SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS deploy RUN_SERIAL TRUE
+  ENVIRONMENT "MUGL_SHARED_DIR=${MUGL_SHARED_DIR}")

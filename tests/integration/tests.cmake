@@ -27,4 +27,5 @@ mugl_add_test(integration/train_swap_test ${MUGL_INTEGRATION_LIBS} mugl_train)
 add_test(NAME playground_browser
   COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/browser/playground_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(playground_browser PROPERTIES
-  SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS browser)
+  SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS browser
+  ENVIRONMENT "MUGL_SHARED_DIR=${MUGL_SHARED_DIR}")

@@ -15,7 +15,9 @@
 #       Import MUGL file on the server's glTF and GLB exports (one and two
 #       people, native and upsampled) against the JSON export within 1e-4 m.
 #
-# Environment (optional): MUGL_SERVER, MUGL_CHECKPOINT, BLENDER (default
+# Environment (optional): MUGL_SERVER, MUGL_CHECKPOINT (default
+# weights/mugl-official-199.mugl, else imported from ../shared/mugl-official
+# with MUGL_IMPORT; see tests/common/test_checkpoint.bash), BLENDER (default
 # blender on PATH), MUGL_KEEP_TMP=1.
 # Exit: 0 passed; 77 skipped (blender, the zip, the server binary or the
 # weights missing, or the server without glTF export; the reason is
@@ -33,7 +35,7 @@ say() { echo "blender_addon_test: $*"; }
 skip() { say "SKIPPED: $*"; exit "$SKIP"; }
 
 server_bin=${MUGL_SERVER:-$build/server/mugl-server}
-checkpoint=${MUGL_CHECKPOINT:-$repo/weights/mugl-official-199.mugl}
+import_bin=${MUGL_IMPORT:-$build/tools/mugl-import}
 blender=${BLENDER:-$(command -v blender || true)}
 addon_zip=$build/client/blender/mugl_blender.zip
 if [ -z "$blender" ] || [ ! -x "$blender" ]; then
@@ -42,12 +44,18 @@ fi
 command -v curl >/dev/null || skip "curl is not installed"
 [ -f "$addon_zip" ] || skip "$addon_zip is not built (target mugl_blender_zip)"
 [ -x "$server_bin" ] || skip "$server_bin is not built"
-[ -f "$checkpoint" ] ||
-  skip "no checkpoint: $checkpoint is absent (scripts/fetch-weights makes it)"
 
 tmp=$(mktemp -d /tmp/mugl-blender-test.XXXXXX)
 # shellcheck source=tests/common/http_test_server.bash
 source "$repo/tests/common/http_test_server.bash"
+# shellcheck source=tests/common/test_checkpoint.bash
+source "$repo/tests/common/test_checkpoint.bash"
+test_checkpoint_resolve "$import_bin" "$tmp"
+case $? in
+  0) ;;
+  1) skip "$checkpoint_missing" ;;
+  *) die "mugl-import failed" ;;
+esac
 http_test_server_start "$server_bin" "$checkpoint"
 
 # A loopback port nobody listens on: bound, then closed ("server down").

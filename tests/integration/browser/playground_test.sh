@@ -8,8 +8,10 @@
 #   tests/integration/browser/playground_test.sh BUILD_DIR   (ctest: playground_browser)
 #
 # Environment (all optional): MUGL_SERVER (default BUILD_DIR/server/mugl-server),
-# MUGL_CHECKPOINT (default weights/mugl-official-199.mugl), CHROMIUM (default
-# /usr/bin/chromium), MUGL_KEEP_TMP=1 (keep the temp dir).
+# MUGL_CHECKPOINT (default weights/mugl-official-199.mugl, else imported from
+# ../shared/mugl-official with MUGL_IMPORT, default BUILD_DIR/tools/mugl-import;
+# see tests/common/test_checkpoint.bash), CHROMIUM (default /usr/bin/chromium),
+# MUGL_KEEP_TMP=1 (keep the temp dir).
 #
 # Exit: 0 passed; 77 skipped (Chromium, node, the npm packages, the server
 # binary or the weights are missing; the reason is printed); 1 failed (the
@@ -27,19 +29,25 @@ skip() { say "SKIPPED: $*"; exit "$SKIP"; }
 
 server_bin=${MUGL_SERVER:-$build/server/mugl-server}
 chromium=${CHROMIUM:-/usr/bin/chromium}
-checkpoint=${MUGL_CHECKPOINT:-$repo/weights/mugl-official-199.mugl}
+import_bin=${MUGL_IMPORT:-$build/tools/mugl-import}
 [ -x "$chromium" ] || skip "$chromium is not installed (Debian: chromium)"
 command -v node >/dev/null || skip "node is not installed (Debian: nodejs)"
 command -v curl >/dev/null || skip "curl is not installed"
 [ -f "$here/node_modules/puppeteer-core/package.json" ] ||
   skip "puppeteer-core is not installed: npm ci in tests/integration/browser (scripts/setup does it)"
 [ -x "$server_bin" ] || skip "$server_bin is not built"
-[ -f "$checkpoint" ] ||
-  skip "no checkpoint: $checkpoint is absent (scripts/fetch-weights makes it)"
 
 tmp=$(mktemp -d /tmp/mugl-playground-test.XXXXXX)
 # shellcheck source=tests/common/http_test_server.bash
 source "$repo/tests/common/http_test_server.bash"
+# shellcheck source=tests/common/test_checkpoint.bash
+source "$repo/tests/common/test_checkpoint.bash"
+test_checkpoint_resolve "$import_bin" "$tmp"
+case $? in
+  0) ;;
+  1) skip "$checkpoint_missing" ;;
+  *) die "mugl-import failed" ;;
+esac
 http_test_server_start "$server_bin" "$checkpoint"
 
 # The whole browser run is bounded in the script (100 s); timeout(1) is a
