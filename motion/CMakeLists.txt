@@ -11,6 +11,7 @@ add_library(mugl_motion STATIC
   http_status_codes.cc  # HTTP statuses <-> canonical status codes
   kinematics.cc     # skeleton, forward kinematics on plain arrays
   manifest.cc       # the native checkpoint's JSON manifest
+  model_repository_layout.cc  # DIR/<model>/<version>/, labels, atomic adds
   npy.cc            # numpy .npy read/write, .npz archives of them
   regular_file.cc   # opening operator-given files safely
   rotation.cc       # 6-D <-> matrix <-> quaternion, slerp
