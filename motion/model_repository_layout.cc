@@ -131,7 +131,10 @@ RepositoryModel ScanModel(const std::string& root, const std::string& name) {
   model.name = name;
   const std::string dir = JoinPath(root, name);
   absl::StatusOr<std::vector<std::string>> names = ListDirectory(dir);
-  if (!names.ok()) return model;
+  if (!names.ok()) {
+    model.error = std::string(names.status().message());
+    return model;
+  }
   for (const std::string& entry : *names) {
     const std::string path = JoinPath(dir, entry);
     if (entry == kLabelsFileName) {

@@ -63,6 +63,8 @@ struct RepositoryVersion {
 
 struct RepositoryModel {
   std::string name;
+  // Set when DIR/<model> could not be listed (then `versions` says nothing).
+  std::string error;
   std::vector<RepositoryVersion> versions;  // increasing version
   bool has_labels_file = false;
   // Label -> version from the labels file (empty without one). When the file

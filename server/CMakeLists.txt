@@ -32,7 +32,11 @@ add_library(mugl_server STATIC
   log.cc                     # structured one-line events on stderr
   metrics.cc                 # the Prometheus metrics
   metrics_http_server.cc     # GET /metrics
-  model_registry.cc          # the served model and hot swap
+  model_registry.cc          # the served model versions, loads and unloads
+  model_selection.cc         # request selectors -> a model version
+  model_version_state.cc     # a version's states and legal transitions
+  repository_watcher.cc      # polls the model repository, applies the policy
+  version_policy.cc          # which versions to serve (latest N + labelled)
   ${MUGL_PLAYGROUND_PAGE_CC}  # GET /: the playground page (generated)
   motion_service.cc          # MotionGenerator: Generate, ListActions, ...
   proto_conversion.cc        # model results -> the public messages

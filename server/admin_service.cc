@@ -2,9 +2,13 @@
 
 #include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "model/checkpoint.h"
+#include "motion/model_repository_layout.h"
 #include "server/checkpoint_path_policy.h"
 #include "server/log.h"
+#include "server/model_selection.h"
 #include "server/proto_conversion.h"
 #include "server/status_util.h"
 
@@ -62,11 +66,69 @@ absl::Status AdminService::DoLoad(const grpc::ServerContext& context,
               {"error", path.status().message()}});
     return path.status();
   }
+  if (!request.model().empty()) {
+    if (absl::Status valid = ValidateModelName(request.model()); !valid.ok()) {
+      return valid;
+    }
+  }
   absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
-      deps_.registry->Load(*path);
+      deps_.watcher != nullptr && !deps_.watcher->root().empty()
+          ? AddToRepository(request.model(), *path)
+          : deps_.registry->LoadNextVersion(request.model(), *path);
   if (!model.ok()) return model.status();
-  ModelInfoToProto(**model, response);
+  ModelInfoToProto(**model, deps_.registry->LabelsOf(**model), response);
   return absl::OkStatus();
+}
+
+absl::StatusOr<std::shared_ptr<const LoadedModel>>
+AdminService::AddToRepository(const std::string& requested_model,
+                              const std::string& path) {
+  std::string model = requested_model;
+  if (model.empty()) model = deps_.registry->Snapshot().default_model;
+  if (model.empty()) {
+    return absl::InvalidArgumentError(
+        "model: the server has no default model; name the model to add the "
+        "version to");
+  }
+  const std::string& root = deps_.watcher->root();
+  // A broken file never reaches the repository, which other servers read.
+  if (absl::StatusOr<CheckpointSummary> verified = InspectCheckpoint(path);
+      !verified.ok()) {
+    return MapLoadError(verified.status(), path);
+  }
+  absl::StatusOr<int64_t> version = AddVersionFromFile(root, model, path);
+  if (!version.ok()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("cannot add the checkpoint to the model repository ", root,
+                     ": ", version.status().message()));
+  }
+  LogEvent(LogLevel::kInfo, "model_version_written",
+           {{"model", model}, {"version", *version}, {"source", path}});
+  // Load it from there now, as the next poll would (and as every other
+  // server sharing the repository will).
+  if (absl::Status polled = deps_.watcher->PollNow(); !polled.ok()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("model repository ", root, ": ", polled.message()));
+  }
+  const std::string selector = absl::StrCat(*version);
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> loaded =
+      deps_.registry->Resolve(model, selector);
+  if (loaded.ok()) return loaded;
+  for (const ModelStatusSnapshot& known : deps_.registry->Snapshot().models) {
+    if (known.name != model) continue;
+    for (const VersionStatus& status : known.versions) {
+      if (status.version == *version && status.state == VersionState::kFailed) {
+        return absl::Status(status.error_code == absl::StatusCode::kOk
+                                ? absl::StatusCode::kFailedPrecondition
+                                : status.error_code,
+                            status.error);
+      }
+    }
+  }
+  return absl::FailedPreconditionError(
+      absl::StrCat("version ", *version, " of model \"", model,
+                   "\" was written to the repository but is not available: ",
+                   loaded.status().message()));
 }
 
 grpc::Status AdminService::LoadCheckpoint(
@@ -77,16 +139,16 @@ grpc::Status AdminService::LoadCheckpoint(
 }
 
 grpc::Status AdminService::GetModelInfo(grpc::ServerContext* context,
-                                        const v1::GetModelInfoRequest*,
+                                        const v1::GetModelInfoRequest* request,
                                         v1::ModelInfo* response) {
   const absl::Time started = absl::Now();
   absl::Status status = Authenticate(*context);
   if (status.ok()) {
-    std::shared_ptr<const LoadedModel> model = deps_.registry->Current();
-    if (model == nullptr) {
-      status = absl::UnavailableError("no model is loaded yet");
-    } else {
-      ModelInfoToProto(*model, response);
+    absl::StatusOr<std::shared_ptr<const LoadedModel>> model = SelectModel(
+        *deps_.registry, request->model(), request->model_version());
+    status = model.status();
+    if (model.ok()) {
+      ModelInfoToProto(**model, deps_.registry->LabelsOf(**model), response);
     }
   }
   return Done("GetModelInfo", started, status);

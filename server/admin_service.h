@@ -1,7 +1,8 @@
 // The ModelAdmin gRPC service: LoadCheckpoint (checks the bearer token and
-// the checkpoint directory policy, then ModelRegistry::Load) and
-// GetModelInfo. Synchronous API: a load takes seconds and runs on one of the
-// admin server's own threads, never on the serving path.
+// the checkpoint directory policy, then adds the file as a model's next
+// version: into the model repository when there is one, else straight into
+// the registry) and GetModelInfo. Synchronous API: a load takes seconds and
+// runs on one of the admin server's own threads, never on the serving path.
 //
 // Who may call it: gRPC, on the admin server only. Thread-safe; concurrent
 // loads are serialised by the registry.
@@ -17,6 +18,7 @@
 #include "server/call_admission.h"
 #include "server/metrics.h"
 #include "server/model_registry.h"
+#include "server/repository_watcher.h"
 
 namespace mugl::server {
 
@@ -26,6 +28,9 @@ struct AdminDependencies {
   ServerMetrics* metrics = nullptr;    // may be null
   std::string admin_token;             // empty: no token required
   std::string checkpoint_dir;          // empty: any path may be loaded
+  // The model repository's watcher; null or without a root: LoadCheckpoint
+  // loads into the registry directly (a repository of one).
+  RepositoryWatcher* watcher = nullptr;
 };
 
 class AdminService final : public v1::ModelAdmin::Service {
@@ -44,6 +49,10 @@ class AdminService final : public v1::ModelAdmin::Service {
   absl::Status DoLoad(const grpc::ServerContext& context,
                       const v1::LoadCheckpointRequest& request,
                       v1::ModelInfo* response);
+  // Writes `path` into the repository as the next version of `model` (empty:
+  // the default model), polls, and returns the version once available.
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> AddToRepository(
+      const std::string& model, const std::string& path);
   grpc::Status Done(absl::string_view method, absl::Time started,
                     const absl::Status& status) const;
 

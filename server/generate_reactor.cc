@@ -53,8 +53,9 @@ void GenerateReactor::Begin(const v1::GenerateRequest& request) {
     return;
   }
   admitted_ = true;
-  absl::StatusOr<PreparedGeneration> prepared = PrepareGeneration(
-      *deps_.registry, deps_.limits, request, DeadlineOf(*context_));
+  absl::StatusOr<PreparedGeneration> prepared =
+      PrepareGeneration(*deps_.registry, deps_.limits, request,
+                        DeadlineOf(*context_), deps_.metrics);
   if (!prepared.ok()) {
     Refuse(prepared.status());
     return;

@@ -2,16 +2,19 @@
 
 #include <utility>
 
+#include "server/model_selection.h"
+
 namespace mugl::server {
 
 absl::StatusOr<PreparedGeneration> PrepareGeneration(
     const ModelRegistry& registry, const RequestLimits& limits,
-    const v1::GenerateRequest& request, absl::Time deadline) {
+    const v1::GenerateRequest& request, absl::Time deadline,
+    ServerMetrics* metrics) {
   PreparedGeneration prepared;
-  prepared.model = registry.Current();
-  if (prepared.model == nullptr) {
-    return absl::UnavailableError("no model is loaded yet");
-  }
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
+      SelectModel(registry, request.model(), request.model_version());
+  if (!model.ok()) return model.status();
+  prepared.model = *std::move(model);
   absl::StatusOr<ValidatedGenerateRequest> validated = ValidateGenerateRequest(
       request, *prepared.model, limits, &PickRandomSeed);
   if (!validated.ok()) return validated.status();
@@ -26,6 +29,9 @@ absl::StatusOr<PreparedGeneration> PrepareGeneration(
   job.count = prepared.request.count;
   job.deadline = deadline;
   job.flow_controlled = true;
+  if (metrics != nullptr) {
+    metrics->RecordVersionCall(prepared.model->name, prepared.model->version);
+  }
   return prepared;
 }
 

@@ -1,8 +1,8 @@
-// Turns a GenerateRequest into a job for the scheduler: pins the current
-// model, validates the request against it and the server's limits, and fills
-// a GenerationJobSpec (all but its sink). The gRPC Generate reactor and the
-// HTTP motion stream share it, so both protocols validate alike and the same
-// request gives the same motions.
+// Turns a GenerateRequest into a job for the scheduler: pins the model
+// version its selectors name (model_selection.h), validates the request against
+// it and the server's limits, and fills a GenerationJobSpec (all but its sink).
+// The gRPC Generate reactor and the HTTP motion stream share it, so both
+// protocols validate alike and the same request gives the same motions.
 //
 // Who may call it: the Generate reactor and the HTTP motion stream, after
 // admitting the call. Stateless; thread-safe.
@@ -16,6 +16,7 @@
 #include "mugl/v1/motion.pb.h"
 #include "server/generation_job.h"
 #include "server/loaded_model.h"
+#include "server/metrics.h"
 #include "server/model_registry.h"
 #include "server/request_validation.h"
 
@@ -28,11 +29,13 @@ struct PreparedGeneration {
   GenerationJobSpec job;
 };
 
-// UNAVAILABLE while no model is loaded; InvalidArgument from
-// ValidateGenerateRequest. Queued work is dropped at `deadline`.
+// UNAVAILABLE while no model is loaded; NOT_FOUND for a model or version not
+// served; InvalidArgument from ValidateGenerateRequest. Queued work is dropped
+// at `deadline`.
 absl::StatusOr<PreparedGeneration> PrepareGeneration(
     const ModelRegistry& registry, const RequestLimits& limits,
-    const v1::GenerateRequest& request, absl::Time deadline);
+    const v1::GenerateRequest& request, absl::Time deadline,
+    ServerMetrics* metrics);
 
 }  // namespace mugl::server
 

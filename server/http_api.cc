@@ -15,6 +15,7 @@
 #include "server/http_request.h"
 #include "server/http_status.h"
 #include "server/metrics.h"
+#include "server/model_selection.h"
 #include "server/playground_page.h"
 #include "server/proto_conversion.h"
 #include "server/status_util.h"
@@ -32,24 +33,25 @@ void RecordUnary(const HttpApiDependencies& deps, absl::string_view method,
       GrpcCodeName(static_cast<grpc::StatusCode>(code)), absl::Now() - started);
 }
 
-// The current model, or UNAVAILABLE (none loaded, or draining).
+// The model version the query's selectors (?model=&model_version=, as the
+// request fields) name, or UNAVAILABLE (none loaded, or draining).
 absl::StatusOr<std::shared_ptr<const LoadedModel>> ServingModel(
-    const HttpApiDependencies& deps) {
+    const HttpApiDependencies& deps, const httplib::Request& req) {
   if (deps.generate.admission->draining()) {
     return absl::UnavailableError("the server is draining; retry elsewhere");
   }
-  std::shared_ptr<const LoadedModel> model = deps.generate.registry->Current();
-  if (model == nullptr) return absl::UnavailableError("no model is loaded yet");
-  return model;
+  return SelectModel(*deps.generate.registry, req.get_param_value("model"),
+                     req.get_param_value("model_version"));
 }
 
-// Answers a GET of a message built from the serving model.
+// Answers a GET of a message built from the selected model version.
 template <typename Message, typename Fill>
 void ServeModelMessage(const HttpApiDependencies& deps,
                        absl::string_view method, Fill fill,
-                       httplib::Response& res) {
+                       const httplib::Request& req, httplib::Response& res) {
   const absl::Time started = absl::Now();
-  absl::StatusOr<std::shared_ptr<const LoadedModel>> model = ServingModel(deps);
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
+      ServingModel(deps, req);
   absl::Status status = model.status();
   std::string body;
   if (status.ok()) {
@@ -190,15 +192,41 @@ void InstallHttpApi(const HttpApiDependencies& deps, httplib::Server& server) {
                 HandleExport(deps, req, res);
               });
   server.Get("/v1/actions",
-             [deps](const httplib::Request&, httplib::Response& res) {
-               ServeModelMessage<v1::ListActionsResponse>(deps, "ListActions",
-                                                          &ActionsToProto, res);
+             [deps](const httplib::Request& req, httplib::Response& res) {
+               ServeModelMessage<v1::ListActionsResponse>(
+                   deps, "ListActions", &ActionsToProto, req, res);
              });
-  server.Get("/v1/model",
-             [deps](const httplib::Request&, httplib::Response& res) {
-               ServeModelMessage<v1::ModelInfo>(deps, "GetModelInfo",
-                                                &ModelInfoToProto, res);
-             });
+  const ModelRegistry* registry = deps.generate.registry;
+  server.Get("/v1/model", [deps, registry](const httplib::Request& req,
+                                           httplib::Response& res) {
+    ServeModelMessage<v1::ModelInfo>(
+        deps, "GetModelInfo",
+        [registry](const LoadedModel& model, v1::ModelInfo* out) {
+          ModelInfoToProto(model, registry->LabelsOf(model), out);
+        },
+        req, res);
+  });
+  server.Get(
+      "/v1/models", [deps](const httplib::Request&, httplib::Response& res) {
+        const absl::Time started = absl::Now();
+        absl::Status status;
+        std::string body;
+        if (deps.generate.admission->draining()) {
+          status =
+              absl::UnavailableError("the server is draining; retry elsewhere");
+        } else {
+          v1::ListModelsResponse message;
+          ModelsToProto(deps.generate.registry->Snapshot(), &message);
+          status = PrintJson(message, &body);
+        }
+        if (status.ok()) {
+          res.status = 200;
+          res.set_content(body, kJson);
+        } else {
+          SendHttpError(status, res);
+        }
+        RecordUnary(deps, "ListModels", status.code(), started);
+      });
   server.Get("/", [](const httplib::Request&, httplib::Response& res) {
     const absl::string_view page = PlaygroundPage();
     res.status = 200;
@@ -210,9 +238,9 @@ void InstallHttpApi(const HttpApiDependencies& deps, httplib::Server& server) {
     SendStatusJson(200, "live", res);
   });
   server.Get("/readyz",
-             [deps](const httplib::Request&, httplib::Response& res) {
+             [deps](const httplib::Request& req, httplib::Response& res) {
                absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
-                   ServingModel(deps);
+                   ServingModel(deps, req);
                if (model.ok()) {
                  SendStatusJson(200, "ready", res);
                } else {

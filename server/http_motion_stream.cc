@@ -30,8 +30,8 @@ absl::StatusOr<std::shared_ptr<HttpMotionStream>> HttpMotionStream::Start(
     return absl::UnavailableError("the server is draining; retry elsewhere");
   }
   auto stream = std::make_shared<HttpMotionStream>(deps, method, started_at);
-  absl::StatusOr<PreparedGeneration> prepared =
-      PrepareGeneration(*deps.registry, deps.limits, request, deadline);
+  absl::StatusOr<PreparedGeneration> prepared = PrepareGeneration(
+      *deps.registry, deps.limits, request, deadline, deps.metrics);
   if (!prepared.ok()) {
     stream->Close(prepared.status().code());
     return prepared.status();

@@ -21,12 +21,15 @@ namespace mugl::server {
 struct LoadedModel {
   LoadedModel(std::unique_ptr<const Generator> generator_in,
               std::string checkpoint_path_in, absl::Time loaded_at_in,
-              uint64_t serial_in)
+              uint64_t serial_in, std::string name_in = "mugl",
+              int64_t version_in = 1)
       : generator(std::move(generator_in)),
         classes(generator->manifest().class_names),
         checkpoint_path(std::move(checkpoint_path_in)),
         loaded_at(loaded_at_in),
-        serial(serial_in) {}
+        serial(serial_in),
+        name(std::move(name_in)),
+        version(version_in) {}
 
   const std::string& model_version() const {
     return generator->model_version();
@@ -40,6 +43,10 @@ struct LoadedModel {
   // 1 for the first model a registry loads, then 2, 3...: tells loads of the
   // same file apart.
   const uint64_t serial;
+  // The model's name and the integer version it is served as
+  // (GenerateRequest.model, .model_version).
+  const std::string name;
+  const int64_t version;
 };
 
 }  // namespace mugl::server

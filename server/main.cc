@@ -54,6 +54,20 @@ ABSL_FLAG(std::string, checkpoint, "",
           "native checkpoint (.mugl, written by mugl-import) to serve from "
           "the start; empty: start NOT_SERVING until "
           "ModelAdmin.LoadCheckpoint");
+ABSL_FLAG(std::string, model_repository, "",
+          "a model repository to serve and watch instead of --checkpoint: "
+          "DIR/<model>/<version>/<file>.mugl, integer versions, optional "
+          "DIR/<model>/labels (\"stable 3\" lines); see docs/operations.md");
+ABSL_FLAG(double, model_repository_poll_interval_s, 5.0,
+          "how often the model repository is read for new, removed or "
+          "relabelled versions");
+ABSL_FLAG(int, model_versions, 1,
+          "versions of each model kept available: the latest this many that "
+          "load, plus every labelled one (also for --checkpoint and "
+          "LoadCheckpoint)");
+ABSL_FLAG(std::string, default_model, "",
+          "the model of requests that name none; empty: \"mugl\" for "
+          "--checkpoint, the only model of a repository that has one");
 ABSL_FLAG(std::string, checkpoint_dir, "",
           "when set, ModelAdmin.LoadCheckpoint only loads files that resolve "
           "(realpath) inside this directory (others: PERMISSION_DENIED); "
@@ -200,6 +214,11 @@ int main(int argc, char** argv) {
   options.http_threads = absl::GetFlag(FLAGS_http_threads);
   options.checkpoint_path = absl::GetFlag(FLAGS_checkpoint);
   options.checkpoint_dir = absl::GetFlag(FLAGS_checkpoint_dir);
+  options.model_repository = absl::GetFlag(FLAGS_model_repository);
+  options.model_repository_poll_interval =
+      absl::Seconds(absl::GetFlag(FLAGS_model_repository_poll_interval_s));
+  options.registry.latest_versions = absl::GetFlag(FLAGS_model_versions);
+  options.registry.default_model = absl::GetFlag(FLAGS_default_model);
   options.admin_token = absl::GetFlag(FLAGS_admin_token);
   if (const std::string file = absl::GetFlag(FLAGS_admin_token_file);
       !file.empty()) {

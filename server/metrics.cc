@@ -98,10 +98,11 @@ ServerMetrics::ServerMetrics(int max_batch_size)
                                  .Help("Generate calls in progress")
                                  .Register(*registry_)
                                  .Add({})),
-      model_loads_(BuildCounter()
-                       .Name("mugl_model_loads_total")
-                       .Help("Checkpoint loads by result (success, failure)")
-                       .Register(*registry_)),
+      model_loads_(
+          BuildCounter()
+              .Name("mugl_model_loads_total")
+              .Help("Checkpoint loads by model and result (success, failure)")
+              .Register(*registry_)),
       model_load_duration_(BuildHistogram()
                                .Name("mugl_model_load_duration_seconds")
                                .Help("Duration of checkpoint loads, from "
@@ -111,14 +112,21 @@ ServerMetrics::ServerMetrics(int max_batch_size)
                                .Add({}, LoadBuckets())),
       model_info_(BuildGauge()
                       .Name("mugl_model_info")
-                      .Help("1 for the model being served, labelled with its "
-                            "version and content checksum")
-                      .Register(*registry_)) {
-  // Both results exist from the start, so a scrape shows 0 rather than
-  // nothing.
-  model_loads_.Add({{"result", "success"}});
-  model_loads_.Add({{"result", "failure"}});
-}
+                      .Help("1 for every model version being served, "
+                            "labelled with its model, version, the "
+                            "checkpoint's model_version and content checksum")
+                      .Register(*registry_)),
+      version_state_(BuildGauge()
+                         .Name("mugl_model_version_state")
+                         .Help("1 for the state (loading, available, "
+                               "unloading, failed) each known model version "
+                               "is in")
+                         .Register(*registry_)),
+      version_calls_(BuildCounter()
+                         .Name("mugl_model_calls_total")
+                         .Help("Generate calls admitted, by the model and "
+                               "version they were served by")
+                         .Register(*registry_)) {}
 
 void ServerMetrics::RecordRequest(absl::string_view protocol,
                                   absl::string_view service,
@@ -189,21 +197,69 @@ void ServerMetrics::SetActiveGenerateCalls(int calls) {
   active_generate_calls_.Set(calls);
 }
 
-void ServerMetrics::RecordModelLoad(bool success, absl::Duration duration) {
-  model_loads_.Add({{"result", success ? "success" : "failure"}}).Increment();
-  model_load_duration_.Observe(Seconds(duration));
+void ServerMetrics::RecordModelLoad(const std::string& model, bool success,
+                                    absl::Duration duration) {
+  model_loads_
+      .Add({{"model", model}, {"result", success ? "success" : "failure"}})
+      .Increment();
+  // Both results exist once a model is known, so a scrape shows 0 rather
+  // than nothing.
+  model_loads_.Add(
+      {{"model", model}, {"result", success ? "failure" : "success"}});
+  if (duration > absl::ZeroDuration()) {
+    model_load_duration_.Observe(Seconds(duration));
+  }
 }
 
-void ServerMetrics::SetCurrentModel(const std::string& version,
-                                    const std::string& checksum) {
-  absl::MutexLock lock(&model_info_mu_);
-  prometheus::Gauge& gauge =
-      model_info_.Add({{"version", version}, {"checksum", checksum}});
-  if (current_model_info_ != nullptr && current_model_info_ != &gauge) {
-    model_info_.Remove(current_model_info_);
+void ServerMetrics::SetVersionState(const std::string& model, int64_t version,
+                                    absl::string_view from,
+                                    absl::string_view to) {
+  const std::string version_text = absl::StrCat(version);
+  if (!from.empty()) {
+    prometheus::Gauge& old = version_state_.Add({{"model", model},
+                                                 {"version", version_text},
+                                                 {"state", std::string(from)}});
+    version_state_.Remove(&old);
   }
-  gauge.Set(1);
-  current_model_info_ = &gauge;
+  if (!to.empty()) {
+    version_state_
+        .Add({{"model", model},
+              {"version", version_text},
+              {"state", std::string(to)}})
+        .Set(1);
+  }
+}
+
+void ServerMetrics::SetModelAvailable(const std::string& model, int64_t version,
+                                      const std::string& model_version,
+                                      const std::string& checksum,
+                                      bool available) {
+  prometheus::Gauge& gauge =
+      model_info_.Add({{"model", model},
+                       {"version", absl::StrCat(version)},
+                       {"model_version", model_version},
+                       {"checksum", checksum}});
+  if (available) {
+    gauge.Set(1);
+  } else {
+    model_info_.Remove(&gauge);
+  }
+}
+
+void ServerMetrics::RecordVersionCall(const std::string& model,
+                                      int64_t version) {
+  const std::string key = absl::StrCat(model, "/", version);
+  prometheus::Counter* counter = nullptr;
+  {
+    absl::MutexLock lock(&version_calls_mu_);
+    prometheus::Counter*& slot = version_call_counters_[key];
+    if (slot == nullptr) {
+      slot = &version_calls_.Add(
+          {{"model", model}, {"version", absl::StrCat(version)}});
+    }
+    counter = slot;
+  }
+  counter->Increment();
 }
 
 }  // namespace mugl::server

@@ -5,7 +5,7 @@
 //
 // Who may call it: every server component (each takes a ServerMetrics*, which
 // may be null in unit tests). Thread-safe: prometheus-cpp metrics are
-// internally synchronised, and the model-info gauge has its own lock.
+// internally synchronised, and the lookup maps have their own locks.
 #ifndef MUGL_SERVER_METRICS_H_
 #define MUGL_SERVER_METRICS_H_
 
@@ -15,6 +15,7 @@
 #include <prometheus/histogram.h>
 #include <prometheus/registry.h>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -56,10 +57,24 @@ class ServerMetrics {
   void SetQueuedMotions(int motions);
   void SetOutstandingMotions(int motions);
   void SetActiveGenerateCalls(int calls);
-  // A checkpoint load attempt (result "success" or "failure").
-  void RecordModelLoad(bool success, absl::Duration duration);
-  // mugl_model_info{version,checksum} = 1 for the current model only.
-  void SetCurrentModel(const std::string& version, const std::string& checksum);
+  // A checkpoint load attempt of `model`:
+  // mugl_model_loads_total{model,result="success"|"failure"} and
+  // mugl_model_load_duration_seconds.
+  void RecordModelLoad(const std::string& model, bool success,
+                       absl::Duration duration);
+  // A version changed state: mugl_model_version_state{model,version,state}
+  // is 1 for `to` and gone for `from` (either empty: none, e.g. a new or a
+  // forgotten version).
+  void SetVersionState(const std::string& model, int64_t version,
+                       absl::string_view from, absl::string_view to);
+  // mugl_model_info{model,version,model_version,checksum} = 1 while that
+  // version is available; gone once it is not.
+  void SetModelAvailable(const std::string& model, int64_t version,
+                         const std::string& model_version,
+                         const std::string& checksum, bool available);
+  // A Generate call admitted on a version:
+  // mugl_model_calls_total{model,version}.
+  void RecordVersionCall(const std::string& model, int64_t version);
 
  private:
   std::shared_ptr<prometheus::Registry> registry_;
@@ -76,6 +91,8 @@ class ServerMetrics {
   prometheus::Family<prometheus::Counter>& model_loads_;
   prometheus::Histogram& model_load_duration_;
   prometheus::Family<prometheus::Gauge>& model_info_;
+  prometheus::Family<prometheus::Gauge>& version_state_;
+  prometheus::Family<prometheus::Counter>& version_calls_;
 
   // The labelled series RecordRequest has used, by "service/method/code"
   // and method, so that a request costs one map lookup each.
@@ -85,9 +102,11 @@ class ServerMetrics {
   absl::flat_hash_map<std::string, prometheus::Histogram*> request_histograms_
       ABSL_GUARDED_BY(requests_mu_);
 
-  absl::Mutex model_info_mu_;
-  prometheus::Gauge* current_model_info_ ABSL_GUARDED_BY(model_info_mu_) =
-      nullptr;
+  // The per-version call counters, by "model/version", so that a call costs
+  // one map lookup.
+  absl::Mutex version_calls_mu_;
+  absl::flat_hash_map<std::string, prometheus::Counter*> version_call_counters_
+      ABSL_GUARDED_BY(version_calls_mu_);
 };
 
 }  // namespace mugl::server

@@ -1,6 +1,7 @@
 #include "server/motion_service.h"
 
 #include "absl/time/clock.h"
+#include "server/model_selection.h"
 #include "server/proto_conversion.h"
 #include "server/status_util.h"
 
@@ -11,14 +12,12 @@ grpc::ServerWriteReactor<v1::Motion>* MotionService::Generate(
   return GenerateReactor::Start(deps_, context, *request);
 }
 
-absl::StatusOr<std::shared_ptr<const LoadedModel>> MotionService::ServingModel()
-    const {
+absl::StatusOr<std::shared_ptr<const LoadedModel>> MotionService::ServingModel(
+    absl::string_view model, absl::string_view model_version) const {
   if (deps_.admission->draining()) {
     return absl::UnavailableError("the server is draining; retry elsewhere");
   }
-  std::shared_ptr<const LoadedModel> model = deps_.registry->Current();
-  if (model == nullptr) return absl::UnavailableError("no model is loaded yet");
-  return model;
+  return SelectModel(*deps_.registry, model, model_version);
 }
 
 grpc::ServerUnaryReactor* MotionService::FinishUnary(
@@ -36,21 +35,38 @@ grpc::ServerUnaryReactor* MotionService::FinishUnary(
 }
 
 grpc::ServerUnaryReactor* MotionService::ListActions(
-    grpc::CallbackServerContext* context, const v1::ListActionsRequest*,
+    grpc::CallbackServerContext* context, const v1::ListActionsRequest* request,
     v1::ListActionsResponse* response) {
   const absl::Time started = absl::Now();
-  absl::StatusOr<std::shared_ptr<const LoadedModel>> model = ServingModel();
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
+      ServingModel(request->model(), request->model_version());
   if (model.ok()) ActionsToProto(**model, response);
   return FinishUnary(context, "ListActions", started, model.status());
 }
 
 grpc::ServerUnaryReactor* MotionService::GetModelInfo(
-    grpc::CallbackServerContext* context, const v1::GetModelInfoRequest*,
-    v1::ModelInfo* response) {
+    grpc::CallbackServerContext* context,
+    const v1::GetModelInfoRequest* request, v1::ModelInfo* response) {
   const absl::Time started = absl::Now();
-  absl::StatusOr<std::shared_ptr<const LoadedModel>> model = ServingModel();
-  if (model.ok()) ModelInfoToProto(**model, response);
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
+      ServingModel(request->model(), request->model_version());
+  if (model.ok()) {
+    ModelInfoToProto(**model, deps_.registry->LabelsOf(**model), response);
+  }
   return FinishUnary(context, "GetModelInfo", started, model.status());
+}
+
+grpc::ServerUnaryReactor* MotionService::ListModels(
+    grpc::CallbackServerContext* context, const v1::ListModelsRequest*,
+    v1::ListModelsResponse* response) {
+  const absl::Time started = absl::Now();
+  absl::Status status;
+  if (deps_.admission->draining()) {
+    status = absl::UnavailableError("the server is draining; retry elsewhere");
+  } else {
+    ModelsToProto(deps_.registry->Snapshot(), response);
+  }
+  return FinishUnary(context, "ListModels", started, status);
 }
 
 }  // namespace mugl::server

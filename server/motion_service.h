@@ -1,7 +1,8 @@
 // The MotionGenerator gRPC service (callback API): Generate hands each call
-// to a GenerateReactor; ListActions and GetModelInfo answer from the current
-// model at once. Every method returns UNAVAILABLE while no model is loaded or
-// the server is draining.
+// to a GenerateReactor; ListActions and GetModelInfo answer from the model
+// version the request selects, ListModels from the registry, at once. Every
+// method returns UNAVAILABLE while the server is draining, and all but
+// ListModels while no model is loaded.
 //
 // Who may call it: gRPC (registered by the server). Thread-safe; holds no
 // state of its own beyond its dependencies.
@@ -29,10 +30,16 @@ class MotionService final : public v1::MotionGenerator::CallbackService {
   grpc::ServerUnaryReactor* GetModelInfo(grpc::CallbackServerContext* context,
                                          const v1::GetModelInfoRequest* request,
                                          v1::ModelInfo* response) override;
+  grpc::ServerUnaryReactor* ListModels(
+      grpc::CallbackServerContext* context,
+      const v1::ListModelsRequest* request,
+      v1::ListModelsResponse* response) override;
 
  private:
-  // The current model, or UNAVAILABLE.
-  absl::StatusOr<std::shared_ptr<const LoadedModel>> ServingModel() const;
+  // The model version the selectors name (model_selection.h), or
+  // UNAVAILABLE while draining.
+  absl::StatusOr<std::shared_ptr<const LoadedModel>> ServingModel(
+      absl::string_view model, absl::string_view model_version) const;
   grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* context,
                                         absl::string_view method,
                                         absl::Time started,

@@ -55,6 +55,8 @@ void MotionToProto(const Motion& motion, const LoadedModel& model,
   out->set_viewpoint(viewpoint);
   out->set_upsampled(options.upsample);
   out->set_model_version(model.model_version());
+  out->set_model(model.name);
+  out->set_version(model.version);
 }
 
 void ActionsToProto(const LoadedModel& model, v1::ListActionsResponse* out) {
@@ -64,9 +66,13 @@ void ActionsToProto(const LoadedModel& model, v1::ListActionsResponse* out) {
     ActionToProto(manifest, id, out->add_actions());
   }
   out->set_model_version(model.model_version());
+  out->set_model(model.name);
+  out->set_version(model.version);
 }
 
-void ModelInfoToProto(const LoadedModel& model, v1::ModelInfo* out) {
+void ModelInfoToProto(const LoadedModel& model,
+                      const std::vector<std::string>& labels,
+                      v1::ModelInfo* out) {
   const Manifest& manifest = model.manifest();
   out->Clear();
   out->set_model_version(manifest.model_version);
@@ -103,6 +109,52 @@ void ModelInfoToProto(const LoadedModel& model, v1::ModelInfo* out) {
   out->set_checkpoint_path(model.checkpoint_path);
   out->set_loaded_utc(absl::FormatTime("%Y-%m-%dT%H:%M:%SZ", model.loaded_at,
                                        absl::UTCTimeZone()));
+  out->set_model(model.name);
+  out->set_version(model.version);
+  for (const std::string& label : labels) out->add_labels(label);
+}
+
+v1::ModelVersionState VersionStateToProto(VersionState state) {
+  switch (state) {
+    case VersionState::kLoading:
+      return v1::MODEL_VERSION_STATE_LOADING;
+    case VersionState::kAvailable:
+      return v1::MODEL_VERSION_STATE_AVAILABLE;
+    case VersionState::kUnloading:
+      return v1::MODEL_VERSION_STATE_UNLOADING;
+    case VersionState::kFailed:
+      return v1::MODEL_VERSION_STATE_FAILED;
+  }
+  return v1::MODEL_VERSION_STATE_UNSPECIFIED;
+}
+
+void ModelsToProto(const RegistrySnapshot& snapshot,
+                   v1::ListModelsResponse* out) {
+  out->Clear();
+  out->set_default_model(snapshot.default_model);
+  for (const ModelStatusSnapshot& model : snapshot.models) {
+    v1::ModelStatus* status = out->add_models();
+    status->set_name(model.name);
+    status->set_default_version(model.default_version);
+    for (const auto& [label, version] : model.labels) {
+      (*status->mutable_labels())[label] = version;
+    }
+    for (const auto& [label, version] : model.pending_labels) {
+      (*status->mutable_pending_labels())[label] = version;
+    }
+    for (const VersionStatus& version : model.versions) {
+      v1::ModelVersionStatus* out_version = status->add_versions();
+      out_version->set_version(version.version);
+      out_version->set_state(VersionStateToProto(version.state));
+      out_version->set_error(version.error);
+      out_version->set_model_version(version.model_version);
+      out_version->set_content_sha256(version.content_sha256);
+      out_version->set_checkpoint_path(version.checkpoint_path);
+      for (const std::string& label : version.labels) {
+        out_version->add_labels(label);
+      }
+    }
+  }
 }
 
 }  // namespace mugl::server

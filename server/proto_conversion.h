@@ -1,15 +1,20 @@
 // Turns the model's plain C++ results and descriptions into the public
 // protobuf messages (proto/mugl/v1/motion.proto): motions, actions, model
-// info. The only place that knows both layouts.
+// info, the model list. The only place that knows both layouts.
 //
 // Who may call it: the services and the Generate reactor. Stateless;
 // thread-safe.
 #ifndef MUGL_SERVER_PROTO_CONVERSION_H_
 #define MUGL_SERVER_PROTO_CONVERSION_H_
 
+#include <string>
+#include <vector>
+
 #include "motion/motion.h"
 #include "mugl/v1/motion.pb.h"
 #include "server/loaded_model.h"
+#include "server/model_registry.h"
+#include "server/model_version_state.h"
 
 namespace mugl::server {
 
@@ -21,7 +26,16 @@ void MotionToProto(const Motion& motion, const LoadedModel& model,
 
 void ActionsToProto(const LoadedModel& model, v1::ListActionsResponse* out);
 
-void ModelInfoToProto(const LoadedModel& model, v1::ModelInfo* out);
+// `labels`: the labels that name the version now (ModelRegistry::LabelsOf).
+void ModelInfoToProto(const LoadedModel& model,
+                      const std::vector<std::string>& labels,
+                      v1::ModelInfo* out);
+
+v1::ModelVersionState VersionStateToProto(VersionState state);
+
+// ListModels' answer from the registry's snapshot.
+void ModelsToProto(const RegistrySnapshot& snapshot,
+                   v1::ListModelsResponse* out);
 
 }  // namespace mugl::server
 

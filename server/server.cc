@@ -68,15 +68,38 @@ absl::Status MuglServer::Init() {
   metrics_ = std::make_unique<ServerMetrics>(options_.scheduler.max_batch_size);
   health_ = std::make_unique<HealthState>();
   admission_ = std::make_unique<CallAdmission>(metrics_.get());
+  if (!options_.model_repository.empty() && !options_.checkpoint_path.empty()) {
+    return absl::InvalidArgumentError(
+        "checkpoint, model_repository: give one or the other");
+  }
+  if (options_.registry.latest_versions < 1 ||
+      options_.model_repository_poll_interval <= absl::ZeroDuration()) {
+    return absl::InvalidArgumentError(
+        "model_versions must be >= 1 and model_repository_poll_interval_s > 0");
+  }
+  if (!options_.registry.default_model.empty()) {
+    if (absl::Status valid = ValidateModelName(options_.registry.default_model);
+        !valid.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("default_", valid.message()));
+    }
+  }
   ModelRegistryOptions registry_options = options_.registry;
   HealthState* health = health_.get();
-  auto user_on_swap = registry_options.on_swap;
-  registry_options.on_swap = [health, user_on_swap](const LoadedModel& model) {
-    health->SetModelLoaded();
-    if (user_on_swap) user_on_swap(model);
-  };
+  auto user_on_available = registry_options.on_available;
+  registry_options.on_available =
+      [health, user_on_available](const LoadedModel& model) {
+        health->SetModelLoaded();
+        if (user_on_available) user_on_available(model);
+      };
   registry_ = std::make_unique<ModelRegistry>(std::move(registry_options),
                                               metrics_.get());
+  RepositoryWatcherOptions watcher_options;
+  watcher_options.root = options_.model_repository;
+  watcher_options.poll_interval = options_.model_repository_poll_interval;
+  watcher_options.latest_versions = options_.registry.latest_versions;
+  watcher_ = std::make_unique<RepositoryWatcher>(std::move(watcher_options),
+                                                 registry_.get());
   scheduler_ =
       std::make_unique<BatchScheduler>(options_.scheduler, metrics_.get());
 
@@ -113,6 +136,7 @@ absl::Status MuglServer::Init() {
   admin_deps.metrics = metrics_.get();
   admin_deps.admin_token = options_.admin_token;
   admin_deps.checkpoint_dir = options_.checkpoint_dir;
+  admin_deps.watcher = watcher_.get();
   admin_service_ = std::make_unique<AdminService>(std::move(admin_deps));
   {
     grpc::ServerBuilder builder;
@@ -172,6 +196,7 @@ absl::Status MuglServer::Init() {
             {"tls", !options_.tls_cert_path.empty()},
             {"admin_token", !options_.admin_token.empty()},
             {"checkpoint_dir", options_.checkpoint_dir},
+            {"model_repository", options_.model_repository},
             {"max_batch_size", options_.scheduler.max_batch_size},
             {"max_batch_delay_us",
              absl::ToInt64Microseconds(options_.scheduler.max_batch_delay)},
@@ -187,6 +212,13 @@ absl::Status MuglServer::Init() {
         registry_->Load(options_.checkpoint_path);
     if (!model.ok()) return model.status();
   }
+  if (!options_.model_repository.empty()) {
+    if (absl::Status polled = watcher_->PollNow(); !polled.ok()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("model_repository: ", polled.message()));
+    }
+  }
+  watcher_->Start();
   return absl::OkStatus();
 }
 
@@ -214,6 +246,7 @@ bool MuglServer::Shutdown(absl::Duration drain_timeout) {
   const absl::Time cancel_at = absl::Now() + absl::Milliseconds(100);
   if (server_) server_->Shutdown(absl::ToChronoTime(cancel_at));
   if (admin_server_) admin_server_->Shutdown(absl::ToChronoTime(cancel_at));
+  if (watcher_) watcher_->Stop();
   if (scheduler_) scheduler_->Stop();
   // HTTP streams still running end with the scheduler (UNAVAILABLE); the
   // listener then joins its threads.

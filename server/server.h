@@ -19,6 +19,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "server/model_registry.h"
+#include "server/repository_watcher.h"
 #include "server/request_validation.h"
 #include "server/scheduler.h"
 
@@ -52,6 +53,11 @@ struct ServerOptions {
   std::string checkpoint_path;
   // When set, LoadCheckpoint only loads files inside this directory.
   std::string checkpoint_dir;
+  // A model repository (DIR/<model>/<version>/, repository_watcher.h) to
+  // serve and watch instead of checkpoint_path (give one or the other).
+  // registry.default_model and registry.latest_versions apply to it.
+  std::string model_repository;
+  absl::Duration model_repository_poll_interval = absl::Seconds(5);
   // When set, ModelAdmin calls need "authorization: Bearer <admin_token>".
   std::string admin_token;
   // PEM files; both set: TLS on the main, the admin and the HTTP port.
@@ -75,8 +81,11 @@ struct ServerOptions {
 class MuglServer {
  public:
   // Starts listening (health NOT_SERVING), then loads
-  // options.checkpoint_path if given. Errors: the address cannot be bound,
-  // TLS files unreadable, the initial checkpoint fails to load.
+  // options.checkpoint_path if given, or polls the model repository once
+  // (loading what it holds) and starts watching it. Errors: the address
+  // cannot be bound, TLS files unreadable, the initial checkpoint fails to
+  // load, the repository cannot be read. (Versions in the repository that
+  // fail to load are not errors: they are FAILED in ListModels.)
   static absl::StatusOr<std::unique_ptr<MuglServer>> Start(
       ServerOptions options);
   ~MuglServer();  // Shutdown(0) if not yet shut down
@@ -88,6 +97,7 @@ class MuglServer {
   int metrics_port() const { return metrics_port_; }  // -1 if disabled
   int http_port() const { return http_port_; }        // -1 if disabled
   ModelRegistry& registry() { return *registry_; }
+  RepositoryWatcher& repository_watcher() { return *watcher_; }
   BatchScheduler& scheduler() { return *scheduler_; }
 
   // Graceful shutdown: health NOT_SERVING, new calls refused with
@@ -106,6 +116,7 @@ class MuglServer {
   std::unique_ptr<HealthState> health_;
   std::unique_ptr<CallAdmission> admission_;
   std::unique_ptr<ModelRegistry> registry_;
+  std::unique_ptr<RepositoryWatcher> watcher_;
   std::unique_ptr<BatchScheduler> scheduler_;
   std::unique_ptr<MotionService> motion_service_;
   std::unique_ptr<AdminService> admin_service_;
