@@ -19,6 +19,8 @@ mugl_add_test(server/scheduler_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/generate_call_state_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/job_queue_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/model_registry_test ${MUGL_SERVER_TEST_LIBS})
+mugl_add_test(server/repository_watcher_test ${MUGL_SERVER_TEST_LIBS})
+mugl_add_test(server/version_policy_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/http_json_test ${MUGL_SERVER_TEST_LIBS})
 # The embedded playground page against the file it was generated from.
 mugl_add_test(server/playground_page_test mugl_server)
