@@ -18,92 +18,11 @@
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "tests/integration/integration_support.h"
+#include "tests/integration/server_process.h"
 #include "tests/server/test_checkpoints.h"
 
 namespace mugl::testing {
 namespace {
-
-const char kServerBinary[] = MUGL_BINARY_DIR "/server/mugl-server";
-
-// A child process with its stdout on a pipe.
-class ServerProcess {
- public:
-  explicit ServerProcess(const std::vector<std::string>& args) {
-    int out[2];
-    if (::pipe(out) != 0) return;
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::dup2(out[1], STDOUT_FILENO);
-      ::close(out[0]);
-      ::close(out[1]);
-      std::vector<char*> argv;
-      argv.push_back(const_cast<char*>(kServerBinary));
-      for (const std::string& a : args)
-        argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      ::execv(kServerBinary, argv.data());
-      ::_exit(127);
-    }
-    ::close(out[1]);
-    stdout_ = ::fdopen(out[0], "r");
-  }
-
-  ~ServerProcess() {
-    if (pid_ > 0 && !exited_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-    if (stdout_ != nullptr) std::fclose(stdout_);
-  }
-
-  // The next line of the child's stdout ("" at end of file).
-  std::string ReadLine() {
-    char buffer[4096];
-    if (stdout_ == nullptr ||
-        std::fgets(buffer, sizeof(buffer), stdout_) == nullptr) {
-      return "";
-    }
-    return buffer;
-  }
-
-  // Waits up to `timeout` for the child to exit; its exit code, or -1 on
-  // timeout or death by signal.
-  int Wait(absl::Duration timeout) {
-    const absl::Time until = absl::Now() + timeout;
-    while (absl::Now() < until) {
-      int status = 0;
-      const pid_t done = ::waitpid(pid_, &status, WNOHANG);
-      if (done == pid_) {
-        exited_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      absl::SleepFor(absl::Milliseconds(20));
-    }
-    return -1;
-  }
-
-  void Signal(int signal) { ::kill(pid_, signal); }
-  pid_t pid() const { return pid_; }
-
- private:
-  pid_t pid_ = -1;
-  FILE* stdout_ = nullptr;
-  bool exited_ = false;
-};
-
-// "mugl-server listening port=1 admin_port=2 metrics_port=3" -> value.
-int PortFrom(const std::string& line, const std::string& key) {
-  for (absl::string_view part : absl::StrSplit(line, ' ')) {
-    if (absl::StartsWith(part, key + "=")) {
-      int port = 0;
-      if (absl::SimpleAtoi(absl::StripSuffix(part.substr(key.size() + 1), "\n"),
-                           &port)) {
-        return port;
-      }
-    }
-  }
-  return 0;
-}
 
 TEST(ShutdownTest, HelpDocumentsTheFlags) {
   FILE* help =

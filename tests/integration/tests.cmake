@@ -2,10 +2,13 @@
 # mugl-server binary as a subprocess for signals), with small random
 # checkpoints and, when ../shared is present, the published weights.
 add_library(mugl_integration_support STATIC
-  ${CMAKE_CURRENT_LIST_DIR}/integration_support.cc)
+  ${CMAKE_CURRENT_LIST_DIR}/integration_support.cc
+  ${CMAKE_CURRENT_LIST_DIR}/server_process.cc)
 target_include_directories(mugl_integration_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mugl_integration_support PUBLIC mugl_server
   mugl_server_test_support GTest::gtest)
+target_compile_definitions(mugl_integration_support PRIVATE
+  MUGL_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 set(MUGL_INTEGRATION_LIBS mugl_integration_support mugl_server
     mugl_server_test_support)
@@ -18,6 +21,8 @@ mugl_add_test(integration/published_weights_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/http_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/shutdown_test ${MUGL_INTEGRATION_LIBS})
 add_dependencies(shutdown_test mugl-server)
+mugl_add_test(integration/model_repository_test ${MUGL_INTEGRATION_LIBS})
+add_dependencies(model_repository_test mugl-server)
 mugl_add_test(integration/train_swap_test ${MUGL_INTEGRATION_LIBS} mugl_train)
 
 # The playground page in Debian's headless Chromium (puppeteer-core from
