@@ -119,6 +119,7 @@ ok() { say "ok: $*"; }
 # --- the checkpoint ----------------------------------------------------------
 # shellcheck source=tests/common/test_checkpoint.bash
 source "$repo/tests/common/test_checkpoint.bash"
+checkpoint="" checkpoint_missing=""  # set by test_checkpoint_resolve
 test_checkpoint_resolve "$import_bin" "$tmp"
 case $? in
   0) ;;
