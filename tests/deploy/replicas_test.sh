@@ -66,55 +66,9 @@ nginx_bin=${NGINX:-$(command -v nginx || echo /usr/sbin/nginx)}
 command -v curl >/dev/null || skip "curl is not installed"
 command -v python3 >/dev/null || skip "python3 is not installed"
 
-tmp=$(mktemp -d /tmp/mugl-deploy-replicas.XXXXXX)
-pids=()          # every process this script started
-nginx_pid=""
-failed=0
-
-cleanup() {
-  local pid f
-  # Load generators run by run_loadgen in the background.
-  for f in "$tmp"/*.lgpid; do
-    [ -f "$f" ] && pids+=("$(<"$f")")
-  done
-  for pid in "${pids[@]}" $nginx_pid; do
-    kill -0 "$pid" 2>/dev/null && kill -TERM "$pid" 2>/dev/null
-  done
-  # Up to 5 s to exit, then SIGKILL (still only our own PIDs).
-  for _ in $(seq 50); do
-    local alive=0
-    for pid in "${pids[@]}" $nginx_pid; do kill -0 "$pid" 2>/dev/null && alive=1; done
-    [ $alive = 0 ] && break
-    sleep 0.1
-  done
-  for pid in "${pids[@]}" $nginx_pid; do
-    kill -0 "$pid" 2>/dev/null && kill -KILL "$pid" 2>/dev/null
-  done
-  wait 2>/dev/null
-  if [ "$failed" != 0 ] || [ "${MUGL_KEEP_TMP:-0}" = 1 ]; then
-    say "logs kept in $tmp"
-  else
-    rm -rf "$tmp"
-  fi
-}
-trap cleanup EXIT
-trap 'exit 1' INT TERM
-
-show_logs() {
-  local f
-  for f in "$tmp"/replica*.log "$tmp"/nginx-error.log; do
-    [ -f "$f" ] || continue
-    echo "----- $(basename "$f") (last 25 lines)"
-    tail -n 25 "$f"
-  done
-}
-die() {
-  failed=1
-  say "FAILED: $*"
-  show_logs
-  exit 1
-}
-ok() { say "ok: $*"; }
+tmp_prefix=mugl-deploy-replicas
+# shellcheck source=tests/deploy/fleet.bash
+source "$here/fleet.bash"
 
 # --- the checkpoint ----------------------------------------------------------
 # shellcheck source=tests/common/test_checkpoint.bash
@@ -128,98 +82,11 @@ case $? in
 esac
 say "checkpoint $checkpoint"
 
-# --- three replicas ----------------------------------------------------------
-# Ports 0: each replica picks free ports and prints them. One model thread
-# each (three replicas share the machine's cores).
-replicas=3
-declare -a rpid rport radmin rmetrics rhttp
-for i in $(seq 1 $replicas); do
-  "$server_bin" --checkpoint="$checkpoint" \
-    --address=127.0.0.1:0 --admin_address=127.0.0.1:0 --http_address=127.0.0.1:0 \
-    --metrics_host=127.0.0.1 --metrics_port=0 \
-    --model_threads=1 --drain_timeout_s=20 --max_batch_delay_us=2000 \
-    >"$tmp/replica$i.out" 2>"$tmp/replica$i.log" &
-  rpid[$i]=$!
-  pids+=("${rpid[$i]}")
-done
-for i in $(seq 1 $replicas); do
-  for _ in $(seq 600); do   # up to 60 s: read, verify and warm up the model
-    grep -q "listening port=" "$tmp/replica$i.out" 2>/dev/null && break
-    kill -0 "${rpid[$i]}" 2>/dev/null || die "replica $i exited at start"
-    sleep 0.1
-  done
-  line=$(grep "listening port=" "$tmp/replica$i.out") || die "replica $i did not start within 60 s"
-  rport[$i]=$(sed -n 's/.* port=\([0-9]*\).*/\1/p' <<<"$line")
-  radmin[$i]=$(sed -n 's/.* admin_port=\([0-9]*\).*/\1/p' <<<"$line")
-  rmetrics[$i]=$(sed -n 's/.* metrics_port=\([0-9]*\).*/\1/p' <<<"$line")
-  rhttp[$i]=$(sed -n 's/.* http_port=\([0-9]*\).*/\1/p' <<<"$line")
-  [ "${rhttp[$i]:-0}" -gt 0 ] || die "replica $i printed no http_port: $line"
-  "$client_bin" --target "127.0.0.1:${rport[$i]}" --deadline 10 health >/dev/null \
-    || die "replica $i is not SERVING"
-  say "replica $i: pid ${rpid[$i]} grpc ${rport[$i]} http ${rhttp[$i]} admin ${radmin[$i]} metrics ${rmetrics[$i]}"
-done
-
-# --- nginx from the shared template -----------------------------------------
-free_port() {
-  python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])'
-}
-nginx_port=$(free_port)
-nginx_http_port=$(free_port)
-[ "$nginx_http_port" != "$nginx_port" ] || nginx_http_port=$(free_port)
-# render_conf I...: $tmp/mugl.conf from the template, balancing over replicas
-# I... (the substitution envsubst, and the nginx image, would make, in bash).
-render_conf() {
-  local i conf upstreams="" http_upstreams=""
-  for i in "$@"; do
-    upstreams+="server 127.0.0.1:${rport[$i]} max_fails=1 fail_timeout=10s; "
-    http_upstreams+="server 127.0.0.1:${rhttp[$i]} max_fails=1 fail_timeout=10s; "
-  done
-  conf=$(<"$repo/deploy/nginx/mugl.conf.template")
-  conf=${conf//'${MUGL_LISTEN}'/127.0.0.1:$nginx_port}
-  conf=${conf//'${MUGL_UPSTREAM_SERVERS}'/$upstreams}
-  conf=${conf//'${MUGL_HTTP_LISTEN}'/127.0.0.1:$nginx_http_port}
-  conf=${conf//'${MUGL_HTTP_UPSTREAM_SERVERS}'/$http_upstreams}
-  conf=${conf//'${MUGL_RESOLVER}'/}
-  grep -q '\${MUGL_' <<<"$conf" && die "the template has a variable this test does not set: $(grep -o '\${MUGL_[A-Z_]*}' <<<"$conf" | sort -u | tr '\n' ' ')"
-  printf '%s\n' "$conf" >"$tmp/mugl.conf"
-}
-render_conf $(seq 1 $replicas)
-mkdir -p "$tmp/nginx-temp"
-cat >"$tmp/nginx.conf" <<EOF
-# The test's own nginx: everything in $tmp.
-daemon off;
-master_process on;
-worker_processes 1;
-pid $tmp/nginx.pid;
-error_log $tmp/nginx-error.log info;
-events { worker_connections 1024; }
-http {
-  client_body_temp_path $tmp/nginx-temp/body;
-  proxy_temp_path $tmp/nginx-temp/proxy;
-  fastcgi_temp_path $tmp/nginx-temp/fastcgi;
-  uwsgi_temp_path $tmp/nginx-temp/uwsgi;
-  scgi_temp_path $tmp/nginx-temp/scgi;
-  include $tmp/mugl.conf;
-}
-EOF
-"$nginx_bin" -t -q -p "$tmp" -e "$tmp/nginx-error.log" -c "$tmp/nginx.conf" >"$tmp/nginx-t.log" 2>&1 \
-  || { cat "$tmp/nginx-t.log"; die "nginx -t refused the rendered configuration"; }
-"$nginx_bin" -p "$tmp" -e "$tmp/nginx-error.log" -c "$tmp/nginx.conf" >"$tmp/nginx-access.log" 2>&1 &
-nginx_pid=$!
-lb=127.0.0.1:$nginx_port
-for _ in $(seq 100); do
-  "$client_bin" --target "$lb" --deadline 2 health >/dev/null 2>&1 && break
-  kill -0 $nginx_pid 2>/dev/null || die "nginx exited at start"
-  sleep 0.1
-done
-"$client_bin" --target "$lb" --deadline 5 health >/dev/null || die "health through nginx is not SERVING"
-lb_http=127.0.0.1:$nginx_http_port
-for _ in $(seq 50); do
-  curl -fsS --max-time 2 "http://$lb_http/readyz" >/dev/null 2>&1 && break
-  sleep 0.1
-done
-curl -fsS --max-time 5 "http://$lb_http/readyz" >/dev/null || die "GET /readyz through nginx's HTTP port is not 200"
-ok "nginx (pid $nginx_pid) on $lb (gRPC) in front of ports ${rport[*]}, on $lb_http (HTTP) in front of ports ${rhttp[*]}"
+# --- three replicas and nginx -------------------------------------------------
+# One model thread each (three replicas share the machine's cores).
+fleet_start_replicas 3 --checkpoint="$checkpoint" \
+  --model_threads=1 --drain_timeout_s=20 --max_batch_delay_us=2000
+fleet_start_nginx $(seq 1 $replicas)
 
 # ModelAdmin is not reachable through the load balancer.
 "$client_bin" --admin-target "$lb" --deadline 5 load-checkpoint "$checkpoint" >"$tmp/admin.out" 2>&1
@@ -229,15 +96,9 @@ grep -qi "unimplemented\|not served" "$tmp/admin.out" || { cat "$tmp/admin.out";
 ok "ModelAdmin through nginx is refused (exit $code: $(head -c 160 "$tmp/admin.out" | tr '\n' ' '))"
 
 # --- helpers -----------------------------------------------------------------
-scrape() {  # scrape I -> the replica's /metrics on stdout
-  curl -fsS --max-time 5 "http://127.0.0.1:${rmetrics[$1]}/metrics"
-}
 generate_ok() {  # generate_ok [PROTOCOL] <METRICS_TEXT -> Generate calls that ended OK
   awk -v proto="${1:-}" '/^mugl_requests_total\{/ && /method="Generate"/ && /code="OK"/ &&
     (proto == "" || index($0, "protocol=\"" proto "\"")) {s += $NF} END {printf "%d\n", s}'
-}
-json_get() {  # json_get FILE EXPR -> python expression over the JSON object r
-  python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"
 }
 summary() {  # summary FILE -> one line of a mugl-loadgen --json report
   python3 - "$1" <<'PY'
