@@ -103,8 +103,10 @@ else
   say "yamllint is not installed (Debian: yamllint): YAML style not checked"
 fi
 if command -v shellcheck >/dev/null; then
-  if shellcheck -S warning "$repo/deploy/docker/runtime-packages" "$here"/*.sh >"$tmp/shellcheck.txt" 2>&1; then
-    ok "shellcheck: deploy/docker/runtime-packages and tests/deploy/*.sh clean"
+  # -x from the repository root: the tests' "# shellcheck source=" lines
+  # name the files they source (tests/deploy/fleet.bash, tests/common/).
+  if (cd "$repo" && shellcheck -x -S warning deploy/docker/runtime-packages tests/deploy/*.sh) >"$tmp/shellcheck.txt" 2>&1; then
+    ok "shellcheck: deploy/docker/runtime-packages and tests/deploy/*.sh (and what they source) clean"
   else
     cat "$tmp/shellcheck.txt"; fail "shellcheck"
   fi
