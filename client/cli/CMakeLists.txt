@@ -45,8 +45,9 @@ add_library(mugl_client_cli STATIC
   admin_commands.cc     # load-checkpoint
   command_failure.cc    # a command's failure as a Status with its exit code
   generate_command.cc   # generate
-  info_commands.cc      # actions, info, health
-  model_info_text.cc    # human-readable ModelInfo and class lists
+  info_commands.cc      # actions, info, models, health
+  model_info_text.cc    # human-readable ModelInfo, class and model lists
+  model_selector.cc     # --model / --model-version and their NOT_FOUND
   motion_conversion.cc  # Motion messages -> the exporters' types
   progress_bar.cc       # the progress bar of long generations
 )

@@ -13,7 +13,8 @@
 namespace mugl::client {
 
 int RunLoadCheckpoint(const ClientOptions& client, const std::string& path,
-                      bool json, std::ostream& out, std::ostream& err) {
+                      const std::string& model, bool json, std::ostream& out,
+                      std::ostream& err) {
   absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
       MakeChannel(client.admin);
   if (!channel.ok()) {
@@ -24,6 +25,7 @@ int RunLoadCheckpoint(const ClientOptions& client, const std::string& path,
   ConfigureContext(client.call, &context);
   v1::LoadCheckpointRequest request;
   request.set_path(path);
+  request.set_model(model);
   v1::ModelInfo info;
   grpc::Status status = stub->LoadCheckpoint(&context, request, &info);
   if (!status.ok()) {
@@ -48,8 +50,11 @@ int RunLoadCheckpoint(const ClientOptions& client, const std::string& path,
     out << MessageJson(info);
   } else {
     out << "loaded " << info.model_version() << " from "
-        << info.checkpoint_path() << "\n"
-        << ModelInfoText(info);
+        << info.checkpoint_path();
+    if (!info.model().empty()) {
+      out << " as model " << info.model() << " version " << info.version();
+    }
+    out << "\n" << ModelInfoText(info);
   }
   return kExitOk;
 }

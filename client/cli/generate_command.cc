@@ -18,6 +18,7 @@
 #include "absl/strings/str_join.h"
 #include "client/cli/command_failure.h"
 #include "client/cli/exit_code.h"
+#include "client/cli/model_selector.h"
 #include "client/cli/motion_conversion.h"
 #include "client/cli/progress_bar.h"
 #include "motion/class_lookup.h"
@@ -37,7 +38,8 @@ constexpr int kSuggestions = 3;
 struct GenerateSession {
   std::string target;
   std::unique_ptr<v1::MotionGenerator::Stub> stub;
-  CallOptions call;  // without the admin token
+  CallOptions call;        // without the admin token
+  ModelSelector selector;  // the model version the command asks for
 };
 
 // The request for the motions, with what the client knows about its class.
@@ -49,10 +51,14 @@ struct ResolvedRequest {
   std::optional<std::string> unknown_class;
 };
 
-// The motions of one Generate call, in index order, all from one model.
+// The motions of one Generate call, in index order, all from one model
+// version: its checkpoint's model_version, and (from a server that serves
+// models by name) the model and its integer version.
 struct StreamedMotions {
   std::vector<Motion> motions;
   std::string model_version;
+  std::string model;
+  int64_t version = 0;
 };
 
 bool AllDigits(absl::string_view text) {
@@ -101,7 +107,8 @@ absl::StatusOr<ExportFormat> ValidateOptions(const GenerateOptions& options) {
 }
 
 // 2. The channel to the generation service (it connects on the first call).
-absl::StatusOr<GenerateSession> Connect(const ClientOptions& client) {
+absl::StatusOr<GenerateSession> Connect(const ClientOptions& client,
+                                        const GenerateOptions& options) {
   absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
       MakeChannel(client.main);
   if (!channel.ok()) return UsageFailure(channel.status().message());
@@ -110,17 +117,22 @@ absl::StatusOr<GenerateSession> Connect(const ClientOptions& client) {
   session.stub = v1::MotionGenerator::NewStub(*channel);
   session.call = client.call;
   session.call.token.clear();  // the admin token is for the admin service only
+  session.selector = options.model;
   return session;
 }
 
-// The model being served: its classes and skeleton.
-absl::StatusOr<v1::ModelInfo> FetchModelInfo(const GenerateSession& session) {
+// The model version `selector` picks: its classes and skeleton.
+absl::StatusOr<v1::ModelInfo> FetchModelInfo(const GenerateSession& session,
+                                             const ModelSelector& selector) {
   grpc::ClientContext context;
   ConfigureContext(session.call, &context);
+  v1::GetModelInfoRequest request;
+  ApplyModelSelector(selector, &request);
   v1::ModelInfo info;
-  grpc::Status status =
-      session.stub->GetModelInfo(&context, v1::GetModelInfoRequest(), &info);
-  if (!status.ok()) return CallFailure("GetModelInfo", session.target, status);
+  grpc::Status status = session.stub->GetModelInfo(&context, request, &info);
+  if (!status.ok()) {
+    return ModelCallFailure("GetModelInfo", session.target, selector, status);
+  }
   return info;
 }
 
@@ -154,6 +166,7 @@ ResolvedRequest ResolveRequest(const GenerateOptions& options,
                                             : v1::COORDINATE_FRAME_CAMERA);
   request.set_upsample(options.upsample);
   request.set_include_rotations(!options.no_rotations);
+  ApplyModelSelector(options.model, &request);
   return resolved;
 }
 
@@ -168,7 +181,9 @@ absl::Status CheckNextMotion(const v1::Motion& message,
                      received.motions.size(), " was due"));
   }
   if (!received.motions.empty() &&
-      message.model_version() != received.model_version) {
+      (message.model_version() != received.model_version ||
+       message.model() != received.model ||
+       message.version() != received.version)) {
     return absl::DataLossError("the motions of one call came from two models");
   }
   return absl::OkStatus();
@@ -179,6 +194,10 @@ absl::Status GenerateFailure(const GenerateSession& session,
                              const ResolvedRequest& resolved, int received,
                              const grpc::Status& status) {
   const auto code = static_cast<absl::StatusCode>(status.error_code());
+  if (status.error_code() == grpc::StatusCode::NOT_FOUND) {
+    return ModelCallFailure("Generate", session.target, session.selector,
+                            status);
+  }
   if (resolved.unknown_class.has_value()) {
     return absl::Status(
         code, absl::StrCat(*resolved.unknown_class, "\n", kMessagePrefix,
@@ -217,6 +236,8 @@ absl::StatusOr<StreamedMotions> StreamMotions(const GenerateSession& session,
         break;
       }
       received.model_version = message.model_version();
+      received.model = message.model();
+      received.version = message.version();
       received.motions.push_back(*std::move(motion));
       bar.Update(static_cast<int>(received.motions.size()));
     }
@@ -244,14 +265,26 @@ absl::StatusOr<StreamedMotions> StreamMotions(const GenerateSession& session,
   return received;
 }
 
+// Whether `info` describes the model version that made `motions`.
+bool Describes(const v1::ModelInfo& info, const StreamedMotions& motions) {
+  return info.model_version() == motions.model_version &&
+         info.model() == motions.model && info.version() == motions.version;
+}
+
 // The description of the model that made the motions: `info`, or, when a
-// checkpoint was swapped in between the two calls, the server's new one.
+// checkpoint was swapped in (or another version became the default) between
+// the two calls, that of the version the motions name.
 absl::StatusOr<v1::ModelInfo> ModelInfoOfMotions(
     const GenerateSession& session, v1::ModelInfo info,
-    const std::string& motions_version) {
-  if (motions_version == info.model_version()) return info;
-  MUGL_ASSIGN_OR_RETURN(v1::ModelInfo again, FetchModelInfo(session));
-  if (again.model_version() != motions_version) {
+    const StreamedMotions& motions) {
+  if (Describes(info, motions)) return info;
+  ModelSelector selector = session.selector;
+  if (motions.version > 0) {  // the server names versions: ask for that one
+    selector.model = motions.model;
+    selector.version = absl::StrCat(motions.version);
+  }
+  MUGL_ASSIGN_OR_RETURN(v1::ModelInfo again, FetchModelInfo(session, selector));
+  if (!Describes(again, motions)) {
     return WithExitCode(
         absl::AbortedError(
             "the server changed models during the call; try again"),
@@ -263,10 +296,9 @@ absl::StatusOr<v1::ModelInfo> ModelInfoOfMotions(
 // 5. What the exporters need to know about the model that made the motions.
 absl::StatusOr<ExportContext> ExportContextOfMotions(
     const GenerateSession& session, v1::ModelInfo info,
-    const std::string& motions_version) {
-  MUGL_ASSIGN_OR_RETURN(
-      const v1::ModelInfo model,
-      ModelInfoOfMotions(session, std::move(info), motions_version));
+    const StreamedMotions& motions) {
+  MUGL_ASSIGN_OR_RETURN(const v1::ModelInfo model,
+                        ModelInfoOfMotions(session, std::move(info), motions));
   absl::StatusOr<ExportContext> context = ExportContextFromModelInfo(model);
   if (!context.ok()) {
     return WithExitCode(
@@ -300,18 +332,25 @@ absl::StatusOr<std::vector<std::string>> GenerateFiles(
     const ClientOptions& client, const GenerateOptions& options,
     std::ostream& err) {
   MUGL_ASSIGN_OR_RETURN(const ExportFormat format, ValidateOptions(options));
-  MUGL_ASSIGN_OR_RETURN(const GenerateSession session, Connect(client));
-  MUGL_ASSIGN_OR_RETURN(v1::ModelInfo info, FetchModelInfo(session));
+  MUGL_ASSIGN_OR_RETURN(const GenerateSession session,
+                        Connect(client, options));
+  MUGL_ASSIGN_OR_RETURN(v1::ModelInfo info,
+                        FetchModelInfo(session, session.selector));
   const ResolvedRequest resolved = ResolveRequest(options, info);
   MUGL_ASSIGN_OR_RETURN(const StreamedMotions streamed,
                         StreamMotions(session, resolved, options.progress));
   MUGL_ASSIGN_OR_RETURN(
       const ExportContext context,
-      ExportContextOfMotions(session, std::move(info), streamed.model_version));
+      ExportContextOfMotions(session, std::move(info), streamed));
   if (options.seed == 0) {
     const uint64_t seed = streamed.motions.front().seed;
     err << kMessagePrefix << "the server picked seed " << seed
         << " (pass --seed " << seed << " to repeat)\n";
+  }
+  if (!options.model.empty()) {
+    err << kMessagePrefix << "generated by model " << streamed.model
+        << " version " << streamed.version << " (checkpoint "
+        << streamed.model_version << ")\n";
   }
   return WriteFiles(streamed.motions, format, options.out_dir, context);
 }

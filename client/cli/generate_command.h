@@ -2,12 +2,15 @@
 // and writes them with the exporters (JSON, NPY, BVH, HTML), exactly as
 // mugl-sample writes the same request from the same checkpoint:
 //
-//   1. GetModelInfo: the classes (for client-side name resolution with
+//   1. GetModelInfo (of the model version --model / --model-version select):
+//      the classes (for client-side name resolution with
 //      closest-name suggestions) and the skeleton (the export context).
 //   2. Generate, streamed, with a progress bar on a terminal.
 //   3. ExportMotions into --out; prints each file written, one per line.
 //
-// All or nothing: when the call fails part-way, no file is written.
+// All or nothing: when the call fails part-way, no file is written. With
+// --model or --model-version, one more line on stderr says which model and
+// version generated the motions (Motion.model, Motion.version).
 //
 // Who may call it: mugl_client_main.cc and tests. Runs on the calling thread;
 // no shared state.
@@ -19,6 +22,7 @@
 #include <string>
 
 #include "client/cli/client_options.h"
+#include "client/cli/model_selector.h"
 
 namespace mugl::client {
 
@@ -35,6 +39,7 @@ struct GenerateOptions {
   std::string format = "json";  // json | npy | bvh | html
   std::string out_dir = ".";
   bool progress = true;  // a progress bar when stderr is a terminal
+  ModelSelector model;   // --model, --model-version
 };
 
 // Returns the process exit code (exit_code.h); paths written go to `out`,

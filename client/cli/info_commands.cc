@@ -32,39 +32,61 @@ CallOptions WithoutToken(const ClientOptions& client) {
 
 }  // namespace
 
-int RunActions(const ClientOptions& client, bool json, std::ostream& out,
-               std::ostream& err) {
+int RunActions(const ClientOptions& client, const ModelSelector& selector,
+               bool json, std::ostream& out, std::ostream& err) {
   absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = MainChannel(client);
   if (!channel.ok()) return ReportFailure(err, channel.status());
   auto stub = v1::MotionGenerator::NewStub(*channel);
   grpc::ClientContext context;
   ConfigureContext(WithoutToken(client), &context);
+  v1::ListActionsRequest request;
+  ApplyModelSelector(selector, &request);
   v1::ListActionsResponse response;
-  grpc::Status status =
-      stub->ListActions(&context, v1::ListActionsRequest(), &response);
+  grpc::Status status = stub->ListActions(&context, request, &response);
   if (!status.ok()) {
     return ReportFailure(
-        err, CallFailure("ListActions", client.main.target, status));
+        err,
+        ModelCallFailure("ListActions", client.main.target, selector, status));
   }
   out << (json ? MessageJson(response) : ActionsText(response));
   return kExitOk;
 }
 
-int RunInfo(const ClientOptions& client, bool json, std::ostream& out,
-            std::ostream& err) {
+int RunInfo(const ClientOptions& client, const ModelSelector& selector,
+            bool json, std::ostream& out, std::ostream& err) {
   absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = MainChannel(client);
   if (!channel.ok()) return ReportFailure(err, channel.status());
   auto stub = v1::MotionGenerator::NewStub(*channel);
   grpc::ClientContext context;
   ConfigureContext(WithoutToken(client), &context);
+  v1::GetModelInfoRequest request;
+  ApplyModelSelector(selector, &request);
   v1::ModelInfo info;
-  grpc::Status status =
-      stub->GetModelInfo(&context, v1::GetModelInfoRequest(), &info);
+  grpc::Status status = stub->GetModelInfo(&context, request, &info);
   if (!status.ok()) {
     return ReportFailure(
-        err, CallFailure("GetModelInfo", client.main.target, status));
+        err,
+        ModelCallFailure("GetModelInfo", client.main.target, selector, status));
   }
   out << (json ? MessageJson(info) : ModelInfoText(info));
+  return kExitOk;
+}
+
+int RunModels(const ClientOptions& client, bool json, std::ostream& out,
+              std::ostream& err) {
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = MainChannel(client);
+  if (!channel.ok()) return ReportFailure(err, channel.status());
+  auto stub = v1::MotionGenerator::NewStub(*channel);
+  grpc::ClientContext context;
+  ConfigureContext(WithoutToken(client), &context);
+  v1::ListModelsResponse response;
+  grpc::Status status =
+      stub->ListModels(&context, v1::ListModelsRequest(), &response);
+  if (!status.ok()) {
+    return ReportFailure(err,
+                         CallFailure("ListModels", client.main.target, status));
+  }
+  out << (json ? MessageJson(response) : ModelsText(response));
   return kExitOk;
 }
 

@@ -1,5 +1,5 @@
 // Human-readable renderings of the server's descriptions (ModelInfo, the
-// action list) and their JSON form, for mugl-client's output.
+// action list, the model list) and their JSON form, for mugl-client's output.
 //
 // Who may call it: the client's commands. Pure; thread-safe.
 #ifndef MUGL_CLIENT_CLI_MODEL_INFO_TEXT_H_
@@ -18,6 +18,12 @@ std::string ModelInfoText(const v1::ModelInfo& info);
 
 // " id  people  ntu  name" and one line per action.
 std::string ActionsText(const v1::ListActionsResponse& actions);
+
+// ListModels as a table: one line per version (model, version, state,
+// labels, the checkpoint's model_version, the error of a failed one), a "*"
+// after the default model's name and after each model's default version,
+// labels not served yet under their model, and a legend.
+std::string ModelsText(const v1::ListModelsResponse& models);
 
 // Protobuf's JSON mapping, indented, field names as in the .proto, default
 // values included; ends with a newline.

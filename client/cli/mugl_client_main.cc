@@ -2,7 +2,8 @@
 //
 //   mugl-client generate --class hugging --count 4 --seed 7
 //       --format bvh --out out/
-//   mugl-client actions | info | health
+//   mugl-client actions | info | models | health
+//   mugl-client generate --class hugging --model mugl --model-version canary
 //   mugl-client load-checkpoint /models/new.mugl --token-file /run/secret
 //
 // docs/client.md describes every command, option and exit code.
@@ -16,6 +17,7 @@
 #include "client/cli/exit_code.h"
 #include "client/cli/generate_command.h"
 #include "client/cli/info_commands.h"
+#include "client/cli/model_selector.h"
 
 namespace {
 
@@ -26,8 +28,8 @@ using mugl::client::ClientOptions;
 int main(int argc, char** argv) {
   CLI::App app{
       "mugl-client: generates human motions on a mugl-server and writes them "
-      "as JSON, NPY, BVH or HTML files; lists the server's classes and "
-      "model; checks its health; swaps its checkpoint (admin)."};
+      "as JSON, NPY, BVH or HTML files; lists the server's classes, "
+      "models and versions; checks its health; swaps its checkpoint (admin)."};
   app.footer(mugl::client::ExitCodeTable());
   app.require_subcommand(1);
   app.fallthrough();  // global options may also follow the subcommand
@@ -115,6 +117,21 @@ int main(int argc, char** argv) {
   CLI::App* info_cmd = app.add_subcommand(
       "info", "Describe the model being served (version, checksum, sizes)");
   info_cmd->add_flag("--json", json, "Print JSON");
+  mugl::client::ModelSelector selector;
+  for (CLI::App* command : {generate_cmd, actions_cmd, info_cmd}) {
+    command->add_option("--model", selector.model,
+                        "Model to use, a name from `mugl-client models`; "
+                        "default: the server's default model");
+    command->add_option("--model-version", selector.version,
+                        "Version of it: a number pins that version, a label "
+                        "(e.g. canary) the version it names; default: the "
+                        "model's default version");
+  }
+  CLI::App* models_cmd = app.add_subcommand(
+      "models",
+      "List the models and versions the server knows (state, labels, "
+      "checkpoint; * marks the defaults)");
+  models_cmd->add_flag("--json", json, "Print JSON");
   std::string checkpoint_path;
   CLI::App* load_cmd = app.add_subcommand(
       "load-checkpoint",
@@ -125,6 +142,10 @@ int main(int argc, char** argv) {
                    "Checkpoint path on the server's file system")
       ->required();
   load_cmd->add_flag("--json", json, "Print the new model's info as JSON");
+  std::string load_model;
+  load_cmd->add_option("--model", load_model,
+                       "Model it becomes the next version of; default: the "
+                       "server's default model");
   std::string health_service;
   CLI::App* health_cmd = app.add_subcommand(
       "health",
@@ -153,19 +174,24 @@ int main(int argc, char** argv) {
     channel->tls_server_name = tls_server_name;
   }
   generate.progress = !no_progress;
+  generate.model = selector;
 
   if (generate_cmd->parsed()) {
     return mugl::client::RunGenerate(client, generate, std::cout, std::cerr);
   }
   if (actions_cmd->parsed()) {
-    return mugl::client::RunActions(client, json, std::cout, std::cerr);
+    return mugl::client::RunActions(client, selector, json, std::cout,
+                                    std::cerr);
   }
   if (info_cmd->parsed()) {
-    return mugl::client::RunInfo(client, json, std::cout, std::cerr);
+    return mugl::client::RunInfo(client, selector, json, std::cout, std::cerr);
+  }
+  if (models_cmd->parsed()) {
+    return mugl::client::RunModels(client, json, std::cout, std::cerr);
   }
   if (load_cmd->parsed()) {
-    return mugl::client::RunLoadCheckpoint(client, checkpoint_path, json,
-                                           std::cout, std::cerr);
+    return mugl::client::RunLoadCheckpoint(client, checkpoint_path, load_model,
+                                           json, std::cout, std::cerr);
   }
   if (health_cmd->parsed()) {
     return mugl::client::RunHealth(client, health_service, std::cout,
