@@ -58,6 +58,29 @@ bool ConsumeLiteral(absl::string_view text, size_t* at,
   return true;
 }
 
+// The "model" and "version" fields in `tail` (the part of a line after its
+// modelVersion), each "" / 0 when absent (a server without model names);
+// false if one is there but malformed.
+bool ReadModelFields(absl::string_view tail, absl::string_view* model,
+                     uint64_t* version) {
+  constexpr absl::string_view kModel = "\"model\":\"";
+  constexpr absl::string_view kVersion = "\"version\":\"";
+  *model = absl::string_view();
+  *version = 0;
+  if (const size_t at = tail.find(kModel); at != absl::string_view::npos) {
+    const size_t start = at + kModel.size();
+    const size_t end = tail.find('"', start);
+    if (end == absl::string_view::npos) return false;
+    *model = tail.substr(start, end - start);
+  }
+  if (size_t at = tail.find(kVersion); at != absl::string_view::npos) {
+    at += kVersion.size();
+    return ConsumeNumber(tail, &at, version) && at < tail.size() &&
+           tail[at] == '"';
+  }
+  return true;
+}
+
 // Splits a response body into motions as its chunks arrive and records
 // them; remembers the error frame that ends a failed stream.
 class MotionStreamReader {
@@ -94,7 +117,7 @@ class MotionStreamReader {
                                    static_cast<int>(length))) {
           record_->RecordMotion(motion_, absl::Now());
         } else {
-          record_->RecordMotionFields(-1, 0, 0, "", absl::Now());
+          record_->RecordMotionFields(-1, 0, 0, "", "", 0, absl::Now());
         }
         consumed = at + length;
       }
@@ -136,10 +159,10 @@ class MotionStreamReader {
       return;
     }
     // {"index":"<i>","classId":<c>, ... ,"seed":"<s>", ...
-    // "modelVersion":"<v>"}
+    // "modelVersion":"<v>"[,"model":"<m>","version":"<n>"]}
     size_t at = 0;
-    uint64_t index = 0, class_id = 0, seed = 0;
-    absl::string_view version;
+    uint64_t index = 0, class_id = 0, seed = 0, number = 0;
+    absl::string_view version, model;
     const bool head_ok = ConsumeLiteral(line, &at, "{\"index\":\"") &&
                          ConsumeNumber(line, &at, &index) &&
                          ConsumeLiteral(line, &at, "\",\"classId\":") &&
@@ -161,16 +184,17 @@ class MotionStreamReader {
                   version_end != absl::string_view::npos;
         if (tail_ok) {
           version = tail.substr(version_start, version_end - version_start);
+          tail_ok = ReadModelFields(tail.substr(version_end), &model, &number);
         }
       }
     }
     if (!head_ok || !tail_ok) {
-      record_->RecordMotionFields(-1, 0, 0, "", absl::Now());
+      record_->RecordMotionFields(-1, 0, 0, "", "", 0, absl::Now());
       return;
     }
-    record_->RecordMotionFields(static_cast<int64_t>(index),
-                                static_cast<int32_t>(class_id), seed, version,
-                                absl::Now());
+    record_->RecordMotionFields(
+        static_cast<int64_t>(index), static_cast<int32_t>(class_id), seed,
+        version, model, static_cast<int64_t>(number), absl::Now());
   }
 
   // A varint at buffer_[*at]; false if it is not complete yet.
@@ -194,6 +218,26 @@ class MotionStreamReader {
   v1::Motion motion_;
 };
 
+// `text` as a JSON string (invalid UTF-8 replaced; the server refuses it).
+std::string JsonString(const std::string& text) {
+  return nlohmann::json(text).dump(-1, ' ', false,
+                                   nlohmann::json::error_handler_t::replace);
+}
+
+// ,"model":"<m>","modelVersion":"<v>" for the selectors that are set (the
+// proto's JSON names), or nothing.
+std::string ModelFieldsJson(const v1::GenerateRequest& request) {
+  std::string fields;
+  if (!request.model().empty()) {
+    absl::StrAppend(&fields, ",\"model\":", JsonString(request.model()));
+  }
+  if (!request.model_version().empty()) {
+    absl::StrAppend(&fields,
+                    ",\"modelVersion\":", JsonString(request.model_version()));
+  }
+  return fields;
+}
+
 }  // namespace
 
 std::string GenerateRequestJson(const v1::GenerateRequest& request) {
@@ -203,7 +247,7 @@ std::string GenerateRequestJson(const v1::GenerateRequest& request) {
       ",\"frame\":\"", v1::CoordinateFrame_Name(request.frame()),
       "\",\"upsample\":", request.upsample() ? "true" : "false",
       ",\"includeRotations\":", request.include_rotations() ? "true" : "false",
-      "}");
+      ModelFieldsJson(request), "}");
 }
 
 grpc::StatusCode CodeOfHttpError(int http_status, absl::string_view body,

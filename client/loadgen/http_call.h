@@ -6,7 +6,8 @@
 //
 // Verification stays cheap, since the load generator shares the server's
 // cores: an NDJSON line is checked to start {"index":"<i>","classId":<c>,
-// and end with "}", and its seed and model version are read from its tail;
+// and end with "}", and its seed, model version, model and integer version
+// are read from its tail;
 // no line is parsed as JSON (an {"error": ...} line is). A protobuf frame is
 // parsed as a Motion, as the gRPC transport does.
 //
@@ -30,7 +31,9 @@ namespace mugl::loadgen {
 // How the response frames its motions (the request's Accept header).
 enum class HttpFraming { kNdjson, kProtobuf };
 
-// The request body: `request` in protobuf's JSON mapping.
+// The request body: `request` in protobuf's JSON mapping ("model" and
+// "modelVersion" only when set, so that a request without them has the body
+// it always had).
 std::string GenerateRequestJson(const v1::GenerateRequest& request);
 
 // The gRPC code an HTTP error response stands for: the `code` of its JSON

@@ -6,6 +6,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "client/cli/exit_code.h"
+#include "motion/model_repository_layout.h"
 
 namespace mugl::loadgen {
 
@@ -65,7 +66,43 @@ absl::Status ValidateLoadOptions(const LoadOptions& o) {
     absl::StatusOr<grpc::StatusCode> code = ParseRetryCode(name);
     if (!code.ok()) return code.status();
   }
+  if (!o.model.empty()) {
+    if (absl::Status valid = ValidateModelName(o.model); !valid.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--model: ", valid.message()));
+    }
+  }
+  for (const std::string& selector : o.model_versions) {
+    if (selector.size() > static_cast<size_t>(kMaxModelNameBytes)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--model-versions: a selector is at most ",
+                       kMaxModelNameBytes, " bytes"));
+    }
+  }
   return absl::OkStatus();
+}
+
+bool UsesModelSelection(const LoadOptions& o) {
+  return !o.model.empty() || !o.model_versions.empty();
+}
+
+std::vector<std::string> EffectiveSelectors(const LoadOptions& o) {
+  if (!o.model_versions.empty()) return o.model_versions;
+  if (!o.model.empty()) return {""};
+  return {};
+}
+
+int SelectorIndexOfRequest(const LoadOptions& o, int64_t number) {
+  if (!UsesModelSelection(o)) return -1;
+  const int64_t size = o.model_versions.empty()
+                           ? 1
+                           : static_cast<int64_t>(o.model_versions.size());
+  return static_cast<int>(((number % size) + size) % size);
+}
+
+std::string SelectorOfRequest(const LoadOptions& o, int64_t number) {
+  if (o.model_versions.empty()) return "";
+  return o.model_versions[SelectorIndexOfRequest(o, number)];
 }
 
 int HttpWorkers(const LoadOptions& o) {

@@ -62,6 +62,18 @@ struct LoadOptions {
   bool y_up = false;
   bool upsample = false;
   bool rotations = false;
+  // Which model the requests name (GenerateRequest.model); empty: the
+  // server's default model.
+  std::string model;
+  // GenerateRequest.model_version selectors used round robin by request
+  // number: request n carries model_versions[n % size] ("" = unpinned, a
+  // number pins that version, a label the version it names). Empty: no
+  // selector on any request.
+  std::vector<std::string> model_versions;
+  // A NOT_FOUND on a pinned request (non-empty selector) is counted but is
+  // not a failure of the run (a rollout removes versions on purpose).
+  bool allow_not_found = false;
+
   // Seeds the request plan (each request's seed and random class); same
   // plan seed, same requests. Non-zero.
   uint64_t plan_seed = 1;
@@ -84,6 +96,20 @@ struct LoadOptions {
 // InvalidArgument naming the option (as spelled on the command line) that
 // breaks a rule above.
 absl::Status ValidateLoadOptions(const LoadOptions& options);
+
+// Whether the run names models or versions (--model or --model-versions):
+// only then do the requests carry selectors and does the report have its
+// per-selector section.
+bool UsesModelSelection(const LoadOptions& options);
+
+// The selectors of `options`' requests: model_versions, or {""} when only
+// --model is given; empty when UsesModelSelection is false.
+std::vector<std::string> EffectiveSelectors(const LoadOptions& options);
+
+// The selector request `number` carries ("" when none).
+std::string SelectorOfRequest(const LoadOptions& options, int64_t number);
+// Its index into EffectiveSelectors(options), or -1 without selection.
+int SelectorIndexOfRequest(const LoadOptions& options, int64_t number);
 
 // The HTTP workers `options` asks for (http_workers, or its default).
 int HttpWorkers(const LoadOptions& options);

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -37,6 +39,75 @@ std::string CodesText(const std::map<std::string, int64_t>& codes) {
   return absl::StrJoin(parts, ", ");
 }
 
+// A pinned request that ended NOT_FOUND, with --allow-not-found.
+bool IsAllowedNotFound(const LoadOptions& options,
+                       const RequestRecord& record) {
+  return options.allow_not_found && record.selector >= 0 &&
+         record.final_code == grpc::StatusCode::NOT_FOUND &&
+         !SelectorOfRequest(options, record.plan.number).empty();
+}
+
+// The version number `selector` pins, if it is one.
+std::optional<int64_t> PinnedNumber(absl::string_view selector) {
+  int64_t number = 0;
+  if (selector.empty() ||
+      !std::all_of(selector.begin(), selector.end(),
+                   [](char c) { return c >= '0' && c <= '9'; }) ||
+      !absl::SimpleAtoi(selector, &number)) {
+    return std::nullopt;
+  }
+  return number;
+}
+
+// Adds `record` to its selector's tally and to the integrity counts.
+void TallySelector(const LoadOptions& options, const RequestRecord& record,
+                   LoadReport* r) {
+  if (record.mixed_versions) ++r->mixed_version_calls;
+  if (record.selector < 0 ||
+      record.selector >= static_cast<int>(r->selectors.size())) {
+    return;
+  }
+  SelectorTally& tally = r->selectors[record.selector];
+  ++tally.calls;
+  if (record.ok()) {
+    ++tally.ok;
+  } else if (record.final_code == grpc::StatusCode::NOT_FOUND) {
+    ++tally.not_found;
+  } else {
+    ++tally.other_failures;
+  }
+  for (const auto& [version, motions] : record.motions_by_version) {
+    tally.motions_by_version[version] += motions;
+  }
+  const std::optional<int64_t> pinned =
+      PinnedNumber(SelectorOfRequest(options, record.plan.number));
+  if (pinned.has_value()) {
+    for (const auto& [version, motions] : record.motions_by_version) {
+      if (version != *pinned && motions > 0) {
+        ++r->pinned_mismatches;
+        break;
+      }
+    }
+  }
+}
+
+std::string VersionsText(const std::map<int64_t, int64_t>& versions) {
+  if (versions.empty()) return "none";
+  std::vector<std::string> parts;
+  for (const auto& [version, motions] : versions) {
+    parts.push_back(absl::StrCat("version ", version, " ", motions));
+  }
+  return absl::StrJoin(parts, ", ");
+}
+
+nlohmann::json VersionsJson(const std::map<int64_t, int64_t>& versions) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [version, motions] : versions) {
+    j[absl::StrCat(version)] = motions;
+  }
+  return j;
+}
+
 }  // namespace
 
 LatencySummary Summarize(std::vector<double> milliseconds) {
@@ -57,7 +128,8 @@ LatencySummary Summarize(std::vector<double> milliseconds) {
 bool LoadReport::clean() const {
   return requests_failed == 0 && requests_skipped == 0 &&
          motions_missing == 0 && motions_duplicated == 0 &&
-         motions_invalid == 0;
+         motions_invalid == 0 && mixed_version_calls == 0 &&
+         pinned_mismatches == 0;
 }
 
 LoadReport MakeReport(const LoadOptions& options, const LoadResult& result) {
@@ -72,16 +144,29 @@ LoadReport MakeReport(const LoadOptions& options, const LoadResult& result) {
   r.targets = options.targets;
   r.elapsed_seconds = absl::ToDoubleSeconds(result.end - result.start);
   r.requests_by_target.assign(options.targets.size(), 0);
+  r.model_selection = UsesModelSelection(options);
+  r.model = options.model;
+  for (const std::string& selector : EffectiveSelectors(options)) {
+    SelectorTally tally;
+    tally.selector = selector;
+    r.selectors.push_back(std::move(tally));
+  }
   std::vector<double> latencies, first_motions;
   for (const std::unique_ptr<RequestRecord>& record : result.records) {
     ++r.requests_started;
+    const bool allowed_not_found = IsAllowedNotFound(options, *record);
     if (record->ok()) {
       ++r.requests_ok;
       latencies.push_back(Ms(record->finished - record->scheduled));
     } else {
-      ++r.requests_failed;
+      if (allowed_not_found) {
+        ++r.requests_not_found_allowed;
+      } else {
+        ++r.requests_failed;
+      }
       ++r.errors_by_code[client::StatusCodeName(record->final_code)];
     }
+    TallySelector(options, *record, &r);
     if (record->first_motion.has_value()) {
       first_motions.push_back(Ms(*record->first_motion - record->scheduled));
     }
@@ -102,9 +187,11 @@ LoadReport MakeReport(const LoadOptions& options, const LoadResult& result) {
     if (!record->model_version.empty()) {
       ++r.requests_by_model_version[record->model_version];
     }
-    r.motions_expected += record->plan.count;
+    if (!allowed_not_found) {
+      r.motions_expected += record->plan.count;
+      r.motions_missing += record->missing();
+    }
     r.motions_received += record->unique;
-    r.motions_missing += record->missing();
     r.motions_duplicated += record->duplicated;
     r.motions_redelivered += record->redelivered;
     r.motions_invalid += record->invalid;
@@ -165,6 +252,23 @@ std::string ReportText(const LoadReport& r) {
                   "\n");
   absl::StrAppend(&text, "models        ",
                   CodesText(r.requests_by_model_version), "\n");
+  if (r.model_selection) {
+    absl::StrAppend(&text, "model         ",
+                    r.model.empty() ? "(the server's default)" : r.model, "\n");
+    for (const SelectorTally& t : r.selectors) {
+      absl::StrAppendFormat(
+          &text,
+          "selector %-4s %d calls, %d ok, %d NOT_FOUND, %d other failures; "
+          "motions by version: %s\n",
+          absl::StrCat("\"", t.selector, "\""), t.calls, t.ok, t.not_found,
+          t.other_failures, VersionsText(t.motions_by_version));
+    }
+    absl::StrAppendFormat(&text,
+                          "integrity     %d mixed-version calls, %d pinned "
+                          "mismatches, %d NOT_FOUND allowed\n",
+                          r.mixed_version_calls, r.pinned_mismatches,
+                          r.requests_not_found_allowed);
+  }
   absl::StrAppend(&text, "tally         ", r.clean() ? "clean" : "NOT clean",
                   "\n");
   return text;
@@ -198,6 +302,23 @@ nlohmann::json ReportJson(const LoadReport& r) {
   j["attempt_errors_by_code"] = r.attempt_errors_by_code;
   j["requests_by_target"] = r.requests_by_target;
   j["requests_by_model_version"] = r.requests_by_model_version;
+  if (r.model_selection) {
+    j["requests"]["not_found_allowed"] = r.requests_not_found_allowed;
+    j["model"] = r.model;
+    nlohmann::json selectors = nlohmann::json::array();
+    for (const SelectorTally& t : r.selectors) {
+      selectors.push_back(
+          {{"selector", t.selector},
+           {"calls", t.calls},
+           {"ok", t.ok},
+           {"not_found", t.not_found},
+           {"other_failures", t.other_failures},
+           {"motions_by_version", VersionsJson(t.motions_by_version)}});
+    }
+    j["selectors"] = selectors;
+    j["mixed_version_calls"] = r.mixed_version_calls;
+    j["pinned_mismatches"] = r.pinned_mismatches;
+  }
   j["clean"] = r.clean();
   return j;
 }
@@ -228,6 +349,12 @@ std::string RecordLines(const LoadOptions& options, const LoadResult& result) {
         {"invalid", record->invalid},
         {"latency_ms", Ms(record->finished - record->scheduled)},
         {"model_version", record->model_version}};
+    if (record->selector >= 0) {
+      line["model_version_selector"] =
+          SelectorOfRequest(options, record->plan.number);
+      line["motions_by_version"] = VersionsJson(record->motions_by_version);
+      line["mixed_versions"] = record->mixed_versions;
+    }
     absl::StrAppend(&lines, line.dump(), "\n");
   }
   return lines;

@@ -1,8 +1,11 @@
 // The summary of a load run, as mugl-loadgen prints it: requests and motions
 // per second, latency and time-to-first-motion percentiles, errors by status
 // code, and the motion tally (expected, received, missing, duplicated,
-// redelivered by retries, invalid); as a text table or as JSON with the same
-// content (docs/client.md documents both). Also the per-request log
+// redelivered by retries, invalid), and, when the run names models or
+// versions (--model, --model-versions), the calls per version selector and
+// the versions that served them with two integrity counts; as a text table
+// or as JSON with the same content (docs/client.md documents both). Also the
+// per-request log
 // (--record), one JSON object per line.
 //
 // Who may call it: mugl_loadgen_main.cc and tests. Pure functions over a
@@ -28,6 +31,17 @@ struct LatencySummary {
 };
 
 LatencySummary Summarize(std::vector<double> milliseconds);
+
+// The calls that carried one --model-versions selector.
+struct SelectorTally {
+  std::string selector;  // "" = unpinned
+  int64_t calls = 0;
+  int64_t ok = 0;
+  int64_t not_found = 0;
+  int64_t other_failures = 0;
+  // Valid motions received, by Motion.version.
+  std::map<int64_t, int64_t> motions_by_version;
+};
 
 struct LoadReport {
   std::string mode;      // "closed" or "open"
@@ -68,7 +82,22 @@ struct LoadReport {
   // Requests per target index (first attempts).
   std::vector<int64_t> requests_by_target;
 
-  // Every request OK, nothing missing, duplicated or invalid, none skipped.
+  // Model selection; reported only when `model_selection` (the run used
+  // --model or --model-versions).
+  bool model_selection = false;
+  std::string model;  // --model; empty: the server's default
+  std::vector<SelectorTally> selectors;
+  // Pinned requests that ended NOT_FOUND with --allow-not-found: not
+  // failed, and their motions are neither expected nor missing.
+  int64_t requests_not_found_allowed = 0;
+  // Requests one of whose attempts got motions of more than one (model,
+  // version); requests pinned to a version number that got motions of
+  // another version. A server serving versions correctly has both 0.
+  int64_t mixed_version_calls = 0;
+  int64_t pinned_mismatches = 0;
+
+  // Every request OK (or an allowed NOT_FOUND), nothing missing, duplicated
+  // or invalid, none skipped, no mixed-version call or pinned mismatch.
   bool clean() const;
 };
 
@@ -79,7 +108,9 @@ nlohmann::json ReportJson(const LoadReport& report);
 
 // One line per request: {"number", "seed", "class_id", "count", "code",
 // "attempts", "targets", "received", "missing_indices", "duplicated",
-// "redelivered", "invalid", "latency_ms", "model_version"}.
+// "redelivered", "invalid", "latency_ms", "model_version"}, and with model
+// selection also "model_version_selector", "motions_by_version" and
+// "mixed_versions".
 std::string RecordLines(const LoadOptions& options, const LoadResult& result);
 
 }  // namespace mugl::loadgen

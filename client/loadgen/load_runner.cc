@@ -30,8 +30,8 @@ LoadRunner::LoadRunner(const LoadOptions& options,
   }
 }
 
-v1::GenerateRequest LoadRunner::MakeRequest(
-    const PlannedRequest& planned) const {
+v1::GenerateRequest LoadRunner::MakeRequest(const RequestRecord& record) const {
+  const PlannedRequest& planned = record.plan;
   v1::GenerateRequest request;
   request.set_class_id(planned.class_id);
   request.set_count(planned.count);
@@ -41,6 +41,10 @@ v1::GenerateRequest LoadRunner::MakeRequest(
                                   : v1::COORDINATE_FRAME_CAMERA);
   request.set_upsample(options_.upsample);
   request.set_include_rotations(options_.rotations);
+  if (record.selector >= 0) {
+    request.set_model(options_.model);
+    request.set_model_version(SelectorOfRequest(options_, planned.number));
+  }
   return request;
 }
 
@@ -58,6 +62,7 @@ bool LoadRunner::ClaimNextLocked(absl::Time now, int64_t* number) {
 void LoadRunner::StartRequest(int64_t number, absl::Time scheduled) {
   auto owned = std::make_unique<RequestRecord>(plan_.Get(number), scheduled);
   RequestRecord* record = owned.get();
+  record->selector = SelectorIndexOfRequest(options_, number);
   {
     absl::MutexLock lock(&mu_);
     records_.push_back(std::move(owned));
@@ -74,7 +79,7 @@ void LoadRunner::StartAttempt(RequestRecord* record, int target) {
       record->plan.number +
       static_cast<int64_t>(record->attempt_targets.size());
   transport_->StartAttempt(
-      target, connection, MakeRequest(record->plan),
+      target, connection, MakeRequest(*record),
       absl::Microseconds(std::llround(options_.deadline_seconds * 1e6)), record,
       [this](RequestRecord* r, const grpc::Status& status) {
         OnAttemptDone(r, status);

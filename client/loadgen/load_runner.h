@@ -71,7 +71,7 @@ class LoadRunner {
   // Closed loop: claims the next request number if the budget allows.
   bool ClaimNextLocked(absl::Time now, int64_t* number)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  v1::GenerateRequest MakeRequest(const PlannedRequest& planned) const;
+  v1::GenerateRequest MakeRequest(const RequestRecord& record) const;
 
   const LoadOptions options_;
   const RequestPlan plan_;

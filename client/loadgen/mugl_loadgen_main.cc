@@ -6,6 +6,8 @@
 //   mugl-loadgen --rate 500 --requests 5000 --count 16 --json
 //   mugl-loadgen --protocol http --http-framing protobuf -t 127.0.0.1:8080
 //       --concurrency 16 --count 16 --duration 10
+//   mugl-loadgen --model mugl --model-versions=,2,stable --allow-not-found
+//       --concurrency 8 --duration 30 --json
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -16,6 +18,7 @@
 #include "CLI/CLI.hpp"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
 #include "client/cli/channel.h"
 #include "client/cli/exit_code.h"
@@ -38,7 +41,8 @@ constexpr char kExitCodes[] =
     "  0  the run finished and its tally is clean (every request OK, no "
     "motion\n"
     "     missing, duplicated or invalid, no arrival skipped)\n"
-    "  1  the run finished but the tally is not clean (see the report)\n"
+    "  1  the run finished but the tally is not clean (see the report; with\n"
+    "     --model-versions also a mixed-version call or a pinned mismatch)\n"
     "  2  bad command line\n"
     "  3  --class names no class of the server's model\n"
     "  4  a target cannot be reached, or cannot list its classes\n";
@@ -116,6 +120,19 @@ int main(int argc, char** argv) {
                  "Seed of the request plan (non-zero): request n's seed and "
                  "class are a function of (seed, n)")
       ->capture_default_str();
+  app.add_option("--model", options.model,
+                 "Model every request names (GenerateRequest.model); "
+                 "default: the server's default model");
+  std::string model_versions;
+  CLI::Option* model_versions_option = app.add_option(
+      "--model-versions", model_versions,
+      "Comma-separated version selectors used round robin by request "
+      "number: \"\" unpinned, a number pins that version, a label the "
+      "version it names (e.g. --model-versions=,2,stable); the report "
+      "counts calls and served versions per selector");
+  app.add_flag("--allow-not-found", options.allow_not_found,
+               "A pinned request that ends NOT_FOUND is counted, not a "
+               "failure of the run (versions removed on purpose)");
   app.add_option("--viewpoint", options.viewpoint, "Camera of every request")
       ->capture_default_str();
   app.add_option("--frame", frame, "camera or y-up")
@@ -157,6 +174,9 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   if (!targets.empty()) options.targets = targets;
+  if (model_versions_option->count() > 0) {
+    options.model_versions = absl::StrSplit(model_versions, ',');
+  }
   options.y_up = frame == "y-up";
   if (absl::Status valid = mugl::loadgen::ValidateLoadOptions(options);
       !valid.ok()) {
@@ -219,8 +239,9 @@ int main(int argc, char** argv) {
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() +
                          std::chrono::seconds(10));
-    grpc::Status status =
-        stub->ListActions(&context, mugl::v1::ListActionsRequest(), &actions);
+    mugl::v1::ListActionsRequest list_request;
+    list_request.set_model(options.model);  // its default version's classes
+    grpc::Status status = stub->ListActions(&context, list_request, &actions);
     if (!status.ok()) {
       return Fail(4, mugl::client::DescribeFailure("ListActions",
                                                    options.targets[0], status));

@@ -13,16 +13,19 @@ RequestRecord::RequestRecord(const PlannedRequest& planned,
 void RequestRecord::BeginAttempt(int target_index) {
   attempt_targets.push_back(target_index);
   this_attempt_.assign(static_cast<size_t>(plan.count), 0);
+  attempt_served_.reset();
 }
 
 void RequestRecord::RecordMotion(const v1::Motion& motion, absl::Time now) {
   RecordMotionFields(motion.index(), motion.class_id(), motion.seed(),
-                     motion.model_version(), now);
+                     motion.model_version(), motion.model(), motion.version(),
+                     now);
 }
 
 void RequestRecord::RecordMotionFields(int64_t index, int32_t class_id,
                                        uint64_t seed, absl::string_view version,
-                                       absl::Time now) {
+                                       absl::string_view model,
+                                       int64_t model_number, absl::Time now) {
   if (!first_motion.has_value()) first_motion = now;
   if (index < 0 || index >= plan.count || seed != plan.seed ||
       class_id != plan.class_id) {
@@ -30,6 +33,13 @@ void RequestRecord::RecordMotionFields(int64_t index, int32_t class_id,
     return;
   }
   if (model_version != version) model_version = std::string(version);
+  if (!attempt_served_.has_value()) {
+    attempt_served_.emplace(std::string(model), model_number);
+  } else if (attempt_served_->first != model ||
+             attempt_served_->second != model_number) {
+    mixed_versions = true;
+  }
+  ++motions_by_version[model_number];
   if (this_attempt_[index] != 0) {
     ++duplicated;
     return;

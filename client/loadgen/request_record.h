@@ -12,6 +12,11 @@
 //                or (HTTP) a frame that is not a readable motion
 //   missing      count - unique
 //
+// And which model versions served it: the valid motions counted by
+// Motion.version, and whether one attempt's motions carried more than one
+// (Motion.model, Motion.version) (a server bug: a call is served by one
+// version).
+//
 // Not synchronised: one attempt at a time writes it (its gRPC callbacks are
 // serialised, and attempts follow each other through the runner's lock);
 // the report reads it after the run.
@@ -21,8 +26,10 @@
 #include <grpcpp/grpcpp.h>
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/string_view.h"
@@ -40,9 +47,12 @@ struct RequestRecord {
   // One motion of the current attempt arrived at `now`.
   void RecordMotion(const v1::Motion& motion, absl::Time now);
   // The same from the fields a caller read without parsing a whole Motion
-  // (the HTTP NDJSON reader: index, class, seed and model version only).
+  // (the HTTP NDJSON reader: index, class, seed, model version, model and
+  // integer version only).
   void RecordMotionFields(int64_t index, int32_t class_id, uint64_t seed,
-                          absl::string_view model_version, absl::Time now);
+                          absl::string_view model_version,
+                          absl::string_view model, int64_t version,
+                          absl::Time now);
   // The current attempt ended with `status`.
   void EndAttempt(const grpc::Status& status);
   // The request is over (no more attempts) at `now`.
@@ -63,6 +73,13 @@ struct RequestRecord {
   grpc::StatusCode final_code = grpc::StatusCode::UNKNOWN;
   std::string final_message;
   std::string model_version;  // of the last motion received
+  // The index into LoadOptions::model_versions of the selector this
+  // request's GenerateRequest.model_version carries; -1 without one.
+  int selector = -1;
+  // Valid motions received (redelivered ones included) by Motion.version.
+  std::map<int64_t, int64_t> motions_by_version;
+  // An attempt's motions carried more than one (model, version).
+  bool mixed_versions = false;
 
   int64_t unique = 0;
   int64_t duplicated = 0;
@@ -72,6 +89,8 @@ struct RequestRecord {
  private:
   std::vector<uint8_t> received_;      // per index, over all attempts
   std::vector<uint8_t> this_attempt_;  // per index, current attempt
+  // The (model, version) of the current attempt's first valid motion.
+  std::optional<std::pair<std::string, int64_t>> attempt_served_;
 };
 
 }  // namespace mugl::loadgen
