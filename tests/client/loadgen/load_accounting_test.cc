@@ -5,6 +5,7 @@
 #include <memory>
 #include <set>
 
+#include "client/loadgen/http_call.h"
 #include "client/loadgen/load_options.h"
 #include "client/loadgen/load_report.h"
 #include "client/loadgen/request_plan.h"
@@ -143,6 +144,202 @@ TEST(LoadReportTest, TotalsAndCleanliness) {
   EXPECT_NE(ReportText(report).find("NOT clean"), std::string::npos);
   EXPECT_NE(RecordLines(options, result).find("\"missing_indices\":[1]"),
             std::string::npos);
+}
+
+v1::Motion MotionOfVersion(const PlannedRequest& plan, int index,
+                           int64_t version) {
+  v1::Motion motion = MotionOf(plan, index);
+  motion.set_model("mugl");
+  motion.set_version(version);
+  return motion;
+}
+
+TEST(LoadOptionsTest, SelectorsGoRoundRobinByRequestNumber) {
+  LoadOptions options;
+  EXPECT_FALSE(UsesModelSelection(options));
+  EXPECT_EQ(SelectorIndexOfRequest(options, 5), -1);
+  EXPECT_TRUE(EffectiveSelectors(options).empty());
+  options.model = "mugl";
+  EXPECT_TRUE(UsesModelSelection(options));
+  EXPECT_EQ(EffectiveSelectors(options), std::vector<std::string>{""});
+  EXPECT_EQ(SelectorIndexOfRequest(options, 7), 0);
+  EXPECT_EQ(SelectorOfRequest(options, 7), "");
+  options.model_versions = {"", "2", "stable"};
+  const std::vector<std::string> expected = {"", "2", "stable", "", "2"};
+  for (int n = 0; n < 5; ++n) {
+    EXPECT_EQ(SelectorOfRequest(options, n), expected[n]) << n;
+    EXPECT_EQ(SelectorIndexOfRequest(options, n), n % 3);
+  }
+  options.concurrency = 1;
+  options.requests = 1;
+  EXPECT_TRUE(ValidateLoadOptions(options).ok());
+  options.model = "no spaces";
+  EXPECT_NE(ValidateLoadOptions(options).message().find("--model"),
+            std::string::npos);
+}
+
+TEST(HttpCallTest, RequestBodyNamesTheSelectorsOnlyWhenSet) {
+  v1::GenerateRequest request;
+  request.set_class_id(3);
+  request.set_count(2);
+  const std::string plain = GenerateRequestJson(request);
+  EXPECT_EQ(plain.find("model"), std::string::npos) << plain;
+  request.set_model("mugl");
+  request.set_model_version("canary");
+  const nlohmann::json body =
+      nlohmann::json::parse(GenerateRequestJson(request));
+  EXPECT_EQ(body["model"], "mugl");
+  EXPECT_EQ(body["modelVersion"], "canary");
+  EXPECT_EQ(body["classId"], 3);
+}
+
+TEST(RequestRecordTest, CountsServedVersionsAndMixedAttempts) {
+  PlannedRequest plan = RequestPlan(1, 3, 120, 3, 0).Get(0);
+  RequestRecord record(plan, absl::Now());
+  record.BeginAttempt(0);
+  record.RecordMotion(MotionOfVersion(plan, 0, 1), absl::Now());
+  record.EndAttempt(grpc::Status(grpc::StatusCode::UNAVAILABLE, "cut"));
+  // A retry served by another version is not a mixed call...
+  record.BeginAttempt(1);
+  record.RecordMotion(MotionOfVersion(plan, 0, 2), absl::Now());
+  record.RecordMotion(MotionOfVersion(plan, 1, 2), absl::Now());
+  EXPECT_FALSE(record.mixed_versions);
+  // ...but two versions within one attempt are.
+  record.RecordMotion(MotionOfVersion(plan, 2, 3), absl::Now());
+  EXPECT_TRUE(record.mixed_versions);
+  EXPECT_EQ(record.motions_by_version,
+            (std::map<int64_t, int64_t>{{1, 1}, {2, 2}, {3, 1}}));
+}
+
+// Request n of `options` (selector n % 3 of {"", "2", "stable"}) ending
+// with `code` after motions of `versions` (one motion each).
+std::unique_ptr<RequestRecord> FinishedRecord(
+    const LoadOptions& options, const RequestPlan& plan, int64_t n,
+    grpc::StatusCode code, const std::vector<int64_t>& versions) {
+  auto record = std::make_unique<RequestRecord>(plan.Get(n), absl::Now());
+  record->selector = SelectorIndexOfRequest(options, n);
+  record->BeginAttempt(0);
+  for (size_t i = 0; i < versions.size(); ++i) {
+    record->RecordMotion(
+        MotionOfVersion(record->plan, static_cast<int>(i), versions[i]),
+        absl::Now());
+  }
+  record->EndAttempt(grpc::Status(code, ""));
+  record->Finish(absl::Now());
+  return record;
+}
+
+TEST(LoadReportTest, TalliesEachSelectorAndTheIntegrityCounts) {
+  LoadOptions options;
+  options.concurrency = 1;
+  options.requests = 6;
+  options.count = 1;
+  options.targets = {"a:1"};
+  options.model = "mugl";
+  options.model_versions = {"", "2", "stable"};
+  RequestPlan plan(1, 0, 120, 1, 0);
+  LoadResult result;
+  result.start = absl::Now();
+  using grpc::StatusCode;
+  result.records.push_back(
+      FinishedRecord(options, plan, 0, StatusCode::OK, {1}));
+  result.records.push_back(
+      FinishedRecord(options, plan, 1, StatusCode::OK, {2}));
+  result.records.push_back(
+      FinishedRecord(options, plan, 2, StatusCode::OK, {1}));
+  result.records.push_back(
+      FinishedRecord(options, plan, 3, StatusCode::OK, {1}));
+  result.records.push_back(
+      FinishedRecord(options, plan, 4, StatusCode::NOT_FOUND, {}));
+  result.records.push_back(
+      FinishedRecord(options, plan, 5, StatusCode::INTERNAL, {}));
+  result.end = result.start + absl::Seconds(1);
+
+  LoadReport report = MakeReport(options, result);
+  ASSERT_EQ(report.selectors.size(), 3u);
+  EXPECT_EQ(report.selectors[0].selector, "");
+  EXPECT_EQ(report.selectors[0].calls, 2);
+  EXPECT_EQ(report.selectors[0].ok, 2);
+  EXPECT_EQ(report.selectors[0].motions_by_version,
+            (std::map<int64_t, int64_t>{{1, 2}}));
+  EXPECT_EQ(report.selectors[1].calls, 2);
+  EXPECT_EQ(report.selectors[1].ok, 1);
+  EXPECT_EQ(report.selectors[1].not_found, 1);
+  EXPECT_EQ(report.selectors[2].calls, 2);
+  EXPECT_EQ(report.selectors[2].other_failures, 1);
+  EXPECT_EQ(report.mixed_version_calls, 0);
+  EXPECT_EQ(report.pinned_mismatches, 0);
+  // Without --allow-not-found the NOT_FOUND is a failure.
+  EXPECT_EQ(report.requests_failed, 2);
+  EXPECT_EQ(report.requests_not_found_allowed, 0);
+
+  options.allow_not_found = true;
+  report = MakeReport(options, result);
+  EXPECT_EQ(report.requests_failed, 1);  // the INTERNAL one
+  EXPECT_EQ(report.requests_not_found_allowed, 1);
+  EXPECT_EQ(report.motions_expected, 5);
+  EXPECT_EQ(report.motions_missing, 1);
+  nlohmann::json json = ReportJson(report);
+  EXPECT_EQ(json["selectors"][1]["selector"], "2");
+  EXPECT_EQ(json["selectors"][1]["not_found"], 1);
+  EXPECT_EQ(json["selectors"][0]["motions_by_version"]["1"], 2);
+  EXPECT_EQ(json["mixed_version_calls"], 0);
+  EXPECT_EQ(json["pinned_mismatches"], 0);
+  EXPECT_EQ(json["requests"]["not_found_allowed"], 1);
+  const std::string text = ReportText(report);
+  EXPECT_NE(text.find("selector \"2\"  2 calls, 1 ok, 1 NOT_FOUND, 0 other "
+                      "failures; motions by version: version 2 1"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("integrity     0 mixed-version calls, 0 pinned "
+                      "mismatches, 1 NOT_FOUND allowed"),
+            std::string::npos)
+      << text;
+}
+
+TEST(LoadReportTest, PinnedMismatchAndMixedCallsMakeTheRunUnclean) {
+  LoadOptions options;
+  options.concurrency = 1;
+  options.requests = 2;
+  options.count = 2;
+  options.targets = {"a:1"};
+  options.model_versions = {"2"};
+  RequestPlan plan(1, 0, 120, 2, 0);
+  LoadResult result;
+  result.start = absl::Now();
+  result.records.push_back(
+      FinishedRecord(options, plan, 0, grpc::StatusCode::OK, {2, 2}));
+  LoadReport report = MakeReport(options, result);
+  EXPECT_TRUE(report.clean());
+  EXPECT_EQ(report.pinned_mismatches, 0);
+  result.records.push_back(
+      FinishedRecord(options, plan, 1, grpc::StatusCode::OK, {2, 3}));
+  report = MakeReport(options, result);
+  EXPECT_EQ(report.pinned_mismatches, 1);
+  EXPECT_EQ(report.mixed_version_calls, 1);
+  EXPECT_FALSE(report.clean());
+  EXPECT_NE(
+      RecordLines(options, result).find("\"model_version_selector\":\"2\""),
+      std::string::npos);
+}
+
+TEST(LoadReportTest, NoSelectionSectionWithoutTheFlags) {
+  LoadOptions options;
+  options.concurrency = 1;
+  options.requests = 1;
+  options.targets = {"a:1"};
+  RequestPlan plan(1, 0, 120, 1, 0);
+  LoadResult result;
+  result.start = absl::Now();
+  result.records.push_back(
+      FinishedRecord(options, plan, 0, grpc::StatusCode::OK, {0}));
+  const LoadReport report = MakeReport(options, result);
+  const nlohmann::json json = ReportJson(report);
+  EXPECT_FALSE(json.contains("selectors"));
+  EXPECT_FALSE(json.contains("mixed_version_calls"));
+  EXPECT_FALSE(json["requests"].contains("not_found_allowed"));
+  EXPECT_EQ(ReportText(report).find("selector"), std::string::npos);
+  EXPECT_EQ(RecordLines(options, result).find("selector"), std::string::npos);
 }
 
 }  // namespace
