@@ -28,6 +28,7 @@ set(sources
   errors.py            # typed exceptions by gRPC code
   export.py            # JSON / NPZ in mugl-client's layouts
   model_info.py        # ModelInfo, Action
+  models.py            # ModelList, ModelStatus, ModelVersionStatus
   motion.py            # Motion: numpy arrays + metadata
   torch.py             # MotionStream, collate_motions (needs PyTorch)
   wire.py              # packed float arrays straight from the wire bytes

@@ -10,6 +10,7 @@ set(MUGL_PYTHON_TESTS
   test_aio_admin      # AsyncClient and AdminClient
   test_export         # Motion.to_json / to_npz equal mugl-client's files
   test_torch_stream   # MotionStream and collate_motions under a DataLoader
+  test_models         # list_models, model= / model_version=, NOT_FOUND
 )
 foreach(name ${MUGL_PYTHON_TESTS})
   add_test(NAME python_${name}

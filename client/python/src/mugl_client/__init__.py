@@ -1,6 +1,8 @@
 """mugl_client: the Python client of mugl-serve.
 
-Client / AsyncClient (generation), AdminClient (checkpoint swaps), Motion
+Client / AsyncClient (generation, the models and versions a server
+serves: list_models(), model= / model_version= on every model call),
+AdminClient (checkpoint swaps), Motion
 (numpy arrays), typed errors, and the JSON/NPZ writers of mugl-client's
 layouts. `mugl_client.torch` (needs PyTorch) has MotionStream, a DataLoader
 dataset of synthetic motions. See docs/python.md.
@@ -17,11 +19,13 @@ from .errors import (CancelledError, DeadlineExceededError,
                      UnavailableError, UnimplementedError)
 from .export import write_json, write_npz
 from .model_info import Action, ModelInfo
+from .models import ModelList, ModelStatus, ModelVersionStatus
 from .motion import Motion
 
 __all__ = [
     "__version__", "Client", "AsyncClient", "AdminClient", "Motion",
-    "ModelInfo", "Action", "write_json", "write_npz", "MuglError",
+    "ModelInfo", "Action", "ModelList", "ModelStatus", "ModelVersionStatus",
+    "write_json", "write_npz", "MuglError",
     "CancelledError", "DeadlineExceededError", "FailedPreconditionError",
     "InternalError", "InvalidArgumentError", "MalformedMotionError",
     "NotFoundError", "PermissionDeniedError", "ResourceExhaustedError",

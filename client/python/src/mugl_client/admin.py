@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 
-from . import _channel, _retry
+from . import _channel, _request, _retry
 from ._proto import admin_pb2, admin_pb2_grpc, motion_pb2
 from .model_info import ModelInfo
 
@@ -68,14 +68,20 @@ class AdminClient:
             lambda: method(request, timeout=self.timeout_s,
                            metadata=self._metadata), self.retries)
 
-    def load_checkpoint(self, path: str) -> ModelInfo:
+    def load_checkpoint(self, path: str, *,
+                        model: str | None = None) -> ModelInfo:
         """Loads, verifies, warms up and swaps in the checkpoint at `path` on
-        the server's disk; returns the new model's info. On any error the old
-        model keeps serving."""
+        the server's disk as the next version of `model` (default: the
+        server's default model); returns the new version's info. On any
+        error the old model keeps serving."""
+        name, _ = _request.selector(model, None)
         return ModelInfo.from_proto(self._unary(
             self._stub.LoadCheckpoint,
-            admin_pb2.LoadCheckpointRequest(path=os.fspath(path))))
+            admin_pb2.LoadCheckpointRequest(path=os.fspath(path), model=name)))
 
-    def model_info(self) -> ModelInfo:
+    def model_info(self, *, model: str | None = None,
+                   model_version=None) -> ModelInfo:
+        name, version = _request.selector(model, model_version)
         return ModelInfo.from_proto(self._unary(
-            self._stub.GetModelInfo, motion_pb2.GetModelInfoRequest()))
+            self._stub.GetModelInfo,
+            motion_pb2.GetModelInfoRequest(model=name, model_version=version)))

@@ -19,6 +19,7 @@ from ._proto import motion_pb2, motion_pb2_grpc
 from .client import GENERATE_METHOD
 from .errors import RETRYABLE_CODES, error_from_rpc
 from .model_info import Action, ModelInfo
+from .models import ModelList
 from .motion import Motion
 
 
@@ -57,22 +58,34 @@ class AsyncClient:
             await asyncio.sleep(_retry.backoff_s(attempt))
         raise AssertionError("unreachable")
 
-    async def actions(self) -> list[Action]:
-        response = await self._unary(self._stub.ListActions,
-                                     motion_pb2.ListActionsRequest())
+    async def actions(self, *, model: str | None = None,
+                      model_version=None) -> list[Action]:
+        name, version = _request.selector(model, model_version)
+        response = await self._unary(
+            self._stub.ListActions,
+            motion_pb2.ListActionsRequest(model=name, model_version=version))
         return [Action.from_proto(a) for a in response.actions]
 
-    async def model_info(self) -> ModelInfo:
+    async def model_info(self, *, model: str | None = None,
+                         model_version=None) -> ModelInfo:
+        name, version = _request.selector(model, model_version)
         return ModelInfo.from_proto(await self._unary(
-            self._stub.GetModelInfo, motion_pb2.GetModelInfoRequest()))
+            self._stub.GetModelInfo,
+            motion_pb2.GetModelInfoRequest(model=name, model_version=version)))
+
+    async def list_models(self) -> ModelList:
+        return ModelList.from_proto(await self._unary(
+            self._stub.ListModels, motion_pb2.ListModelsRequest()))
 
     def generate(self, action, count: int = 1, seed: int = 0,
                  viewpoint: int = 0, frame: str = "camera",
-                 upsample: bool = False,
-                 rotations: bool = False) -> AsyncIterator[Motion]:
+                 upsample: bool = False, rotations: bool = False, *,
+                 model: str | None = None,
+                 model_version=None) -> AsyncIterator[Motion]:
         """As Client.generate, as an async iterator."""
         request = _request.generate_request(action, count, seed, viewpoint,
-                                            frame, upsample, rotations)
+                                            frame, upsample, rotations,
+                                            model, model_version)
         return self._generate_stream(request)
 
     async def _generate_stream(self, request) -> AsyncIterator[Motion]:

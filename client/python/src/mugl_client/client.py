@@ -20,6 +20,7 @@ from . import _channel, _request, _retry
 from ._proto import motion_pb2, motion_pb2_grpc
 from .errors import RETRYABLE_CODES, error_from_rpc
 from .model_info import Action, ModelInfo
+from .models import ModelList
 from .motion import Motion
 
 GENERATE_METHOD = "/mugl.v1.MotionGenerator/Generate"
@@ -63,32 +64,52 @@ class Client:
         return _retry.call_with_retries(
             lambda: method(request, timeout=self.timeout_s), self.retries)
 
-    def actions(self) -> list[Action]:
-        """The model's action classes, in id order."""
-        response = self._unary(self._stub.ListActions,
-                               motion_pb2.ListActionsRequest())
+    def actions(self, *, model: str | None = None,
+                model_version=None) -> list[Action]:
+        """The model's action classes, in id order. `model` and
+        `model_version` pick the model version (default: the server's
+        default model and that model's default version; a number or int
+        pins a version, a label such as "canary" names one); one the server
+        does not serve raises NotFoundError."""
+        name, version = _request.selector(model, model_version)
+        response = self._unary(
+            self._stub.ListActions,
+            motion_pb2.ListActionsRequest(model=name, model_version=version))
         return [Action.from_proto(a) for a in response.actions]
 
-    def model_info(self) -> ModelInfo:
-        """What the current model is (version, skeleton, classes...)."""
-        return ModelInfo.from_proto(
-            self._unary(self._stub.GetModelInfo,
-                        motion_pb2.GetModelInfoRequest()))
+    def model_info(self, *, model: str | None = None,
+                   model_version=None) -> ModelInfo:
+        """What a model version is (name, version, labels, checksum,
+        skeleton, classes...); `model` / `model_version` as actions()."""
+        name, version = _request.selector(model, model_version)
+        return ModelInfo.from_proto(self._unary(
+            self._stub.GetModelInfo,
+            motion_pb2.GetModelInfoRequest(model=name, model_version=version)))
+
+    def list_models(self) -> ModelList:
+        """Every model the server knows, with its versions (their states,
+        labels, checkpoints) and the defaults an unpinned call gets."""
+        return ModelList.from_proto(self._unary(
+            self._stub.ListModels, motion_pb2.ListModelsRequest()))
 
     def generate(self, action, count: int = 1, seed: int = 0,
                  viewpoint: int = 0, frame: str = "camera",
-                 upsample: bool = False,
-                 rotations: bool = False) -> Iterator[Motion]:
+                 upsample: bool = False, rotations: bool = False, *,
+                 model: str | None = None,
+                 model_version=None) -> Iterator[Motion]:
         """Yields `count` Motions of class `action` (an id or a name) as they
         stream in, in index order. Motion i is a function of (model, class,
         viewpoint, seed, i, options); seed 0 lets the server pick one (every
         Motion.seed says which). With retries, a call that fails retryably
         part-way is sent again with the seed pinned and resumes after the
         last motion received, so no motion is yielded twice. Raises a
-        MuglError subclass (errors.py) when the call fails. Closing the
-        iterator early cancels the call."""
+        MuglError subclass (errors.py) when the call fails (NotFoundError
+        for a model or version the server does not serve: `model` and
+        `model_version` as actions(); every Motion's .model and .version say
+        which served it). Closing the iterator early cancels the call."""
         request = _request.generate_request(action, count, seed, viewpoint,
-                                            frame, upsample, rotations)
+                                            frame, upsample, rotations,
+                                            model, model_version)
         return self._generate_stream(request)
 
     def _generate_stream(self, request) -> Iterator[Motion]:

@@ -59,6 +59,11 @@ class ModelInfo:
     actions: tuple[Action, ...]
     checkpoint_path: str
     loaded_utc: str
+    # Its name on the server, the integer version it is served as, and the
+    # labels that name that version now (sorted).
+    model: str = ""
+    version: int = 0
+    labels: tuple[str, ...] = ()
 
     @classmethod
     def from_proto(cls, m: motion_pb2.ModelInfo) -> "ModelInfo":
@@ -82,6 +87,9 @@ class ModelInfo:
             actions=tuple(Action.from_proto(a) for a in m.actions),
             checkpoint_path=m.checkpoint_path,
             loaded_utc=m.loaded_utc,
+            model=m.model,
+            version=m.version,
+            labels=tuple(m.labels),
         )
 
     def class_name(self, class_id: int) -> str:

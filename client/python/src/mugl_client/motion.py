@@ -45,6 +45,10 @@ class Motion:
     joints: np.ndarray
     trajectory: np.ndarray
     rotations: np.ndarray | None = None
+    # The model (its name on the server) and the integer version that
+    # generated it; "" and 0 from a server without model names.
+    model: str = ""
+    version: int = 0
 
     @classmethod
     def from_bytes(cls, data: bytes) -> "Motion":
@@ -89,6 +93,8 @@ class Motion:
             trajectory=shaped("trajectory", trajectory, (frames, people, 3)),
             rotations=(None if rotations.size == 0 else shaped(
                 "rotations", rotations, (frames, people, count, 4))),
+            model=message.model,
+            version=message.version,
         )
 
     def file_stem(self) -> str:

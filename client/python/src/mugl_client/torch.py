@@ -46,6 +46,7 @@ except ImportError as e:  # pragma: no cover - depends on the machine
     raise ImportError("mugl_client.torch needs PyTorch (Debian: apt-get "
                       "install python3-torch)") from e
 
+from . import _request
 from .client import Client
 
 NATIVE_MAX_FRAMES = 64  # the published model's longest motion
@@ -67,7 +68,9 @@ class MotionStream(IterableDataset):
     `base_seed` >= 1. Longer motions than `max_frames` are an error (the
     default fits every motion of the published model). With padded=False
     the arrays are the motion's own numpy arrays, (F, P, J, 3) etc., as
-    pack_motions (MotionLoader) wants them. Other arguments as
+    pack_motions (MotionLoader) wants them. `model` / `model_version` pin
+    the model version every request uses (a training set should not change
+    model mid-stream: pin a number). Other arguments as
     Client.generate and Client (`retries` defaults to 2 here: a training job
     should ride out a full queue)."""
 
@@ -77,7 +80,8 @@ class MotionStream(IterableDataset):
                  frame: str = "camera", upsample: bool = False,
                  rotations: bool = False, max_frames: int | None = None,
                  padded: bool = True, tls_root_certs=None,
-                 timeout_s: float | None = 60.0, retries: int = 2):
+                 timeout_s: float | None = 60.0, retries: int = 2,
+                 model: str | None = None, model_version=None):
         super().__init__()
         if not classes:
             raise ValueError("classes: give at least one class")
@@ -102,6 +106,9 @@ class MotionStream(IterableDataset):
         self.tls_root_certs = tls_root_certs
         self.timeout_s = timeout_s
         self.retries = retries
+        # Checked here, in the parent, rather than in every worker.
+        self.model, self.model_version = _request.selector(model,
+                                                           model_version)
 
     # -- the request sequence --
     def num_requests(self) -> int | None:
@@ -136,7 +143,8 @@ class MotionStream(IterableDataset):
                 for motion in client.generate(
                         action, count=count, seed=seed,
                         viewpoint=self.viewpoint, frame=self.frame,
-                        upsample=self.upsample, rotations=self.rotations):
+                        upsample=self.upsample, rotations=self.rotations,
+                        model=self.model, model_version=self.model_version):
                     yield self._sample(motion)
 
     def _pad(self, values: np.ndarray) -> "_torch.Tensor":
