@@ -88,6 +88,8 @@ mugl_add_test(train/mmd_test mugl_train)
 mugl_add_test(train/train_forward_test mugl_train)
 mugl_add_test(train/train_schedule_test mugl_train)
 mugl_add_test(train/trainer_test mugl_train)
+mugl_add_test(train/repository_publish_test mugl_train)
+add_dependencies(repository_publish_test mugl-train)
 
 # fuzz/: every kept crash input replayed through its parser.
 mugl_add_test(fuzz/regression_test mugl_train mugl_server)

@@ -5,6 +5,8 @@
 //   mugl-train --resume runs/a/stopped-e0003-s000120.mugl   # continue
 //   mugl-train --data d.h5 --init-checkpoint weights/mugl-official-199.mugl
 //       --epochs 5 --out-dir runs/finetune
+//   mugl-train --data d.h5 --out-dir runs/b --repository /models --model mugl
+//       # final.mugl also becomes the next version of /models/mugl
 //
 // Ctrl-C saves a checkpoint (with its .state sidecar) and exits; a second
 // Ctrl-C exits at once. See docs/training.md.
@@ -25,6 +27,7 @@
 #include <string>
 
 #include "CLI/CLI.hpp"
+#include "train/repository_publish.h"
 #include "train/train_options.h"
 #include "train/train_progress.h"
 #include "train/trainer.h"
@@ -151,8 +154,20 @@ int main(int argc, char** argv) {
   app.add_option("--max-steps", o.max_steps,
                  "Stop and save after this many steps (-1: no limit)")
       ->capture_default_str();
+  std::string repository, model;
+  app.add_option("--repository", repository,
+                 "Model repository (mugl-server --model_repository): the "
+                 "final checkpoint is also added to DIR/<--model> as its next "
+                 "version, atomically");
+  app.add_option("--model", model,
+                 "Model name in --repository ([A-Za-z0-9._-], 1-128 bytes)");
   app.add_flag("--quiet", quiet, "No progress output");
   CLI11_PARSE(app, argc, argv);
+  if (absl::Status target = mugl::ValidatePublishTarget(repository, model);
+      !target.ok()) {
+    std::cerr << "mugl-train: " << target.message() << "\n";
+    return 1;
+  }
 
   absl::StatusOr<std::unique_ptr<mugl::Trainer>> trainer =
       mugl::Trainer::Create(o);
@@ -195,6 +210,24 @@ int main(int argc, char** argv) {
   if (summary->stopped_early) {
     std::cerr << "mugl-train: continue with --resume "
               << summary->last_checkpoint << "\n";
+    if (!repository.empty()) {
+      std::cerr << "mugl-train: not added to " << repository
+                << " (the run stopped early; the resumed run adds its final "
+                   "checkpoint)\n";
+    }
+    return 0;
+  }
+  if (!repository.empty()) {
+    absl::StatusOr<int64_t> version = mugl::PublishCheckpointVersion(
+        summary->last_checkpoint, repository, model);
+    if (!version.ok()) {
+      std::cerr << "mugl-train: cannot add the checkpoint to " << repository
+                << ": " << version.status().message() << "\n";
+      return 1;
+    }
+    std::cerr << "mugl-train: added as version " << *version << " of model "
+              << model << " in " << repository << " (" << repository << "/"
+              << model << "/" << *version << "/)\n";
   }
   return 0;
 }

@@ -11,6 +11,7 @@ add_library(mugl_train STATIC
   eval_plots.cc         # the charts mugl-eval draws
   loss.cc               # the training loss
   mmd.cc                # maximum mean discrepancy
+  repository_publish.cc # a trained checkpoint as a model repository version
   svg_plot.cc           # small hand-written SVG charts
   train_adam.cc         # Adam with L2 weight decay, as torch.optim.Adam
   train_forward.cc      # the training forward pass
