@@ -309,6 +309,85 @@ TEST_F(LoadgenTest, RefusedHttpRequestsAreCountedWithTheirCode) {
           2);
 }
 
+// Pinned and unpinned calls mixed round robin (--model-versions), over gRPC
+// and both HTTP framings: the server serves its --checkpoint as model
+// "mugl" version 1, so "" and "1" get version 1 and "99" is NOT_FOUND,
+// which fails the run unless --allow-not-found.
+TEST_F(LoadgenTest, PinnedAndUnpinnedCallsAreTalliedPerSelector) {
+  const std::vector<std::string> mix = {"--concurrency",
+                                        "3",
+                                        "--requests",
+                                        "9",
+                                        "--count",
+                                        "2",
+                                        "--class",
+                                        "3",
+                                        "--model",
+                                        "mugl",
+                                        "--model-versions=,1,99"};
+  for (const std::string protocol : {"grpc", "ndjson", "protobuf"}) {
+    SCOPED_TRACE(protocol);
+    const bool http = protocol != "grpc";
+    std::vector<std::string> args = mix;
+    if (http) args.insert(args.end(), {"--http-framing", protocol});
+    nlohmann::json report = Loadgen(args, 1, http);
+    ASSERT_TRUE(report.contains("selectors")) << report;
+    ASSERT_EQ(report["selectors"].size(), 3u) << report;
+    EXPECT_EQ(report["model"], "mugl");
+    for (int s = 0; s < 2; ++s) {
+      const nlohmann::json& tally = report["selectors"][s];
+      EXPECT_EQ(tally["calls"], 3) << tally;
+      EXPECT_EQ(tally["ok"], 3) << tally;
+      EXPECT_EQ(tally["not_found"], 0) << tally;
+      EXPECT_EQ(tally["motions_by_version"], nlohmann::json({{"1", 6}}))
+          << tally;
+    }
+    EXPECT_EQ(report["selectors"][0]["selector"], "");
+    EXPECT_EQ(report["selectors"][1]["selector"], "1");
+    EXPECT_EQ(report["selectors"][2]["selector"], "99");
+    EXPECT_EQ(report["selectors"][2]["calls"], 3);
+    EXPECT_EQ(report["selectors"][2]["not_found"], 3);
+    EXPECT_EQ(report["selectors"][2]["other_failures"], 0);
+    EXPECT_EQ(report["mixed_version_calls"], 0);
+    EXPECT_EQ(report["pinned_mismatches"], 0);
+    EXPECT_EQ(report["requests"]["failed"], 3);
+    EXPECT_FALSE(report["clean"].get<bool>());
+
+    args.push_back("--allow-not-found");
+    report = Loadgen(args, 0, http);
+    EXPECT_EQ(report["requests"]["ok"], 6);
+    EXPECT_EQ(report["requests"]["failed"], 0);
+    EXPECT_EQ(report["requests"]["not_found_allowed"], 3);
+    EXPECT_EQ(report["motions"]["expected"], 12);
+    EXPECT_EQ(report["motions"]["missing"], 0);
+    EXPECT_TRUE(report["clean"].get<bool>()) << report;
+  }
+  // An unknown model is NOT_FOUND on unpinned calls too, which
+  // --allow-not-found does not excuse (HTTP: the classes come from the
+  // default model, so the run starts).
+  nlohmann::json unknown =
+      Loadgen({"--concurrency", "1", "--requests", "2", "--model", "nope",
+               "--model-versions=", "--allow-not-found"},
+              1, /*http=*/true);
+  EXPECT_EQ(unknown["selectors"][0]["not_found"], 2) << unknown;
+  EXPECT_EQ(unknown["requests"]["failed"], 2);
+  // Over gRPC the classes are listed from the named model: exit 4.
+  Loadgen({"--concurrency", "1", "--requests", "1", "--model", "nope"}, 4);
+  // Model names are checked.
+  Loadgen({"--concurrency", "1", "--requests", "1", "--model", "bad name"}, 2);
+}
+
+// Without the new flags the report has no model-selection fields.
+TEST_F(LoadgenTest, ReportIsUnchangedWithoutModelFlags) {
+  nlohmann::json report =
+      Loadgen({"--concurrency", "1", "--requests", "2", "--count", "1"});
+  EXPECT_FALSE(report.contains("selectors"));
+  EXPECT_FALSE(report.contains("mixed_version_calls"));
+  EXPECT_FALSE(report.contains("pinned_mismatches"));
+  EXPECT_FALSE(report["requests"].contains("not_found_allowed"));
+  EXPECT_TRUE(report["clean"].get<bool>());
+}
+
 // Two mugl-server processes; one is killed (SIGKILL) while the load runs.
 TEST_F(LoadgenTest, CallsCutByAKilledReplicaAreRetriedElsewhere) {
   std::vector<Subprocess> servers;
