@@ -283,13 +283,15 @@ absl::StatusOr<v1::ModelInfo> ModelInfoOfMotions(
     selector.model = motions.model;
     selector.version = absl::StrCat(motions.version);
   }
-  MUGL_ASSIGN_OR_RETURN(v1::ModelInfo again, FetchModelInfo(session, selector));
-  if (!Describes(again, motions)) {
-    return WithExitCode(
-        absl::AbortedError(
-            "the server changed models during the call; try again"),
-        kExitOther);
-  }
+  const absl::Status changed = WithExitCode(
+      absl::AbortedError("the server changed models during the call; try "
+                         "again"),
+      kExitOther);
+  absl::StatusOr<v1::ModelInfo> again = FetchModelInfo(session, selector);
+  // NotFound: the version that made them is no longer served.
+  if (absl::IsNotFound(again.status())) return changed;
+  if (!again.ok()) return again.status();
+  if (!Describes(*again, motions)) return changed;
   return again;
 }
 
