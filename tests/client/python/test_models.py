@@ -95,3 +95,16 @@ def test_async_client_takes_the_same_selectors(server):
                 await client.actions(model="no-such-model")
 
     asyncio.run(run())
+
+
+def test_motion_stream_pins_its_requests(server):
+    pytest.importorskip("torch")
+    from mugl_client.torch import MotionStream
+    pinned = MotionStream(server.target, [0], num_motions=3,
+                          motions_per_request=2, model="mugl",
+                          model_version=1)
+    assert [s["index"] for s in pinned] == [0, 1, 0]
+    missing = MotionStream(server.target, [0], num_motions=1,
+                           model_version=99, retries=0)
+    with pytest.raises(mugl_client.NotFoundError):
+        list(missing)
