@@ -13,3 +13,11 @@ add_test(NAME deploy_replicas
 set_tests_properties(deploy_replicas PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS deploy RUN_SERIAL TRUE
   ENVIRONMENT "MUGL_SHARED_DIR=${MUGL_SHARED_DIR}")
+# Three replicas sharing one model repository roll a checkpoint out and back
+# under load (needs the load generator's --model-versions); alone, as the
+# replicas test, so that convergence times are not disturbed.
+add_test(NAME deploy_rollout
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy/rollout_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(deploy_rollout PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS deploy RUN_SERIAL TRUE
+  ENVIRONMENT "MUGL_SHARED_DIR=${MUGL_SHARED_DIR}")
