@@ -276,6 +276,16 @@ TEST_F(ModelRepositoryTest, WithoutARepositoryLoadCheckpointAddsVersions) {
 // Resident memory of the real binary over 20 load/unload cycles: each cycle
 // drops a new version in and waits until the one before it is gone.
 TEST_F(ModelRepositoryTest, UnloadedVersionsReturnTheirMemory) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "a sanitizer's allocator keeps freed memory (quarantine, "
+                  "shadow): resident memory says nothing here";
+#endif
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+  GTEST_SKIP() << "a sanitizer's allocator keeps freed memory";
+#endif
+#endif
   DropIn("mugl", 1, 0);
   ServerProcess server({"--address=127.0.0.1:0", "--admin_address=127.0.0.1:0",
                         "--metrics_port=-1", "--warmup_motions=2",
