@@ -1,8 +1,17 @@
 # mugl-serve on one Docker host: N mugl-server replicas behind nginx (gRPC
 # and HTTP/JSON, balanced per call), Prometheus scraping every replica, Grafana with the
-# mugl dashboard. From the repository root:
+# mugl dashboard. The replicas serve a model repository (docs/operations.md,
+# "Rolling out and rolling back a checkpoint"), a host folder mounted read-only
+# at /repository: MUGL_REPOSITORY, default weights/repository/. From the
+# repository root, the first time (the published weights as version 1 of the
+# model "mugl"; the folder must exist, compose does not create it):
 #
-#   scripts/fetch-weights                    # optional: bakes the weights in
+#   scripts/fetch-weights                    # writes weights/mugl-official-199.mugl
+#   mkdir -p weights/repository/mugl/1
+#   cp weights/mugl-official-199.mugl weights/repository/mugl/1/
+#
+# Then:
+#
 #   docker compose -f deploy/compose/compose.yaml up -d --build
 #   build/client/cli/mugl-client --target 127.0.0.1:50051 generate \
 #       --class "hand waving" --count 4 --seed 7 --out out/
@@ -11,14 +20,23 @@
 #       -d '{"class_name": "hand waving", "count": 2, "seed": 7}'
 #   docker compose -f deploy/compose/compose.yaml up -d --scale mugl=5
 #
+# A new checkpoint, on the host: every replica loads it within one poll
+# interval (5 s) of the rename, and unpinned requests get it unless the
+# labels file (weights/repository/mugl/labels, "stable 1") says otherwise:
+#
+#   mkdir weights/repository/mugl/.staging-2
+#   cp new.mugl weights/repository/mugl/.staging-2/
+#   mv weights/repository/mugl/.staging-2 weights/repository/mugl/2
+#   curl -sS http://127.0.0.1:8080/v1/models   # one replica's view (ListModels)
+#
 # Ports on the host (loopback only; change the addresses to publish):
 #   50051  gRPC through nginx      9090  Prometheus      3000  Grafana
 #   8080   HTTP/JSON through nginx (and the playground page at /)
 # Inside the network each replica serves gRPC on 50051, HTTP/JSON on 8080
 # and /metrics on 9464; nginx listens on 8080 (gRPC) and 8081 (HTTP).
-# The replicas' admin service stays on each container's loopback:
-#   docker compose -f deploy/compose/compose.yaml exec --index 1 mugl \
-#       mugl-client load-checkpoint /models/new.mugl
+# The replicas' admin service stays on each container's loopback; with the
+# repository read-only its LoadCheckpoint answers FAILED_PRECONDITION (add
+# versions on the host as above).
 # deploy/README.md explains the rest (rolling out a checkpoint, scaling).
 name: mugl
 
@@ -33,12 +51,19 @@ services:
     build:
       context: ../..
       dockerfile: deploy/docker/Dockerfile
-    # Flags as in the image's CMD, spelled out here to show them; the
-    # weights come from the image or, when MUGL_MODELS is set, from that
-    # host folder.
+    # The image's CMD serves one --checkpoint; here the replicas serve and
+    # watch the model repository instead (the two flags exclude each other).
     command:
-      - --checkpoint=/models/mugl-official-199.mugl
-      - --checkpoint_dir=/models
+      - --model_repository=/repository
+      # New, removed and relabelled versions are seen within this; a rollout
+      # has converged on every replica after two intervals.
+      - --model_repository_poll_interval_s=5
+      # The latest version that loads, plus every labelled one (a canary
+      # beside "stable").
+      - --model_versions=1
+      # Requests that name no model get "mugl", also once the repository
+      # holds a second model.
+      - --default_model=mugl
       - --address=0.0.0.0:50051
       - --http_address=0.0.0.0:8080
       - --admin_address=127.0.0.1:50052
@@ -49,9 +74,12 @@ services:
       - --model_threads=${MUGL_MODEL_THREADS:-2}
     volumes:
       - type: bind
-        source: ${MUGL_MODELS:-../../weights}
-        target: /models
+        source: ${MUGL_REPOSITORY:-../../weights/repository}
+        target: /repository
         read_only: true
+        bind:
+          # A missing folder is an error, not an empty repository.
+          create_host_path: false
     deploy:
       replicas: ${MUGL_REPLICAS:-3}
       resources:

@@ -9,6 +9,12 @@
 #   docker run --rm -p 50051:50051 -p 8080:8080 -p 9464:9464 mugl-serve:dev
 #   # weights mounted at run time instead:
 #   docker run --rm -v "$PWD/weights:/models:ro" -p 50051:50051 mugl-serve:dev
+#   # a model repository instead of one checkpoint (arguments replace the
+#   # whole CMD, so give the addresses too; docs/operations.md):
+#   docker run --rm -v "$PWD/weights/repository:/repository:ro" -p 50051:50051 \
+#     mugl-serve:dev --model_repository=/repository \
+#     --model_repository_poll_interval_s=5 --default_model=mugl \
+#     --address=0.0.0.0:50051 --http_address=0.0.0.0:8080 --metrics_host=0.0.0.0
 #
 # Build context: the repository root (see /.dockerignore). The published
 # weights are baked in when the context has them: the imported
@@ -80,6 +86,8 @@ STOPSIGNAL SIGTERM
 HEALTHCHECK --interval=10s --timeout=5s --start-period=60s --retries=3 \
   CMD ["/bin/sh", "-c", "mugl-client health --target 127.0.0.1:50051 --deadline 4 || exit 1"]
 ENTRYPOINT ["/usr/local/bin/mugl-server"]
+# One checkpoint, the simplest for `docker run`. Compose and Kubernetes
+# (deploy/) replace this with --model_repository on a read-only volume.
 CMD ["--checkpoint=/models/mugl-official-199.mugl", \
      "--checkpoint_dir=/models", \
      "--address=0.0.0.0:50051", \
