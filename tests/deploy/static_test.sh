@@ -90,6 +90,9 @@ mutate gateway-variable-missing k8s deploy/k8s/base/gateway-deployment.yaml 's/n
 mutate compose-variable-missing compose deploy/compose/compose.yaml '/MUGL_HTTP_UPSTREAM_SERVERS:/d' "exactly the template variables"
 mutate compose-no-http compose deploy/compose/compose.yaml '/--http_address=/d' "serve HTTP/JSON"
 mutate configmap-drift k8s deploy/nginx/mugl.conf.template 's/keepalive 64;/keepalive 65;/' "byte for byte"
+mutate k8s-repository-writable k8s deploy/k8s/base/server-deployment.yaml 's/^\(\s*\)readOnly: true$/\1readOnly: false/' "model repository .* read-only volume"
+mutate k8s-no-poll-interval k8s deploy/k8s/base/server-deployment.yaml '/--model_repository_poll_interval_s=/d' "poll_interval_s set"
+mutate compose-repository-writable compose deploy/compose/compose.yaml 's/^        read_only: true$/        read_only: false/' "model repository .* read-only mount"
 mutate dashboard-metric grafana deploy/grafana/dashboards/mugl.json 's/mugl_queued_motions/mugl_queue_depth/' "mugl_queue_depth"
 
 # --- 3. yamllint, shellcheck -------------------------------------------------

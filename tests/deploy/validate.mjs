@@ -393,6 +393,11 @@ function flagValue(args, name) {
   return a === undefined ? undefined : a.slice(name.length + 3);
 }
 
+// Whether path `p` is `dir` or inside it.
+function within(p, dir) {
+  return p !== undefined && dir !== undefined && (p === dir || p.startsWith(dir.replace(/\/+$/, "") + "/"));
+}
+
 function quantityBytes(q) {
   const m = /^(\d+(?:\.\d+)?)(Ki|Mi|Gi|Ti|k|M|G|T)?$/.exec(String(q));
   if (!m) return NaN;
@@ -436,10 +441,19 @@ function checkK8sRules(objects, name) {
   check(quantityBytes(c.resources.limits.memory) >= quantityBytes(c.resources.requests.memory), where, "memory limit >= request");
   check(!c.resources.limits.cpu, where, "no CPU limit (no throttling of the BLAS threads)");
   check(pod.securityContext.runAsNonRoot && c.securityContext.readOnlyRootFilesystem, where, "non-root, read-only root filesystem");
-  const models = c.volumeMounts.find((m) => m.mountPath === "/models");
-  check(models?.readOnly && flagValue(a, "checkpoint")?.startsWith("/models/"), where, "checkpoint read from the read-only /models volume");
+  // What the pods serve (a model repository, or one checkpoint) is on a
+  // volume they mount read-only.
+  const repository = flagValue(a, "model_repository");
+  const served = repository ?? flagValue(a, "checkpoint");
+  const models = c.volumeMounts.find((m) => within(served, m.mountPath));
+  check(models?.readOnly, where, `${repository !== undefined ? "model repository" : "checkpoint"} ${served} read from a read-only volume (${models?.mountPath})`);
   const vol = pod.volumes.find((v) => v.name === models?.name);
-  check(vol?.persistentVolumeClaim && by("PersistentVolumeClaim", vol.persistentVolumeClaim.claimName), where, "the checkpoint volume's claim is in the set");
+  check(vol?.persistentVolumeClaim && by("PersistentVolumeClaim", vol.persistentVolumeClaim.claimName), where, "the models volume's claim is in the set");
+  if (repository !== undefined) {
+    check(Number(flagValue(a, "model_repository_poll_interval_s")) > 0, where,
+          "--model_repository_poll_interval_s set explicitly (rollouts converge within two intervals)");
+    check(flagValue(a, "checkpoint") === undefined, where, "--model_repository without --checkpoint (the server refuses both)");
+  }
   check(server.spec.strategy.rollingUpdate.maxUnavailable === 0, where, "rolling update keeps every pod until its replacement is ready");
 
   const svc = by("Service", "mugl-server");
@@ -629,6 +643,14 @@ async function checkCompose() {
   check(mugl.stop_signal === "SIGTERM", where, "stop_signal SIGTERM (the server's drain)");
   check(flagValue(mugl.command, "admin_address")?.startsWith("127.0.0.1:"), where, "ModelAdmin on each container's loopback");
   check(!(mugl.ports ?? []).length, where, "replicas publish no port (only nginx does)");
+  const repository = flagValue(mugl.command, "model_repository");
+  if (repository !== undefined) {
+    const mount = (mugl.volumes ?? []).find((v) => typeof v === "object" && within(repository, v.target));
+    check(mount?.read_only === true, where, `the replicas' model repository ${repository} is a read-only mount`);
+    check(Number(flagValue(mugl.command, "model_repository_poll_interval_s")) > 0, where,
+          "--model_repository_poll_interval_s set explicitly");
+    check(flagValue(mugl.command, "checkpoint") === undefined, where, "--model_repository without --checkpoint");
+  }
   check(Number(mugl.deploy?.replicas) >= 2, where, `${mugl.deploy?.replicas} replicas`);
   check(/mugl-client health/.test(JSON.stringify(mugl.healthcheck?.test)), where, "health check through grpc.health.v1 (mugl-client health)");
   const nginxEnv = svc.nginx.environment;

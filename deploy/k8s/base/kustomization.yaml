@@ -13,7 +13,7 @@ labels:
     includeSelectors: false
 
 resources:
-  - checkpoints-pvc.yaml
+  - model-repository-pvc.yaml
   - server-deployment.yaml
   - server-service.yaml
   - server-pdb.yaml

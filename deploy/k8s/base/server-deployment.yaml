@@ -55,11 +55,18 @@ spec:
           image: mugl-serve:dev
           imagePullPolicy: IfNotPresent
           args:
-            # A symbolic link in the volume to the checkpoint being served
-            # (deploy/README.md, "Rolling out a checkpoint"): pods that start
-            # later load what the running ones were switched to.
-            - --checkpoint=/models/current.mugl
-            - --checkpoint_dir=/models
+            # The model repository on the read-only volume, read at start
+            # and every poll interval: every pod, old or new, serves what it
+            # holds (deploy/README.md, "Rolling out a checkpoint"). A rollout
+            # has converged on every pod after two intervals.
+            - --model_repository=/repository
+            - --model_repository_poll_interval_s=5
+            # The latest version that loads, plus every labelled one (a
+            # canary beside "stable").
+            - --model_versions=1
+            # Requests that name no model get "mugl", also once the
+            # repository holds a second model.
+            - --default_model=mugl
             - --address=0.0.0.0:50051
             # The HTTP/JSON API (docs/http.md), beside gRPC.
             - --http_address=0.0.0.0:8080
@@ -84,8 +91,8 @@ spec:
             - name: metrics
               containerPort: 9464
               protocol: TCP
-          # Native gRPC probes (grpc.health.v1): SERVING once the checkpoint
-          # is loaded and warmed up, NOT_SERVING before that and from the
+          # Native gRPC probes (grpc.health.v1): SERVING once a version of
+          # the default model is loaded and warmed up, NOT_SERVING before that and from the
           # start of the drain on. (The HTTP port's GET /readyz and /healthz
           # answer from the same state; one protocol probes both, since one
           # process serves both.)
@@ -95,7 +102,8 @@ spec:
               service: mugl.v1.MotionGenerator
             periodSeconds: 2
             timeoutSeconds: 2
-            # Up to 2 minutes to read, verify and warm up the checkpoint.
+            # Up to 2 minutes to read, verify and warm up the repository's
+            # versions (the default model's must be available).
             failureThreshold: 60
           readinessProbe:
             grpc:
@@ -133,15 +141,15 @@ spec:
             capabilities:
               drop: ["ALL"]
           volumeMounts:
-            - name: checkpoints
-              mountPath: /models
+            - name: model-repository
+              mountPath: /repository
               readOnly: true
             - name: tmp
               mountPath: /tmp
       volumes:
-        - name: checkpoints
+        - name: model-repository
           persistentVolumeClaim:
-            claimName: mugl-checkpoints
+            claimName: mugl-model-repository
             readOnly: true
         - name: tmp
           emptyDir:

@@ -1,8 +1,8 @@
 # Who may reach a mugl-server pod: the gateway and other pods of this
 # namespace on the gRPC and HTTP/JSON ports, Prometheus (a namespace named "monitoring") on
 # the metrics port. Nothing else, and nobody on 50052: ModelAdmin listens on
-# loopback and is reached with `kubectl exec POD -- mugl-client
-# load-checkpoint ...` (deploy/README.md).
+# loopback and is reached with `kubectl exec POD -- mugl-client ...`
+# (deploy/README.md).
 apiVersion: networking.k8s.io/v1
 kind: NetworkPolicy
 metadata:

@@ -1,6 +1,6 @@
 # An example overlay: its own namespace, the image from a registry, more
 # headroom for the autoscaler, bigger pods, the gateway published through a
-# cloud load balancer, and the storage class of the checkpoint volume.
+# cloud load balancer, and the storage class of the model repository volume.
 #
 #   kubectl apply -k deploy/k8s/overlays/example
 apiVersion: kustomize.config.k8s.io/v1beta1
@@ -25,7 +25,7 @@ images:
 patches:
   - path: server-hpa-patch.yaml
   - path: gateway-service-patch.yaml
-  - path: checkpoints-pvc-patch.yaml
+  - path: model-repository-pvc-patch.yaml
   # Four model threads on four cores per pod (the CPU request and the flag
   # go together).
   - target:
@@ -35,10 +35,10 @@ patches:
       name: mugl-server
     patch: |-
       - op: test
-        path: /spec/template/spec/containers/0/args/10
+        path: /spec/template/spec/containers/0/args/12
         value: --model_threads=2
       - op: replace
-        path: /spec/template/spec/containers/0/args/10
+        path: /spec/template/spec/containers/0/args/12
         value: --model_threads=4
       - op: replace
         path: /spec/template/spec/containers/0/resources/requests/cpu

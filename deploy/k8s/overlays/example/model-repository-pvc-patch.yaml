@@ -1,6 +1,6 @@
 apiVersion: v1
 kind: PersistentVolumeClaim
 metadata:
-  name: mugl-checkpoints
+  name: mugl-model-repository
 spec:
   storageClassName: nfs-client
