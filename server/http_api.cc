@@ -44,21 +44,16 @@ absl::StatusOr<std::shared_ptr<const LoadedModel>> ServingModel(
                      req.get_param_value("model_version"));
 }
 
-// Answers a GET of a message built from the selected model version.
+// Answers a GET with the message `fill` builds (or the error it returns) as
+// JSON, and records the call as `method`.
 template <typename Message, typename Fill>
-void ServeModelMessage(const HttpApiDependencies& deps,
-                       absl::string_view method, Fill fill,
-                       const httplib::Request& req, httplib::Response& res) {
+void ServeMessage(const HttpApiDependencies& deps, absl::string_view method,
+                  Fill fill, httplib::Response& res) {
   const absl::Time started = absl::Now();
-  absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
-      ServingModel(deps, req);
-  absl::Status status = model.status();
+  Message message;
+  absl::Status status = fill(&message);
   std::string body;
-  if (status.ok()) {
-    Message message;
-    fill(**model, &message);
-    status = PrintJson(message, &body);
-  }
+  if (status.ok()) status = PrintJson(message, &body);
   if (status.ok()) {
     res.status = 200;
     res.set_content(body, kJson);
@@ -66,6 +61,22 @@ void ServeModelMessage(const HttpApiDependencies& deps,
     SendHttpError(status, res);
   }
   RecordUnary(deps, method, status.code(), started);
+}
+
+// Answers a GET of a message built from the selected model version.
+template <typename Message, typename Fill>
+void ServeModelMessage(const HttpApiDependencies& deps,
+                       absl::string_view method, Fill fill,
+                       const httplib::Request& req, httplib::Response& res) {
+  ServeMessage<Message>(
+      deps, method,
+      [&](Message* message) {
+        absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
+            ServingModel(deps, req);
+        if (model.ok()) fill(**model, message);
+        return model.status();
+      },
+      res);
 }
 
 // What a streaming response carries from the handler into the library's
@@ -206,27 +217,20 @@ void InstallHttpApi(const HttpApiDependencies& deps, httplib::Server& server) {
         },
         req, res);
   });
-  server.Get(
-      "/v1/models", [deps](const httplib::Request&, httplib::Response& res) {
-        const absl::Time started = absl::Now();
-        absl::Status status;
-        std::string body;
-        if (deps.generate.admission->draining()) {
-          status =
-              absl::UnavailableError("the server is draining; retry elsewhere");
-        } else {
-          v1::ListModelsResponse message;
-          ModelsToProto(deps.generate.registry->Snapshot(), &message);
-          status = PrintJson(message, &body);
-        }
-        if (status.ok()) {
-          res.status = 200;
-          res.set_content(body, kJson);
-        } else {
-          SendHttpError(status, res);
-        }
-        RecordUnary(deps, "ListModels", status.code(), started);
-      });
+  server.Get("/v1/models",
+             [deps](const httplib::Request&, httplib::Response& res) {
+               ServeMessage<v1::ListModelsResponse>(
+                   deps, "ListModels",
+                   [&deps](v1::ListModelsResponse* message) {
+                     if (deps.generate.admission->draining()) {
+                       return absl::UnavailableError(
+                           "the server is draining; retry elsewhere");
+                     }
+                     ModelsToProto(deps.generate.registry->Snapshot(), message);
+                     return absl::OkStatus();
+                   },
+                   res);
+             });
   server.Get("/", [](const httplib::Request&, httplib::Response& res) {
     const absl::string_view page = PlaygroundPage();
     res.status = 200;

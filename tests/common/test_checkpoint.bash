@@ -11,7 +11,12 @@
 #     REPO/../shared/mugl-official) with IMPORT_BINARY into OUT_DIR.
 #     Returns 1 with `checkpoint_missing` saying why when there is none, and
 #     2 when the import itself failed (its log is printed).
-# The caller sets `repo` (the source tree) and defines say().
+#
+#   test_checkpoint_or_skip IMPORT_BINARY OUT_DIR
+#     the same, then the caller's skip() when there is no checkpoint and its
+#     die() when the import failed.
+# The caller sets `repo` (the source tree) and defines say() (and skip() and
+# die() for test_checkpoint_or_skip).
 # shellcheck disable=SC2034  # checkpoint and checkpoint_missing are outputs
 
 test_checkpoint_resolve() {
@@ -40,4 +45,13 @@ test_checkpoint_resolve() {
     return 2
   fi
   checkpoint=$out_dir/mugl.mugl
+}
+
+test_checkpoint_or_skip() {
+  test_checkpoint_resolve "$@"
+  case $? in
+    0) ;;
+    1) skip "$checkpoint_missing" ;;
+    *) die "mugl-import failed" ;;
+  esac
 }

@@ -4,9 +4,14 @@
 # and the cleanup that stops exactly the processes the test started (by PID:
 # replicas, nginx, load generators whose PIDs are in $tmp/*.lgpid).
 #
-# The caller defines say() and skip(), and sets repo, server_bin, client_bin,
-# nginx_bin; then sources this with `tmp_prefix` set (e.g.
-# mugl-deploy-replicas), which makes $tmp. Then:
+# The caller defines say() and skip(), and sets repo and build; then sources
+# this with `tmp_prefix` set (e.g. mugl-deploy-replicas). Sourcing sets the
+# binaries (server_bin, client_bin, loadgen_bin, sample_bin, import_bin:
+# MUGL_SERVER... or BUILD_DIR's), skips unless nginx (NGINX), curl and
+# python3 are there, and makes $tmp. Then:
+#   fleet_require BINARY...          skips unless each is built
+#   fleet_checkpoint                 sets checkpoint (the published weights,
+#                                    tests/common/test_checkpoint.bash) or skips
 #   fleet_start_replicas N FLAG...   N replicas with FLAG... (plus every port
 #                                    on 127.0.0.1:0): rpid rport radmin
 #                                    rmetrics rhttp, indexed 1..N
@@ -16,6 +21,22 @@
 #                                    with kill -HUP $nginx_pid)
 #   scrape I, json_get FILE EXPR, free_port; die MESSAGE, ok MESSAGE
 # shellcheck disable=SC2034,SC2154  # outputs for the caller; inputs from it
+server_bin=${MUGL_SERVER:-$build/server/mugl-server}
+client_bin=${MUGL_CLIENT:-$build/client/cli/mugl-client}
+loadgen_bin=${MUGL_LOADGEN:-$build/client/loadgen/mugl-loadgen}
+sample_bin=${MUGL_SAMPLE:-$build/tools/mugl-sample}
+import_bin=${MUGL_IMPORT:-$build/tools/mugl-import}
+fleet_require() {
+  local b
+  for b in "$@"; do
+    [ -x "$b" ] || skip "$b is not built"
+  done
+}
+nginx_bin=${NGINX:-$(command -v nginx || echo /usr/sbin/nginx)}
+[ -x "$nginx_bin" ] || skip "nginx is not installed (Debian: nginx-light)"
+command -v curl >/dev/null || skip "curl is not installed"
+command -v python3 >/dev/null || skip "python3 is not installed"
+
 
 tmp=$(mktemp -d "/tmp/${tmp_prefix:?set tmp_prefix}.XXXXXX")
 pids=()          # every process this script started
@@ -66,6 +87,15 @@ die() {
   exit 1
 }
 ok() { say "ok: $*"; }
+
+# --- the published weights ---------------------------------------------------
+# shellcheck source=tests/common/test_checkpoint.bash
+source "$repo/tests/common/test_checkpoint.bash"
+checkpoint=""
+fleet_checkpoint() {
+  test_checkpoint_or_skip "$import_bin" "$tmp"
+  say "checkpoint $checkpoint"
+}
 
 # --- replicas ----------------------------------------------------------------
 declare -a rpid rport radmin rmetrics rhttp

@@ -53,34 +53,11 @@ build="${1:-$repo/build}"
 say() { echo "replicas_test: $*"; }
 skip() { say "SKIPPED: $*"; exit "$SKIP"; }
 
-server_bin=${MUGL_SERVER:-$build/server/mugl-server}
-client_bin=${MUGL_CLIENT:-$build/client/cli/mugl-client}
-loadgen_bin=${MUGL_LOADGEN:-$build/client/loadgen/mugl-loadgen}
-sample_bin=${MUGL_SAMPLE:-$build/tools/mugl-sample}
-import_bin=${MUGL_IMPORT:-$build/tools/mugl-import}
-for b in "$server_bin" "$client_bin" "$loadgen_bin" "$sample_bin"; do
-  [ -x "$b" ] || skip "$b is not built"
-done
-nginx_bin=${NGINX:-$(command -v nginx || echo /usr/sbin/nginx)}
-[ -x "$nginx_bin" ] || skip "nginx is not installed (Debian: nginx-light)"
-command -v curl >/dev/null || skip "curl is not installed"
-command -v python3 >/dev/null || skip "python3 is not installed"
-
 tmp_prefix=mugl-deploy-replicas
 # shellcheck source=tests/deploy/fleet.bash
 source "$here/fleet.bash"
-
-# --- the checkpoint ----------------------------------------------------------
-# shellcheck source=tests/common/test_checkpoint.bash
-source "$repo/tests/common/test_checkpoint.bash"
-checkpoint="" checkpoint_missing=""  # set by test_checkpoint_resolve
-test_checkpoint_resolve "$import_bin" "$tmp"
-case $? in
-  0) ;;
-  1) skip "$checkpoint_missing" ;;
-  *) die "mugl-import failed" ;;
-esac
-say "checkpoint $checkpoint"
+fleet_require "$server_bin" "$client_bin" "$loadgen_bin" "$sample_bin"
+fleet_checkpoint
 
 # --- three replicas and nginx -------------------------------------------------
 # One model thread each (three replicas share the machine's cores).

@@ -43,11 +43,9 @@ class ModelRepositoryTest : public ::testing::Test {
   }
 
   void DropIn(const std::string& model, int64_t version, int which) {
-    const fs::path staging = fs::path(root_) / model / ".incoming";
-    fs::create_directories(staging);
-    fs::copy_file(checkpoints_[which], staging / "model.mugl",
-                  fs::copy_options::overwrite_existing);
-    fs::rename(staging, fs::path(root_) / model / absl::StrCat(version));
+    ASSERT_TRUE(
+        mugl::testing::DropInVersion(root_, model, version, checkpoints_[which])
+            .ok());
   }
 
   void Start() {

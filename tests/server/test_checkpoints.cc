@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -77,6 +78,27 @@ std::string MakeTempDir() {
                                      "/mugl-test-XXXXXX");
   if (::mkdtemp(pattern.data()) == nullptr) return "/tmp";
   return pattern;
+}
+
+absl::Status DropInVersion(const std::string& root, const std::string& model,
+                           int64_t version, const std::string& checkpoint) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path staging = fs::path(root) / model / ".incoming";
+  fs::create_directories(staging, error);
+  if (!error) {
+    fs::copy_file(checkpoint, staging / "model.mugl",
+                  fs::copy_options::overwrite_existing, error);
+  }
+  if (!error) {
+    fs::rename(staging, fs::path(root) / model / absl::StrCat(version), error);
+  }
+  if (error) {
+    return absl::InternalError(absl::StrCat("cannot drop in version ", version,
+                                            " of ", model, ": ",
+                                            error.message()));
+  }
+  return absl::OkStatus();
 }
 
 absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {

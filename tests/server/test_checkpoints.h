@@ -28,6 +28,13 @@ absl::StatusOr<std::string> PublishedCheckpointFile();
 // A new empty directory under the system's temporary directory.
 std::string MakeTempDir();
 
+// Drops `checkpoint` into the model repository at `root` as version
+// `version` of `model` the way an operator would: copied into a staging
+// directory, then renamed to DIR/<model>/<version> (so a watcher sees the
+// whole version or none).
+absl::Status DropInVersion(const std::string& root, const std::string& model,
+                           int64_t version, const std::string& checkpoint);
+
 // Reads and writes whole files (for corrupting copies in tests).
 absl::StatusOr<std::string> ReadFileBytes(const std::string& path);
 absl::Status WriteFileBytes(const std::string& path, const std::string& bytes);

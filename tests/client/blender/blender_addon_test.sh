@@ -50,12 +50,8 @@ tmp=$(mktemp -d /tmp/mugl-blender-test.XXXXXX)
 source "$repo/tests/common/http_test_server.bash"
 # shellcheck source=tests/common/test_checkpoint.bash
 source "$repo/tests/common/test_checkpoint.bash"
-test_checkpoint_resolve "$import_bin" "$tmp"
-case $? in
-  0) ;;
-  1) skip "$checkpoint_missing" ;;
-  *) die "mugl-import failed" ;;
-esac
+checkpoint=""  # set by test_checkpoint_or_skip
+test_checkpoint_or_skip "$import_bin" "$tmp"
 http_test_server_start "$server_bin" "$checkpoint"
 
 # A loopback port nobody listens on: bound, then closed ("server down").

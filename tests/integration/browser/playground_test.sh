@@ -42,12 +42,8 @@ tmp=$(mktemp -d /tmp/mugl-playground-test.XXXXXX)
 source "$repo/tests/common/http_test_server.bash"
 # shellcheck source=tests/common/test_checkpoint.bash
 source "$repo/tests/common/test_checkpoint.bash"
-test_checkpoint_resolve "$import_bin" "$tmp"
-case $? in
-  0) ;;
-  1) skip "$checkpoint_missing" ;;
-  *) die "mugl-import failed" ;;
-esac
+checkpoint=""  # set by test_checkpoint_or_skip
+test_checkpoint_or_skip "$import_bin" "$tmp"
 http_test_server_start "$server_bin" "$checkpoint"
 
 # The whole browser run is bounded in the script (100 s); timeout(1) is a
