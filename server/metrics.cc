@@ -262,4 +262,12 @@ void ServerMetrics::RecordVersionCall(const std::string& model,
   counter->Increment();
 }
 
+void ServerMetrics::ForgetVersion(const std::string& model, int64_t version) {
+  absl::MutexLock lock(&version_calls_mu_);
+  auto found = version_call_counters_.find(absl::StrCat(model, "/", version));
+  if (found == version_call_counters_.end()) return;
+  version_calls_.Remove(found->second);
+  version_call_counters_.erase(found);
+}
+
 }  // namespace mugl::server

@@ -75,6 +75,10 @@ class ServerMetrics {
   // A Generate call admitted on a version:
   // mugl_model_calls_total{model,version}.
   void RecordVersionCall(const std::string& model, int64_t version);
+  // A version is gone for good (unloaded and released, or a failed one
+  // removed): its mugl_model_calls_total series goes too, so that a server
+  // that swaps checkpoints for months keeps a bounded set of series.
+  void ForgetVersion(const std::string& model, int64_t version);
 
  private:
   std::shared_ptr<prometheus::Registry> registry_;

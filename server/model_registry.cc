@@ -430,6 +430,7 @@ void ModelRegistry::ForgetFailedVersion(const std::string& model,
   }
   if (metrics_ != nullptr) {
     metrics_->SetVersionState(model, version, "failed", "");
+    metrics_->ForgetVersion(model, version);
   }
   found->second.versions.erase(entry);
 }
@@ -481,6 +482,7 @@ int ModelRegistry::ReleaseUnloaded() {
             it->second.unloading.expired()) {
           if (metrics_ != nullptr) {
             metrics_->SetVersionState(model->first, it->first, "unloading", "");
+            metrics_->ForgetVersion(model->first, it->first);
           }
           LogEvent(LogLevel::kInfo, "model_version_unloaded",
                    {{"model", model->first}, {"version", it->first}});

@@ -100,6 +100,30 @@ TEST_F(RepositoryWatcherTest, ServesTheLatestAndReplacesItOnlyOnceLoaded) {
   EXPECT_EQ(Describe(registry, "m"), "3:available default=3");
 }
 
+TEST_F(RepositoryWatcherTest, AForgottenVersionLeavesNoMetricSeries) {
+  ServerMetrics metrics(64);
+  DropIn("m", 1, 0);
+  ModelRegistry registry({}, &metrics);
+  RepositoryWatcher watcher(Options(), &registry);
+  ASSERT_TRUE(watcher.PollNow().ok());
+  metrics.RecordVersionCall("m", 1);
+  auto scrape = [&] {
+    return prometheus::TextSerializer().Serialize(
+        metrics.registry()->Collect());
+  };
+  EXPECT_THAT(scrape(),
+              ::testing::HasSubstr(
+                  "mugl_model_calls_total{model=\"m\",version=\"1\"} 1"));
+  EXPECT_THAT(scrape(), ::testing::HasSubstr("mugl_model_info{checksum="));
+  DropIn("m", 2, 1);
+  ASSERT_TRUE(watcher.PollNow().ok());
+  const std::string after = scrape();
+  EXPECT_THAT(after, ::testing::Not(::testing::HasSubstr("version=\"1\"")));
+  EXPECT_THAT(after,
+              ::testing::HasSubstr("mugl_model_version_state{model=\"m\",state="
+                                   "\"available\",version=\"2\"} 1"));
+}
+
 TEST_F(RepositoryWatcherTest, ABrokenVersionIsRefusedUntilItsFileChanges) {
   ServerMetrics metrics(64);
   DropIn("m", 1, 0);
