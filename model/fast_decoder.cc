@@ -83,13 +83,16 @@ inline void GemmBt(int m, int n, int k, const float* a, const float* b,
 
 inline float Relu(float x) { return x > 0.0f ? x : 0.0f; }
 
-// The buffer, grown to at least `size` floats (never shrunk).
-float* Grow(std::vector<float>& buffer, size_t size) {
+}  // namespace
+
+float* DecoderWorkspace::Grow(Buffer& buffer, size_t size) {
   if (buffer.size() < size) buffer.resize(size);
   return buffer.data();
 }
 
-}  // namespace
+float* DecoderWorkspace::Latents(int m) {
+  return Grow(latents_, static_cast<size_t>(m) * kLatent);
+}
 
 float* DecoderWorkspace::Hidden(int m) {
   return Grow(hidden_, static_cast<size_t>(m) * kLatent);
@@ -288,11 +291,17 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
                                    DecoderWorkspace* ws,
                                    const float* length_threshold,
                                    int* lengths) const {
-  float* h = hidden ? hidden : ws->Hidden(m);
+  // The products read and write the workspace's aligned buffers only.
+  float* latents = ws->Latents(m);
+  std::memcpy(latents, z, static_cast<size_t>(m) * kLatent * sizeof(float));
+  float* h = ws->Hidden(m);
   // The length curve is needed for the lengths even when not asked for.
   if (!seq && length_threshold) seq = ws->LengthCurve(m);
 
-  ComputeHidden(m, z, class_ids, views, h);
+  ComputeHidden(m, latents, class_ids, views, h);
+  if (hidden) {
+    std::memcpy(hidden, h, static_cast<size_t>(m) * kLatent * sizeof(float));
+  }
   if (seq) ComputeLengthCurve(m, h, seq);
 
   // Frames to produce: each motion's own L for the per-frame layers, their
@@ -388,8 +397,7 @@ void FastDecoder::DecodePose(int m, const float* x0, const int* lengths,
 
   // The one-channel block on each motion's first L time steps, written
   // motion-major a[i][t][p], motions packed one after the other, so the pose
-  // layer is one matrix product. When every motion keeps all 64 frames the
-  // packed rows are rot6d's rows and the product writes there directly.
+  // layer is one matrix product.
   int packed_rows = 0;
   int first_row[kMicroBatch];
   for (int i = 0; i < m; ++i) {
@@ -405,8 +413,7 @@ void FastDecoder::DecodePose(int m, const float* x0, const int* lengths,
                           kPlane, s[0], s[1], s[2], s[3], s[4], s[5]);
     }
   }
-  const bool packed_is_rot6d = packed_rows == m * kFrames;
-  float* pose = packed_is_rot6d ? rot6d : ws->PackedPose(packed_rows);
+  float* pose = ws->PackedPose(packed_rows);
   GemmBt(packed_rows, kPose, kPlane, a, w_pose_.data(), pose);
   for (int i = 0; i < m; ++i) {
     for (int t = 0; t < lengths[i]; ++t) {

@@ -9,7 +9,9 @@
 #ifndef MUGL_MODEL_FAST_DECODER_H_
 #define MUGL_MODEL_FAST_DECODER_H_
 
+#include <cstddef>
 #include <memory>
+#include <new>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -29,7 +31,9 @@ namespace mugl {
 // it to Decode. Thread-compatible, not synchronised: one workspace per thread.
 class DecoderWorkspace {
  public:
-  // m x 352: latent2hidden's output, when the caller does not ask for it.
+  // m x 352: a copy of the latents, the hidden layer's product input.
+  float* Latents(int m);
+  // m x 352: latent2hidden's output (copied out when the caller asks).
   float* Hidden(int m);
   // m x 64: the length curve, when a frame limit needs it and the caller does
   // not ask for it.
@@ -48,8 +52,7 @@ class DecoderWorkspace {
   // rows x P: the one-channel block's output, each motion's frames packed
   // after the previous motion's (the pose layer's input).
   float* PackedPoseInput(int rows);
-  // rows x 288: the pose layer's product for the packed frames, when they are
-  // fewer than rot6d's rows.
+  // rows x 288: the pose layer's product for the packed frames.
   float* PackedPose(int rows);
   // The trajectory convolutions' im2col, (in x 5) x (m x out length): room for
   // the largest, root4's (32 x 5) x (m x 72).
@@ -63,19 +66,41 @@ class DecoderWorkspace {
   float* Root5(int m);
 
  private:
-  std::vector<float> hidden_;
-  std::vector<float> length_curve_;
-  std::vector<float> plane_;
-  std::vector<float> block1_;
-  std::vector<float> block2_;
-  std::vector<float> block3_;
-  std::vector<float> block_scratch_;
-  std::vector<float> packed_pose_input_;
-  std::vector<float> packed_pose_;
-  std::vector<float> im2col_;
-  std::vector<float> trajectory_ping_;
-  std::vector<float> trajectory_pong_;
-  std::vector<float> root5_;
+  // 64-byte-aligned storage, so that every product sees the same alignment.
+  template <typename T>
+  struct AlignedAllocator {
+    using value_type = T;
+    AlignedAllocator() = default;
+    template <typename U>
+    explicit AlignedAllocator(const AlignedAllocator<U>&) {}
+    T* allocate(size_t n) {
+      return static_cast<T*>(
+          ::operator new(n * sizeof(T), std::align_val_t(kAlignment)));
+    }
+    void deallocate(T* p, size_t) {
+      ::operator delete(p, std::align_val_t(kAlignment));
+    }
+    bool operator==(const AlignedAllocator&) const { return true; }
+    bool operator!=(const AlignedAllocator&) const { return false; }
+  };
+  static constexpr size_t kAlignment = 64;
+  using Buffer = std::vector<float, AlignedAllocator<float>>;
+  static float* Grow(Buffer& buffer, size_t size);
+
+  Buffer latents_;
+  Buffer hidden_;
+  Buffer length_curve_;
+  Buffer plane_;
+  Buffer block1_;
+  Buffer block2_;
+  Buffer block3_;
+  Buffer block_scratch_;
+  Buffer packed_pose_input_;
+  Buffer packed_pose_;
+  Buffer im2col_;
+  Buffer trajectory_ping_;
+  Buffer trajectory_pong_;
+  Buffer root5_;
 };
 
 class FastDecoder {
@@ -103,8 +128,15 @@ class FastDecoder {
               DecoderWorkspace* workspace,
               const FrameLimit* limit = nullptr) const;
 
-  // Motions decoded per inner pass (bounds the workspace to a few MB).
-  static constexpr int kMicroBatch = 8;
+  // Motions decoded per inner pass: one. Every matrix product then has
+  // shapes that depend on its motion alone (its own frame count), never on
+  // the motions beside it, and runs on the workspace's 64-byte-aligned
+  // buffers, so a motion's bytes are the same whatever its batch, its
+  // position in it and the thread that decodes it (OpenBLAS's kernels, single
+  // threaded, are deterministic for given shapes; its edge kernels round
+  // differently from its main ones, which is why a motion decoded beside
+  // others used to differ in the last bits).
+  static constexpr int kMicroBatch = 1;
 
  private:
   // A residual block with BatchNorm folded: [conv1; shortcut] stacked as one

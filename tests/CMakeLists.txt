@@ -65,6 +65,8 @@ find_package(ZLIB REQUIRED)
 target_link_libraries(npz_writer_test PRIVATE ZLIB::ZLIB)
 
 # model/: the network, the generator, checkpoints.
+# Motions bitwise equal whatever their batch, position, threads or load.
+mugl_add_test(model/batch_invariance_test mugl_model)
 mugl_add_test(model/checkpoint_test mugl_model)
 # Its allocation counter replaces operator new/delete with malloc/free, a
 # pairing GCC's -Wmismatched-new-delete cannot see through.
