@@ -6,8 +6,9 @@
 add_library(mugl_model STATIC
   checkpoint.cc         # native checkpoint: manifest, tensor table, trailer
   counter_rng.cc        # counter-based random numbers keyed by (seed, index)
-  fast_decoder.cc       # folded BatchNorm, BLAS over micro-batches
+  fast_decoder.cc       # folded BatchNorm, products over micro-batches
   fast_math.cc          # the fast path's element-wise kernels
+  fast_matmul.cc        # batch-invariant matrix product (fixed order)
   generator.cc          # latents -> decode -> kinematics -> Motion
   importer.cc           # published model_199.pt -> native checkpoint
   kinematics_torch.cc   # differentiable forward kinematics (training)
@@ -37,6 +38,7 @@ if(EXISTS /proc/cpuinfo)
   endif()
 endif()
 option(MUGL_AVX2 "Build the fast kernels for AVX2 + FMA" ${MUGL_HOST_AVX2})
-set_source_files_properties(fast_decoder.cc fast_math.cc PROPERTIES
+set_source_files_properties(fast_decoder.cc fast_math.cc fast_matmul.cc
+  PROPERTIES
   COMPILE_OPTIONS
   "$<$<BOOL:${MUGL_AVX2}>:-mavx2;-mfma>;-O3;-fno-math-errno;-fno-trapping-math")

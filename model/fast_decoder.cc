@@ -1,12 +1,11 @@
 #include "model/fast_decoder.h"
 
-#include <cblas.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "model/fast_math.h"
+#include "model/fast_matmul.h"
 #include "model/torch_guard.h"
 
 namespace mugl {
@@ -67,18 +66,11 @@ void FoldConvBn(const torch::nn::Conv2d& conv, const torch::nn::BatchNorm2d& bn,
   std::memcpy(b_out, folded_b.data_ptr<float>(), out * sizeof(float));
 }
 
-// Row-major C (m x n) = A (m x k) . B (k x n).
+// Row-major C (m x n) = A (m x k) . B (k x n), each element by the same
+// fixed-order chain whatever m and n (fast_matmul.h).
 inline void Gemm(int m, int n, int k, const float* a, const float* b,
                  float* c) {
-  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, m, n, k, 1.0f, a, k, b,
-              n, 0.0f, c, n);
-}
-
-// Row-major C (m x n) = A (m x k) . B^T with B (n x k).
-inline void GemmBt(int m, int n, int k, const float* a, const float* b,
-                   float* c) {
-  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, m, n, k, 1.0f, a, k, b,
-              k, 0.0f, c, n);
+  MatMul(m, n, k, a, k, b, n, c, n);
 }
 
 inline float Relu(float x) { return x > 0.0f ? x : 0.0f; }
@@ -88,10 +80,6 @@ inline float Relu(float x) { return x > 0.0f ? x : 0.0f; }
 float* DecoderWorkspace::Grow(Buffer& buffer, size_t size) {
   if (buffer.size() < size) buffer.resize(size);
   return buffer.data();
-}
-
-float* DecoderWorkspace::Latents(int m) {
-  return Grow(latents_, static_cast<size_t>(m) * kLatent);
 }
 
 float* DecoderWorkspace::Hidden(int m) {
@@ -166,7 +154,7 @@ absl::StatusOr<std::unique_ptr<FastDecoder>> FastDecoder::Create(
         std::unique_ptr<FastDecoder> d(new FastDecoder());
 
         torch::Tensor w = net.latent2hidden->weight.detach().contiguous();
-        d->w_hidden_z_ = ToVector(w.slice(1, 0, kLatent));
+        d->w_hidden_z_t_ = ToVector(w.slice(1, 0, kLatent).t());
         d->w_hidden_class_ =
             ToVector(w.slice(1, kLatent, kLatent + NetDims::kClasses).t());
         d->w_hidden_view_ =
@@ -208,7 +196,7 @@ absl::StatusOr<std::unique_ptr<FastDecoder>> FastDecoder::Create(
         FoldConvBn(net.conv1->shortcut->conv, net.conv1->shortcut->bn, &s[4],
                    &s[5]);
 
-        d->w_pose_ = ToVector(net.decoder->weight);
+        d->w_pose_t_ = ToVector(net.decoder->weight.t());
         d->b_pose_ = ToVector(net.decoder->bias);
 
         torch::nn::Conv1d roots[4] = {net.root1, net.root2, net.root3,
@@ -221,7 +209,7 @@ absl::StatusOr<std::unique_ptr<FastDecoder>> FastDecoder::Create(
           c.w = ToVector(roots[i]->weight);
           c.b = ToVector(roots[i]->bias);
         }
-        d->w_root5_ = ToVector(net.root5->weight);
+        d->w_root5_t_ = ToVector(net.root5->weight.t());
         d->b_root5_ = ToVector(net.root5->bias);
         return d;
       });
@@ -291,17 +279,11 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
                                    DecoderWorkspace* ws,
                                    const float* length_threshold,
                                    int* lengths) const {
-  // The products read and write the workspace's aligned buffers only.
-  float* latents = ws->Latents(m);
-  std::memcpy(latents, z, static_cast<size_t>(m) * kLatent * sizeof(float));
-  float* h = ws->Hidden(m);
+  float* h = hidden ? hidden : ws->Hidden(m);
   // The length curve is needed for the lengths even when not asked for.
   if (!seq && length_threshold) seq = ws->LengthCurve(m);
 
-  ComputeHidden(m, latents, class_ids, views, h);
-  if (hidden) {
-    std::memcpy(hidden, h, static_cast<size_t>(m) * kLatent * sizeof(float));
-  }
+  ComputeHidden(m, z, class_ids, views, h);
   if (seq) ComputeLengthCurve(m, h, seq);
 
   // Frames to produce: each motion's own L for the per-frame layers, their
@@ -332,7 +314,7 @@ void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
 void FastDecoder::ComputeHidden(int m, const float* z, const int* class_ids,
                                 const float* views, float* h) const {
   // hidden = latent2hidden(cat(z, onehot(y), v)).
-  GemmBt(m, kLatent, kLatent, z, w_hidden_z_.data(), h);
+  Gemm(m, kLatent, kLatent, z, w_hidden_z_t_.data(), h);
   for (int i = 0; i < m; ++i) {
     float* hi = h + static_cast<size_t>(i) * kLatent;
     const float* wc =
@@ -414,7 +396,7 @@ void FastDecoder::DecodePose(int m, const float* x0, const int* lengths,
     }
   }
   float* pose = ws->PackedPose(packed_rows);
-  GemmBt(packed_rows, kPose, kPlane, a, w_pose_.data(), pose);
+  Gemm(packed_rows, kPose, kPlane, a, w_pose_t_.data(), pose);
   for (int i = 0; i < m; ++i) {
     for (int t = 0; t < lengths[i]; ++t) {
       const float* src = pose + (static_cast<size_t>(first_row[i]) + t) * kPose;
@@ -443,7 +425,7 @@ void FastDecoder::DecodeTrajectory(int m, const float* x0, const int* lengths,
   }
   // input: [t < max_length][m][72]; root5 over the last axis, rows (t, i).
   float* r5 = ws->Root5(m);
-  GemmBt(max_length * m, NetDims::kRootDim, length, input, w_root5_.data(), r5);
+  Gemm(max_length * m, NetDims::kRootDim, length, input, w_root5_t_.data(), r5);
   for (int i = 0; i < m; ++i) {
     for (int t = 0; t < lengths[i]; ++t) {
       const float* src =

@@ -1,8 +1,8 @@
 // The fast inference path of MUGL's decoder: BatchNorm folded into the
-// convolutions, 1x1 convolutions and the Linear layers as single-threaded
-// BLAS matrix products over channel-major batches, the one-channel residual
-// block and all activations as tight element-wise loops. It computes what
-// MuglNetImpl::Decode computes (tests compare the two on random inputs).
+// convolutions, 1x1 convolutions and the Linear layers as batch-invariant
+// matrix products (fast_matmul.h) over channel-major batches, the one-channel
+// residual block and all activations as tight element-wise loops. It computes
+// what MuglNetImpl::Decode computes (tests compare the two on random inputs).
 //
 // Who may call it: the generator. A FastDecoder is immutable after Create and
 // Decode is thread-safe given one Workspace per calling thread.
@@ -31,9 +31,7 @@ namespace mugl {
 // it to Decode. Thread-compatible, not synchronised: one workspace per thread.
 class DecoderWorkspace {
  public:
-  // m x 352: a copy of the latents, the hidden layer's product input.
-  float* Latents(int m);
-  // m x 352: latent2hidden's output (copied out when the caller asks).
+  // m x 352: latent2hidden's output, when the caller does not ask for it.
   float* Hidden(int m);
   // m x 64: the length curve, when a frame limit needs it and the caller does
   // not ask for it.
@@ -66,7 +64,7 @@ class DecoderWorkspace {
   float* Root5(int m);
 
  private:
-  // 64-byte-aligned storage, so that every product sees the same alignment.
+  // 64-byte-aligned storage (whole cache lines for the kernels' loads).
   template <typename T>
   struct AlignedAllocator {
     using value_type = T;
@@ -87,7 +85,6 @@ class DecoderWorkspace {
   using Buffer = std::vector<float, AlignedAllocator<float>>;
   static float* Grow(Buffer& buffer, size_t size);
 
-  Buffer latents_;
   Buffer hidden_;
   Buffer length_curve_;
   Buffer plane_;
@@ -128,15 +125,14 @@ class FastDecoder {
               DecoderWorkspace* workspace,
               const FrameLimit* limit = nullptr) const;
 
-  // Motions decoded per inner pass: one. Every matrix product then has
-  // shapes that depend on its motion alone (its own frame count), never on
-  // the motions beside it, and runs on the workspace's 64-byte-aligned
-  // buffers, so a motion's bytes are the same whatever its batch, its
-  // position in it and the thread that decodes it (OpenBLAS's kernels, single
-  // threaded, are deterministic for given shapes; its edge kernels round
-  // differently from its main ones, which is why a motion decoded beside
-  // others used to differ in the last bits).
-  static constexpr int kMicroBatch = 1;
+  // Motions decoded per inner pass (bounds the workspace to a few MB). A
+  // motion's bytes do not depend on the others of its micro-batch: every
+  // product is MatMul (fast_matmul.h), whose elements each take the same
+  // fixed-order chain whatever the product's shape, and every element-wise
+  // kernel computes each element the same way wherever it sits in its row
+  // (fast_math.h); the rows a micro-batch computes beyond a motion's own
+  // frames are never read for it.
+  static constexpr int kMicroBatch = 8;
 
  private:
   // A residual block with BatchNorm folded: [conv1; shortcut] stacked as one
@@ -185,9 +181,8 @@ class FastDecoder {
   void RunConv1dSwish(const Conv1d& conv, const float* x, int m, int length_in,
                       int out_rows, float* col, float* result) const;
 
-  // latent2hidden split by input: z part (352 x 352, row-major, transposed
-  // use), per-class column, view columns.
-  std::vector<float> w_hidden_z_;      // 352 x 352 (out x in)
+  // latent2hidden split by input: z part, per-class column, view columns.
+  std::vector<float> w_hidden_z_t_;    // 352 x 352 (in x out)
   std::vector<float> w_hidden_class_;  // 120 x 352 (class x out)
   std::vector<float> w_hidden_view_;   // 6 x 352
   std::vector<float> b_hidden_;        // 352
@@ -195,12 +190,12 @@ class FastDecoder {
   std::vector<float> w_seq_[5];
   std::vector<float> b_seq_[5];
   Block decode_t_, decode_t1_, decode_t2_;
-  float scalar_block_[6] = {};  // a1 c1 a2 c2 a3 c3 of `conv1`
-  std::vector<float> w_pose_;   // 288 x 88
-  std::vector<float> b_pose_;   // 288
+  float scalar_block_[6] = {};   // a1 c1 a2 c2 a3 c3 of `conv1`
+  std::vector<float> w_pose_t_;  // 88 x 288 (in x out)
+  std::vector<float> b_pose_;    // 288
   Conv1d root_[4];
-  std::vector<float> w_root5_;  // 6 x 72
-  std::vector<float> b_root5_;  // 6
+  std::vector<float> w_root5_t_;  // 72 x 6 (in x out)
+  std::vector<float> b_root5_;    // 6
 };
 
 }  // namespace mugl

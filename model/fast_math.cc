@@ -73,6 +73,22 @@ inline __m256 Sigmoid8(__m256 x) {
 }
 
 inline __m256 Swish8(__m256 x) { return _mm256_mul_ps(x, Sigmoid8(x)); }
+
+// The last n % 8 elements through the same 8-lane kernel as the others (so
+// an element's bytes do not depend on where in its array it falls): `tail`
+// elements copied into a zero-padded lane block and back.
+struct Lanes {
+  alignas(32) float v[8] = {};
+  Lanes(const float* x, size_t tail) {
+    for (size_t i = 0; i < tail; ++i) v[i] = x[i];
+  }
+  __m256 Load() const { return _mm256_load_ps(v); }
+  static void Store(__m256 value, float* x, size_t tail) {
+    alignas(32) float out[8];
+    _mm256_store_ps(out, value);
+    for (size_t i = 0; i < tail; ++i) x[i] = out[i];
+  }
+};
 #endif
 
 }  // namespace
@@ -88,8 +104,14 @@ void BiasSwish(float* x, size_t n, float bias) {
   for (; i + 8 <= n; i += 8) {
     _mm256_storeu_ps(x + i, Swish8(_mm256_add_ps(_mm256_loadu_ps(x + i), b)));
   }
-#endif
+  if (i < n) {
+    const size_t tail = n - i;
+    Lanes::Store(Swish8(_mm256_add_ps(Lanes(x + i, tail).Load(), b)), x + i,
+                 tail);
+  }
+#else
   for (; i < n; ++i) x[i] = SwishKernel(x[i] + bias);
+#endif
 }
 
 void ResidualSwish(float* y, const float* s, size_t n, float bias_y,
@@ -103,10 +125,18 @@ void ResidualSwish(float* y, const float* s, size_t n, float bias_y,
         _mm256_add_ps(_mm256_add_ps(inner, _mm256_loadu_ps(s + i)), bs);
     _mm256_storeu_ps(y + i, Swish8(sum));
   }
-#endif
+  if (i < n) {
+    const size_t tail = n - i;
+    const __m256 inner = Swish8(_mm256_add_ps(Lanes(y + i, tail).Load(), by));
+    const __m256 sum =
+        _mm256_add_ps(_mm256_add_ps(inner, Lanes(s + i, tail).Load()), bs);
+    Lanes::Store(Swish8(sum), y + i, tail);
+  }
+#else
   for (; i < n; ++i) {
     y[i] = SwishKernel(SwishKernel(y[i] + bias_y) + s[i] + bias_s);
   }
+#endif
 }
 
 void ScalarResidualBlock(const float* x, float* out, size_t n, float a1,
@@ -123,13 +153,22 @@ void ScalarResidualBlock(const float* x, float* out, size_t n, float a1,
     const __m256 shortcut = _mm256_fmadd_ps(va3, v, vc3);
     _mm256_storeu_ps(out + i, Swish8(_mm256_add_ps(y, shortcut)));
   }
-#endif
+  if (i < n) {
+    const size_t tail = n - i;
+    const __m256 v = Lanes(x + i, tail).Load();
+    __m256 y = Swish8(_mm256_fmadd_ps(va1, v, vc1));
+    y = Swish8(_mm256_fmadd_ps(va2, y, vc2));
+    const __m256 shortcut = _mm256_fmadd_ps(va3, v, vc3);
+    Lanes::Store(Swish8(_mm256_add_ps(y, shortcut)), out + i, tail);
+  }
+#else
   for (; i < n; ++i) {
     const float v = x[i];
     float y = SwishKernel(a1 * v + c1);
     y = SwishKernel(a2 * y + c2);
     out[i] = SwishKernel(y + a3 * v + c3);
   }
+#endif
 }
 
 void SigmoidArray(const float* x, float* y, size_t n) {

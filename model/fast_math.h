@@ -1,6 +1,9 @@
 // Vectorisable element-wise kernels for the fast inference path: exp,
 // sigmoid and swish on float arrays, fused with the per-channel bias adds the
-// folded network needs. Pure functions on caller buffers; thread-safe.
+// folded network needs. Each element is computed the same way wherever it
+// falls in its array (no separate tail code), so an element's bytes do not
+// depend on the array's length: part of the fast path's batch invariance.
+// Pure functions on caller buffers; thread-safe.
 #ifndef MUGL_MODEL_FAST_MATH_H_
 #define MUGL_MODEL_FAST_MATH_H_
 
