@@ -13,6 +13,8 @@ target_compile_definitions(mugl_integration_support PRIVATE
 set(MUGL_INTEGRATION_LIBS mugl_integration_support mugl_server
     mugl_server_test_support)
 mugl_add_test(integration/generate_test ${MUGL_INTEGRATION_LIBS})
+# One request repeated under concurrent load: bitwise its motions alone.
+mugl_add_test(integration/batch_invariance_serve_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/abuse_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/admin_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/health_metrics_test ${MUGL_INTEGRATION_LIBS})
