@@ -28,29 +28,55 @@ void MatMulScalar(int m, int n, int k, const float* a, int lda, const float* b,
 #ifdef MUGL_MATMUL_X86
 #define MUGL_AVX2 __attribute__((target("avx2,fma")))
 
-// Rows [0, R) of C, columns [j, j + 8 V): R x V accumulators of 8 lanes.
+// Rows [0, R) of C, columns [j, j + 8 V), V = 1 or 2: R x V accumulators of
+// 8 lanes, named one by one so that they stay in registers (GCC keeps an
+// array of them in memory, storing every one at every step).
 template <int R, int V>
 MUGL_AVX2 inline void Tile(int k, const float* a, int lda, const float* b,
                            int ldb, float* c, int ldc) {
-  __m256 acc[R][V];
-  for (int r = 0; r < R; ++r) {
-    for (int v = 0; v < V; ++v) acc[r][v] = _mm256_setzero_ps();
-  }
+  static_assert(R >= 1 && R <= 6 && (V == 1 || V == 2), "tile shape");
+  __m256 c00 = _mm256_setzero_ps(), c01 = c00, c10 = c00, c11 = c00, c20 = c00,
+         c21 = c00, c30 = c00, c31 = c00, c40 = c00, c41 = c00, c50 = c00,
+         c51 = c00;
+  // Rows past R are never read; their pointers stay on row 0.
+  const float* a0 = a;
+  const float* a1 = a + (R > 1 ? 1 : 0) * static_cast<long>(lda);
+  const float* a2 = a + (R > 2 ? 2 : 0) * static_cast<long>(lda);
+  const float* a3 = a + (R > 3 ? 3 : 0) * static_cast<long>(lda);
+  const float* a4 = a + (R > 4 ? 4 : 0) * static_cast<long>(lda);
+  const float* a5 = a + (R > 5 ? 5 : 0) * static_cast<long>(lda);
   for (int p = 0; p < k; ++p) {
     const float* bp = b + static_cast<long>(p) * ldb;
-    __m256 bv[V];
-    for (int v = 0; v < V; ++v) bv[v] = _mm256_loadu_ps(bp + 8 * v);
-    for (int r = 0; r < R; ++r) {
-      const __m256 ar = _mm256_broadcast_ss(a + static_cast<long>(r) * lda + p);
-      for (int v = 0; v < V; ++v)
-        acc[r][v] = _mm256_fmadd_ps(ar, bv[v], acc[r][v]);
-    }
+    const __m256 b0 = _mm256_loadu_ps(bp);
+    const __m256 b1 = V == 2 ? _mm256_loadu_ps(bp + 8) : b0;
+#define MUGL_TILE_ROW(r)                                              \
+  if constexpr (R > r) {                                              \
+    const __m256 ar = _mm256_broadcast_ss(a##r + p);                  \
+    c##r##0 = _mm256_fmadd_ps(ar, b0, c##r##0);                       \
+    if constexpr (V == 2) c##r##1 = _mm256_fmadd_ps(ar, b1, c##r##1); \
   }
-  for (int r = 0; r < R; ++r) {
-    for (int v = 0; v < V; ++v) {
-      _mm256_storeu_ps(c + static_cast<long>(r) * ldc + 8 * v, acc[r][v]);
-    }
+    MUGL_TILE_ROW(0)
+    MUGL_TILE_ROW(1)
+    MUGL_TILE_ROW(2)
+    MUGL_TILE_ROW(3)
+    MUGL_TILE_ROW(4)
+    MUGL_TILE_ROW(5)
+#undef MUGL_TILE_ROW
   }
+#define MUGL_STORE_ROW(r)                                            \
+  if constexpr (R > r) {                                             \
+    _mm256_storeu_ps(c + r * static_cast<long>(ldc), c##r##0);       \
+    if constexpr (V == 2) {                                          \
+      _mm256_storeu_ps(c + r * static_cast<long>(ldc) + 8, c##r##1); \
+    }                                                                \
+  }
+  MUGL_STORE_ROW(0)
+  MUGL_STORE_ROW(1)
+  MUGL_STORE_ROW(2)
+  MUGL_STORE_ROW(3)
+  MUGL_STORE_ROW(4)
+  MUGL_STORE_ROW(5)
+#undef MUGL_STORE_ROW
 }
 
 // Rows [0, R) of C, the last `width` < 8 columns (masked loads and stores;
