@@ -8,7 +8,8 @@ it into microseconds of CPU per motion with the benchmark's own CPU time.
 
     bench/profile_stages.py BINARY --batch 256 [--threads 1] [--repetitions 4]
 
-Stages that are differences (the pose layer: DecodePose less the residual
+Start-up is not recorded (perf's --delay, measured by a run that selects no
+benchmark). Stages that are differences (the pose layer: DecodePose less the residual
 blocks) are computed here; OpenBLAS's kernels carry no unwind information,
 so an old binary's matrix products may show up as "not attributed".
 """
@@ -19,6 +20,7 @@ import re
 import subprocess
 import sys
 import tempfile
+import time
 
 # (row, symbol pattern): a stage function's inclusive share; rows in SELF are
 # leaf kernels, summed over every matching symbol's own (self) share.
@@ -64,9 +66,17 @@ def main():
         data = os.path.join(tmp, "perf.data")
         bench_json = os.path.join(tmp, "bench.json")
         name = f"fast/batch:{args.batch}/threads:{args.threads}/"
+        # Start-up (LibTorch, importing the weights) is left out of the
+        # recording: perf starts sampling after it (--delay), so the leaf
+        # rows below (allocation, memset, kernel) are the loop's own.
+        started = time.monotonic()
+        subprocess.run([args.binary, "--benchmark_filter=^$"], check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        delay_ms = int((time.monotonic() - started) * 1000) + 300
         subprocess.run(
             ["perf", "record", "-q", "-e", "cpu-clock", "-F",
-             str(args.frequency), "--call-graph", "dwarf,16384", "-o", data,
+             str(args.frequency), f"--delay={delay_ms}",
+             "--call-graph", "dwarf,16384", "-o", data,
              args.binary, f"--benchmark_filter={name}",
              f"--benchmark_repetitions={args.repetitions}",
              f"--benchmark_out={bench_json}", "--benchmark_out_format=json"],

@@ -123,14 +123,10 @@ def test_motion_loader_gives_collate_motions_batches(server):
         for key in a:
             assert a[key].dtype == b[key].dtype, key
             assert a[key].shape == b[key].shape, key
-            if key in ("joints", "trajectory", "rotations"):
-                # The two loaders' requests reach the server at once and are
-                # batched with each other in whatever way they arrive; the
-                # batched decoder's float32 results then differ by a few
-                # 1e-5 m (issue 17 makes them batch-invariant).
-                np.testing.assert_allclose(a[key].numpy(), b[key].numpy(),
-                                           atol=2e-4, err_msg=key)
-            else:
-                assert torch.equal(a[key], b[key]), key
+            # The two loaders' requests reach the server at once and are
+            # batched with each other in whatever way they arrive; the
+            # server's motions are the same bytes whatever their batch
+            # (issue 17), so every tensor is exactly equal.
+            assert torch.equal(a[key], b[key]), key
         count += len(a["lengths"])
     assert count == 37
