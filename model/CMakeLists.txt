@@ -9,6 +9,7 @@ add_library(mugl_model STATIC
   fast_decoder.cc       # folded BatchNorm, products over micro-batches
   fast_math.cc          # the fast path's element-wise kernels
   fast_matmul.cc        # batch-invariant matrix product (fixed order)
+  fast_rotation.cc      # 6-D to matrix, 8 joints a step, motion/'s bytes
   generator.cc          # latents -> decode -> kinematics -> Motion
   importer.cc           # published model_199.pt -> native checkpoint
   kinematics_torch.cc   # differentiable forward kinematics (training)

@@ -8,6 +8,7 @@
 #include "model/checkpoint.h"
 #include "model/counter_rng.h"
 #include "model/fast_decoder.h"
+#include "model/fast_rotation.h"
 #include "model/mugl_net.h"
 #include "model/torch_guard.h"
 #include "model/worker_pool.h"
@@ -249,7 +250,8 @@ absl::Status Generator::BuildMotion(const MotionSpec& spec, int length,
   for (size_t t = 0; t < frames; ++t) {
     for (int p = 0; p < people; ++p) {
       const size_t slot = t * people + p;
-      Rot6dToRotmatBatch(rot6d + t * kPose + p * kJoints * 6, kJoints, rotmats);
+      FastRot6dToRotmatBatch(rot6d + t * kPose + p * kJoints * 6, kJoints,
+                             rotmats);
       float* joints = m.joints.data() + slot * kJoints * 3;
       ForwardKinematics(skeleton_, rotmats, joints, nullptr);
       // Person 1 follows root[0:3]; person 2 is displaced by root[3:6] from

@@ -75,6 +75,7 @@ target_compile_options(checkpoint_test PRIVATE
 mugl_add_test(model/counter_rng_test mugl_model)
 mugl_add_test(model/fast_decoder_test mugl_model)
 mugl_add_test(model/fast_matmul_test mugl_model)
+mugl_add_test(model/fast_rotation_test mugl_model)
 mugl_add_test(model/generator_test mugl_model)
 mugl_add_test(model/golden_test mugl_model)
 mugl_add_test(model/importer_test mugl_model)
