@@ -82,12 +82,22 @@ float* DecoderWorkspace::Grow(Buffer& buffer, size_t size) {
   return buffer.data();
 }
 
-float* DecoderWorkspace::Hidden(int m) {
-  return Grow(hidden_, static_cast<size_t>(m) * kLatent);
+float* DecoderWorkspace::Hidden(int n) {
+  return Grow(hidden_, static_cast<size_t>(n) * kLatent);
 }
 
-float* DecoderWorkspace::LengthCurve(int m) {
-  return Grow(length_curve_, static_cast<size_t>(m) * kFrames);
+float* DecoderWorkspace::LengthCurve(int n) {
+  return Grow(length_curve_, static_cast<size_t>(n) * kFrames);
+}
+
+int* DecoderWorkspace::Lengths(int n) {
+  if (lengths_.size() < static_cast<size_t>(n)) lengths_.resize(n);
+  return lengths_.data();
+}
+
+int* DecoderWorkspace::Order(int n) {
+  if (order_.size() < static_cast<size_t>(n)) order_.resize(n);
+  return order_.data();
 }
 
 float* DecoderWorkspace::Plane(int m) {
@@ -219,18 +229,29 @@ void FastDecoder::Decode(int n, const float* z, const int* class_ids,
                          const float* views, float* hidden, float* seq,
                          float* rot6d, float* root, DecoderWorkspace* workspace,
                          const FrameLimit* limit) const {
+  if (n <= 0) return;
+  // The per-motion layers for the whole batch at once: hidden vectors, the
+  // length curves and the frame counts.
+  float* h = hidden ? hidden : workspace->Hidden(n);
+  ComputeHidden(n, z, class_ids, views, h);
+  // The length curve is needed for the lengths even when not asked for.
+  if (!seq && limit) seq = workspace->LengthCurve(n);
+  if (seq) ComputeLengthCurve(n, h, seq);
+  int* lengths = limit ? limit->lengths : workspace->Lengths(n);
+  int* order = workspace->Order(n);
+  for (int i = 0; i < n; ++i) {
+    lengths[i] = limit ? LengthFromCurve(seq + static_cast<size_t>(i) * kFrames,
+                                         kFrames, limit->length_threshold)
+                       : kFrames;
+    order[i] = i;
+  }
+  // Micro-batches of motions of similar lengths, so that the layers whose
+  // channels are time steps stop near each motion's own length.
+  std::stable_sort(order, order + n,
+                   [&](int a, int b) { return lengths[a] < lengths[b]; });
   for (int start = 0; start < n; start += kMicroBatch) {
-    const int m = std::min(kMicroBatch, n - start);
-    int all_frames[kMicroBatch];
-    DecodeMicroBatch(
-        m, z + static_cast<size_t>(start) * kLatent, class_ids + start,
-        views + static_cast<size_t>(start) * NetDims::kViewDim,
-        hidden ? hidden + static_cast<size_t>(start) * kLatent : nullptr,
-        seq ? seq + static_cast<size_t>(start) * kFrames : nullptr,
-        rot6d + static_cast<size_t>(start) * kFrames * kPose,
-        root + static_cast<size_t>(start) * kFrames * NetDims::kRootDim,
-        workspace, limit ? &limit->length_threshold : nullptr,
-        limit ? limit->lengths + start : all_frames);
+    DecodeMicroBatch(std::min(kMicroBatch, n - start), h, order + start,
+                     lengths, rot6d, root, workspace);
   }
 }
 
@@ -273,42 +294,26 @@ void FastDecoder::RunConv1dSwish(const Conv1d& conv, const float* x, int m,
   }
 }
 
-void FastDecoder::DecodeMicroBatch(int m, const float* z, const int* class_ids,
-                                   const float* views, float* hidden,
-                                   float* seq, float* rot6d, float* root,
-                                   DecoderWorkspace* ws,
-                                   const float* length_threshold,
-                                   int* lengths) const {
-  float* h = hidden ? hidden : ws->Hidden(m);
-  // The length curve is needed for the lengths even when not asked for.
-  if (!seq && length_threshold) seq = ws->LengthCurve(m);
-
-  ComputeHidden(m, z, class_ids, views, h);
-  if (seq) ComputeLengthCurve(m, h, seq);
-
-  // Frames to produce: each motion's own L for the per-frame layers, their
-  // maximum for the layers whose channels are time steps.
+void FastDecoder::DecodeMicroBatch(int m, const float* h, const int* motions,
+                                   const int* all_lengths, float* rot6d,
+                                   float* root, DecoderWorkspace* ws) const {
+  int lengths[kMicroBatch];
   int max_length = 0;
   for (int i = 0; i < m; ++i) {
-    lengths[i] = length_threshold
-                     ? LengthFromCurve(seq + static_cast<size_t>(i) * kFrames,
-                                       kFrames, *length_threshold)
-                     : kFrames;
+    lengths[i] = all_lengths[motions[i]];
     max_length = std::max(max_length, lengths[i]);
   }
-
-  // Channel-major input plane x0[c][i][p] = h[i][c * 88 + p].
+  // Channel-major input plane x0[c][i][p] = h[motions[i]][c * 88 + p].
   float* x0 = ws->Plane(m);
   for (int c = 0; c < kPlaneChannels; ++c) {
     for (int i = 0; i < m; ++i) {
       std::memcpy(x0 + (static_cast<size_t>(c) * m + i) * kPlane,
-                  h + static_cast<size_t>(i) * kLatent + c * kPlane,
+                  h + static_cast<size_t>(motions[i]) * kLatent + c * kPlane,
                   kPlane * sizeof(float));
     }
   }
-
-  DecodePose(m, x0, lengths, max_length, rot6d, ws);
-  DecodeTrajectory(m, x0, lengths, max_length, root, ws);
+  DecodePose(m, x0, motions, lengths, max_length, rot6d, ws);
+  DecodeTrajectory(m, x0, motions, lengths, max_length, root, ws);
 }
 
 void FastDecoder::ComputeHidden(int m, const float* z, const int* class_ids,
@@ -361,8 +366,8 @@ void FastDecoder::ComputeLengthCurve(int m, const float* h, float* seq) const {
   }
 }
 
-void FastDecoder::DecodePose(int m, const float* x0, const int* lengths,
-                             int max_length, float* rot6d,
+void FastDecoder::DecodePose(int m, const float* x0, const int* motions,
+                             const int* lengths, int max_length, float* rot6d,
                              DecoderWorkspace* ws) const {
   const int cols = m * kPlane;
   // Three residual blocks over the (44 x 2) plane, the 64 output channels
@@ -400,15 +405,16 @@ void FastDecoder::DecodePose(int m, const float* x0, const int* lengths,
   for (int i = 0; i < m; ++i) {
     for (int t = 0; t < lengths[i]; ++t) {
       const float* src = pose + (static_cast<size_t>(first_row[i]) + t) * kPose;
-      float* dst = rot6d + (static_cast<size_t>(i) * kFrames + t) * kPose;
+      float* dst =
+          rot6d + (static_cast<size_t>(motions[i]) * kFrames + t) * kPose;
       for (int o = 0; o < kPose; ++o) dst[o] = src[o] + b_pose_[o];
     }
   }
 }
 
-void FastDecoder::DecodeTrajectory(int m, const float* x0, const int* lengths,
-                                   int max_length, float* root,
-                                   DecoderWorkspace* ws) const {
+void FastDecoder::DecodeTrajectory(int m, const float* x0, const int* motions,
+                                   const int* lengths, int max_length,
+                                   float* root, DecoderWorkspace* ws) const {
   // Four kernel-5 convolutions over the 88-long rows of x0.
   float* col = ws->Im2col(m);
   float* ping = ws->TrajectoryPing(m);
@@ -430,8 +436,8 @@ void FastDecoder::DecodeTrajectory(int m, const float* x0, const int* lengths,
     for (int t = 0; t < lengths[i]; ++t) {
       const float* src =
           r5 + (static_cast<size_t>(t) * m + i) * NetDims::kRootDim;
-      float* dst =
-          root + (static_cast<size_t>(i) * kFrames + t) * NetDims::kRootDim;
+      float* dst = root + (static_cast<size_t>(motions[i]) * kFrames + t) *
+                              NetDims::kRootDim;
       for (int k = 0; k < NetDims::kRootDim; ++k) dst[k] = src[k] + b_root5_[k];
     }
   }

@@ -31,11 +31,16 @@ namespace mugl {
 // it to Decode. Thread-compatible, not synchronised: one workspace per thread.
 class DecoderWorkspace {
  public:
-  // m x 352: latent2hidden's output, when the caller does not ask for it.
-  float* Hidden(int m);
-  // m x 64: the length curve, when a frame limit needs it and the caller does
+  // n x 352 for the whole batch: latent2hidden's output, when the caller
+  // does not ask for it.
+  float* Hidden(int n);
+  // n x 64: the length curve, when a frame limit needs it and the caller does
   // not ask for it.
-  float* LengthCurve(int m);
+  float* LengthCurve(int n);
+  // n: the frame counts when the caller does not ask for them (all 64).
+  int* Lengths(int n);
+  // n: the motions in decoding order (by length).
+  int* Order(int n);
   // 4 x m x P: the hidden vector as channel-major planes (x0), the input of
   // both the pose blocks and the trajectory.
   float* Plane(int m);
@@ -98,6 +103,8 @@ class DecoderWorkspace {
   Buffer trajectory_ping_;
   Buffer trajectory_pong_;
   Buffer root5_;
+  std::vector<int> lengths_;
+  std::vector<int> order_;
 };
 
 class FastDecoder {
@@ -119,7 +126,10 @@ class FastDecoder {
   // may be null except rot6d and root): hidden n x 352, seq n x 64 (the
   // length curve), rot6d n x 64 x 288, root n x 64 x 6. Without `limit`, all
   // 64 frames of rot6d and root are written; with it, frames [0, L) of each
-  // motion, and its rows from L on are left as they were.
+  // motion, and its rows from L on are left as they were. The hidden layer
+  // and the length curves run over all n motions at once; the rest in
+  // micro-batches of motions of similar lengths (sorted by L), which cannot
+  // change a motion's bytes (see kMicroBatch).
   void Decode(int n, const float* z, const int* class_ids, const float* views,
               float* hidden, float* seq, float* rot6d, float* root,
               DecoderWorkspace* workspace,
@@ -151,26 +161,28 @@ class FastDecoder {
   };
 
   FastDecoder() = default;
-  // Decode for m <= kMicroBatch motions, in stages: hidden, length curve,
-  // frame counts, the channel-major plane, pose, trajectory. lengths
-  // receives the m frame counts to write, each in [1, 64].
-  void DecodeMicroBatch(int m, const float* z, const int* class_ids,
-                        const float* views, float* hidden, float* seq,
-                        float* rot6d, float* root, DecoderWorkspace* ws,
-                        const float* length_threshold, int* lengths) const;
+  // Decodes m <= kMicroBatch motions given their hidden vectors: the
+  // channel-major plane, pose, trajectory. motions: the m motions' indices
+  // into h (n x 352), all_lengths (their frame counts, in [1, 64]) and the
+  // outputs rot6d (n x 64 x 288) and root (n x 64 x 6).
+  void DecodeMicroBatch(int m, const float* h, const int* motions,
+                        const int* all_lengths, float* rot6d, float* root,
+                        DecoderWorkspace* ws) const;
   // h (m x 352) = latent2hidden(cat(z, onehot(class), view)).
   void ComputeHidden(int m, const float* z, const int* class_ids,
                      const float* views, float* h) const;
   // seq (m x 64) = the length curve of each hidden vector in h.
   void ComputeLengthCurve(int m, const float* h, float* seq) const;
-  // The local pose from x0 (4 x m x 88): frames [0, lengths[i]) of motion
-  // i's rot6d (m x 64 x 288); max_length is the largest of the lengths.
-  void DecodePose(int m, const float* x0, const int* lengths, int max_length,
-                  float* rot6d, DecoderWorkspace* ws) const;
-  // The trajectory from x0: frames [0, lengths[i]) of motion i's root
-  // (m x 64 x 6).
-  void DecodeTrajectory(int m, const float* x0, const int* lengths,
-                        int max_length, float* root,
+  // The local pose from x0 (4 x m x 88): frames [0, lengths[i]) of
+  // motion motions[i]'s rot6d (n x 64 x 288); max_length is the largest of
+  // the lengths.
+  void DecodePose(int m, const float* x0, const int* motions,
+                  const int* lengths, int max_length, float* rot6d,
+                  DecoderWorkspace* ws) const;
+  // The trajectory from x0: frames [0, lengths[i]) of motion motions[i]'s
+  // root (n x 64 x 6).
+  void DecodeTrajectory(int m, const float* x0, const int* motions,
+                        const int* lengths, int max_length, float* root,
                         DecoderWorkspace* ws) const;
   // x: in x cols (channel-major); result: the first out_rows of the block's
   // out x cols output (the block's output channels are independent given
