@@ -28,18 +28,9 @@ target_link_libraries(mugl_model PUBLIC mugl_motion ${TORCH_LIBRARIES}
   absl::status absl::statusor absl::strings absl::str_format absl::span
   absl::synchronization Threads::Threads ${MUGL_OPENBLAS})
 
-# The fast path's element-wise kernels are written to auto-vectorise; build
-# them for AVX2/FMA when the build machine has it (MUGL_AVX2=OFF for a
-# portable binary).
-set(MUGL_HOST_AVX2 OFF)
-if(EXISTS /proc/cpuinfo)
-  file(READ /proc/cpuinfo MUGL_CPUINFO)
-  if(MUGL_CPUINFO MATCHES " avx2 " AND MUGL_CPUINFO MATCHES " fma ")
-    set(MUGL_HOST_AVX2 ON)
-  endif()
-endif()
-option(MUGL_AVX2 "Build the fast kernels for AVX2 + FMA" ${MUGL_HOST_AVX2})
+# The fast path's kernels (fast_math, fast_matmul, fast_rotation) carry their
+# own AVX2 + FMA code paths, compiled with target attributes and chosen at run
+# time by CPU features, so the build stays portable (no -mavx2, no
+# -march=native) and still uses AVX2 where the machine has it.
 set_source_files_properties(fast_decoder.cc fast_math.cc fast_matmul.cc
-  PROPERTIES
-  COMPILE_OPTIONS
-  "$<$<BOOL:${MUGL_AVX2}>:-mavx2;-mfma>;-O3;-fno-math-errno;-fno-trapping-math")
+  PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")

@@ -4,9 +4,12 @@
 #include <cstdint>
 #include <cstring>
 
-#if defined(__AVX2__) && defined(__FMA__)
+#if defined(__x86_64__)
 #include <immintrin.h>
+// The 8-lane kernels are compiled for AVX2 + FMA whatever the build's flags
+// and chosen at run time (CpuHasAvx2Fma), so a portable build keeps them.
 #define MUGL_FAST_MATH_AVX2 1
+#define MUGL_AVX2 __attribute__((target("avx2,fma")))
 #endif
 
 namespace mugl {
@@ -39,7 +42,7 @@ inline float SwishKernel(float x) { return x / (1.0f + ExpKernel(-x)); }
 
 #ifdef MUGL_FAST_MATH_AVX2
 // Eight lanes of ExpKernel, the same polynomial with FMA.
-inline __m256 Exp8(__m256 x) {
+MUGL_AVX2 inline __m256 Exp8(__m256 x) {
   x = _mm256_min_ps(_mm256_max_ps(x, _mm256_set1_ps(-87.0f)),
                     _mm256_set1_ps(88.0f));
   const __m256 n =
@@ -61,29 +64,32 @@ inline __m256 Exp8(__m256 x) {
 
 // 1 / d by the hardware estimate and one Newton step (relative error about
 // 1e-7, like a division's rounding), d >= 1.
-inline __m256 Reciprocal8(__m256 d) {
+MUGL_AVX2 inline __m256 Reciprocal8(__m256 d) {
   const __m256 estimate = _mm256_rcp_ps(d);
   return _mm256_mul_ps(estimate,
                        _mm256_fnmadd_ps(d, estimate, _mm256_set1_ps(2.0f)));
 }
 
-inline __m256 Sigmoid8(__m256 x) {
+MUGL_AVX2 inline __m256 Sigmoid8(__m256 x) {
   const __m256 e = Exp8(_mm256_sub_ps(_mm256_setzero_ps(), x));
   return Reciprocal8(_mm256_add_ps(_mm256_set1_ps(1.0f), e));
 }
 
-inline __m256 Swish8(__m256 x) { return _mm256_mul_ps(x, Sigmoid8(x)); }
+MUGL_AVX2 inline __m256 Swish8(__m256 x) {
+  return _mm256_mul_ps(x, Sigmoid8(x));
+}
 
 // The last n % 8 elements through the same 8-lane kernel as the others (so
 // an element's bytes do not depend on where in its array it falls): `tail`
 // elements copied into a zero-padded lane block and back.
 struct Lanes {
+  // The tail's first `tail` elements, the rest zero.
   alignas(32) float v[8] = {};
   Lanes(const float* x, size_t tail) {
     for (size_t i = 0; i < tail; ++i) v[i] = x[i];
   }
-  __m256 Load() const { return _mm256_load_ps(v); }
-  static void Store(__m256 value, float* x, size_t tail) {
+  MUGL_AVX2 __m256 Load() const { return _mm256_load_ps(v); }
+  MUGL_AVX2 static void Store(__m256 value, float* x, size_t tail) {
     alignas(32) float out[8];
     _mm256_store_ps(out, value);
     for (size_t i = 0; i < tail; ++i) x[i] = out[i];
@@ -91,15 +97,31 @@ struct Lanes {
 };
 #endif
 
-}  // namespace
+void BiasSwishScalar(float* x, size_t n, float bias) {
+  for (size_t i = 0; i < n; ++i) x[i] = SwishKernel(x[i] + bias);
+}
 
-float FastExp(float x) { return ExpKernel(x); }
+void ResidualSwishScalar(float* y, const float* s, size_t n, float bias_y,
+                         float bias_s) {
+  for (size_t i = 0; i < n; ++i) {
+    y[i] = SwishKernel(SwishKernel(y[i] + bias_y) + s[i] + bias_s);
+  }
+}
 
-float FastSigmoid(float x) { return 1.0f / (1.0f + ExpKernel(-x)); }
+void ScalarResidualBlockScalar(const float* x, float* out, size_t n, float a1,
+                               float c1, float a2, float c2, float a3,
+                               float c3) {
+  for (size_t i = 0; i < n; ++i) {
+    const float v = x[i];
+    float y = SwishKernel(a1 * v + c1);
+    y = SwishKernel(a2 * y + c2);
+    out[i] = SwishKernel(y + a3 * v + c3);
+  }
+}
 
-void BiasSwish(float* x, size_t n, float bias) {
-  size_t i = 0;
 #ifdef MUGL_FAST_MATH_AVX2
+MUGL_AVX2 void BiasSwishAvx2(float* x, size_t n, float bias) {
+  size_t i = 0;
   const __m256 b = _mm256_set1_ps(bias);
   for (; i + 8 <= n; i += 8) {
     _mm256_storeu_ps(x + i, Swish8(_mm256_add_ps(_mm256_loadu_ps(x + i), b)));
@@ -109,15 +131,11 @@ void BiasSwish(float* x, size_t n, float bias) {
     Lanes::Store(Swish8(_mm256_add_ps(Lanes(x + i, tail).Load(), b)), x + i,
                  tail);
   }
-#else
-  for (; i < n; ++i) x[i] = SwishKernel(x[i] + bias);
-#endif
 }
 
-void ResidualSwish(float* y, const float* s, size_t n, float bias_y,
-                   float bias_s) {
+MUGL_AVX2 void ResidualSwishAvx2(float* y, const float* s, size_t n,
+                                 float bias_y, float bias_s) {
   size_t i = 0;
-#ifdef MUGL_FAST_MATH_AVX2
   const __m256 by = _mm256_set1_ps(bias_y), bs = _mm256_set1_ps(bias_s);
   for (; i + 8 <= n; i += 8) {
     const __m256 inner = Swish8(_mm256_add_ps(_mm256_loadu_ps(y + i), by));
@@ -132,17 +150,12 @@ void ResidualSwish(float* y, const float* s, size_t n, float bias_y,
         _mm256_add_ps(_mm256_add_ps(inner, Lanes(s + i, tail).Load()), bs);
     Lanes::Store(Swish8(sum), y + i, tail);
   }
-#else
-  for (; i < n; ++i) {
-    y[i] = SwishKernel(SwishKernel(y[i] + bias_y) + s[i] + bias_s);
-  }
-#endif
 }
 
-void ScalarResidualBlock(const float* x, float* out, size_t n, float a1,
-                         float c1, float a2, float c2, float a3, float c3) {
+MUGL_AVX2 void ScalarResidualBlockAvx2(const float* x, float* out, size_t n,
+                                       float a1, float c1, float a2, float c2,
+                                       float a3, float c3) {
   size_t i = 0;
-#ifdef MUGL_FAST_MATH_AVX2
   const __m256 va1 = _mm256_set1_ps(a1), vc1 = _mm256_set1_ps(c1),
                va2 = _mm256_set1_ps(a2), vc2 = _mm256_set1_ps(c2),
                va3 = _mm256_set1_ps(a3), vc3 = _mm256_set1_ps(c3);
@@ -161,14 +174,51 @@ void ScalarResidualBlock(const float* x, float* out, size_t n, float a1,
     const __m256 shortcut = _mm256_fmadd_ps(va3, v, vc3);
     Lanes::Store(Swish8(_mm256_add_ps(y, shortcut)), out + i, tail);
   }
-#else
-  for (; i < n; ++i) {
-    const float v = x[i];
-    float y = SwishKernel(a1 * v + c1);
-    y = SwishKernel(a2 * y + c2);
-    out[i] = SwishKernel(y + a3 * v + c3);
+}
+
+bool CpuHasAvx2Fma() {
+  static const bool has =
+      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return has;
+}
+#endif
+
+}  // namespace
+
+float FastExp(float x) { return ExpKernel(x); }
+
+float FastSigmoid(float x) { return 1.0f / (1.0f + ExpKernel(-x)); }
+
+void BiasSwish(float* x, size_t n, float bias) {
+#ifdef MUGL_FAST_MATH_AVX2
+  if (CpuHasAvx2Fma()) {
+    BiasSwishAvx2(x, n, bias);
+    return;
   }
 #endif
+  BiasSwishScalar(x, n, bias);
+}
+
+void ResidualSwish(float* y, const float* s, size_t n, float bias_y,
+                   float bias_s) {
+#ifdef MUGL_FAST_MATH_AVX2
+  if (CpuHasAvx2Fma()) {
+    ResidualSwishAvx2(y, s, n, bias_y, bias_s);
+    return;
+  }
+#endif
+  ResidualSwishScalar(y, s, n, bias_y, bias_s);
+}
+
+void ScalarResidualBlock(const float* x, float* out, size_t n, float a1,
+                         float c1, float a2, float c2, float a3, float c3) {
+#ifdef MUGL_FAST_MATH_AVX2
+  if (CpuHasAvx2Fma()) {
+    ScalarResidualBlockAvx2(x, out, n, a1, c1, a2, c2, a3, c3);
+    return;
+  }
+#endif
+  ScalarResidualBlockScalar(x, out, n, a1, c1, a2, c2, a3, c3);
 }
 
 void SigmoidArray(const float* x, float* y, size_t n) {
