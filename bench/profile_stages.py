@@ -24,7 +24,8 @@ import time
 
 # (row, symbol pattern): a stage function's inclusive share; rows in SELF are
 # leaf kernels, summed over every matching symbol's own (self) share.
-SELF = {"decode: matrix products (all stages)", "allocation (malloc/free/new)",
+SELF = {"decode: matrix products (all stages)",
+        "decode: activations (all stages)", "allocation (malloc/free/new)",
         "memset/memcpy", "kernel (page faults, scheduling)"}
 STAGES = [
     ("whole benchmark loop", r"BM_Generate(\(|$)"),
@@ -38,10 +39,14 @@ STAGES = [
     ("decode: residual blocks", r"mugl::FastDecoder::RunBlock(\(|$)"),
     ("decode: trajectory", r"mugl::FastDecoder::DecodeTrajectory(\(|$)"),
     ("decode: matrix products (all stages)",
-     r"(mugl::MatMul(\(|$)|mugl::\(anonymous namespace\)::(Tile|MaskedTile|RowBlock)"
+     r"(mugl::MatMul(\(|$)|mugl::\(anonymous namespace\)::(Tile|MaskedTile|RowBlock"
+     r"|MatMulAvx2|MatMulScalar)"
      r"|sgemm|SGEMM)"),
+    ("decode: activations (all stages)",
+     r"mugl::(\(anonymous namespace\)::)?(BiasSwish|ResidualSwish"
+     r"|ScalarResidualBlock|SigmoidArray|Swish8|Exp8)"),
     ("motion: all (BuildMotion)", r"mugl::Generator::BuildMotion(\(|$)"),
-    ("motion: 6-D to rotation", r"mugl::Rot6dToRotmatBatch(\(|$)"),
+    ("motion: 6-D to rotation", r"mugl::(Fast)?Rot6dToRotmatBatch(\(|$)"),
     ("motion: kinematics", r"mugl::ForwardKinematics(\(|$)"),
     ("motion: quaternions", r"mugl::RotmatToQuaternion(\(|$)"),
     ("allocation (malloc/free/new)",

@@ -104,9 +104,9 @@ absl::StatusOr<std::unique_ptr<Generator>> Generator::Create(
     return absl::OkStatus();
   }));
   if (options.path == DecodePath::kFast) {
-    // The fast path runs single-threaded BLAS calls on each thread of the
-    // generator's worker pool (impl->pool); OpenBLAS's own threads would
-    // only contend.
+    // The fast path calls no BLAS (fast_matmul.h) and runs on the
+    // generator's worker pool (impl->pool); OpenBLAS is kept to one thread
+    // as before, so that its threads cannot contend with the pool's.
     openblas_set_num_threads(1);
     MUGL_ASSIGN_OR_RETURN(impl->fast, FastDecoder::Create(*impl->net));
   }

@@ -4,8 +4,10 @@
 // kinematics, global trajectory, frames and upsampling (motion.h).
 //
 // Motion `index` of a request is a function of (checkpoint, class, viewpoint,
-// seed, index, options) alone: not of the batch it is decoded in, its size or
-// the thread count (differences within 1e-5 from float sums in another order).
+// seed, index, options) alone: not of the batch it is decoded in, its size,
+// its position or the thread count. On the fast path the bytes are the same
+// (fast_decoder.h: fixed-order products, position-independent kernels); the
+// plain path may differ within 1e-5 (LibTorch's sums in another order).
 //
 // This header includes no LibTorch header, so the server may use it.
 //
