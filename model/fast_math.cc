@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "model/cpu_features.h"
+
 #if defined(__x86_64__)
 #include <immintrin.h>
 // The 8-lane kernels are compiled for AVX2 + FMA whatever the build's flags
@@ -176,11 +178,6 @@ MUGL_AVX2 void ScalarResidualBlockAvx2(const float* x, float* out, size_t n,
   }
 }
 
-bool CpuHasAvx2Fma() {
-  static const bool has =
-      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
-}
 #endif
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "model/cpu_features.h"
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #define MUGL_MATMUL_X86 1
@@ -141,11 +143,6 @@ MUGL_AVX2 void MatMulAvx2(int m, int n, int k, const float* a, int lda,
   }
 }
 
-bool CpuHasAvx2Fma() {
-  static const bool has =
-      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
-}
 #endif
 
 }  // namespace

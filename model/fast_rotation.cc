@@ -1,5 +1,6 @@
 #include "model/fast_rotation.h"
 
+#include "model/cpu_features.h"
 #include "motion/rotation.h"
 
 #if defined(__x86_64__)
@@ -61,10 +62,6 @@ MUGL_AVX2 void EightJoints(const float* x6, float* r9) {
   }
 }
 
-bool CpuHasAvx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
 #endif
 
 }  // namespace
