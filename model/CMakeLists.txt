@@ -29,8 +29,12 @@ target_link_libraries(mugl_model PUBLIC mugl_motion ${TORCH_LIBRARIES}
   absl::synchronization Threads::Threads ${MUGL_OPENBLAS})
 
 # The fast path's kernels (fast_math, fast_matmul, fast_rotation) carry their
-# own AVX2 + FMA code paths, compiled with target attributes and chosen at run
-# time by CPU features, so the build stays portable (no -mavx2, no
-# -march=native) and still uses AVX2 where the machine has it.
+# own AVX-512 and AVX2 + FMA code paths, compiled with target attributes and
+# chosen at run time by CPU features (model/cpu_features.h), so the build
+# stays portable (no -mavx2, no -march=native) and still uses the widest
+# vectors the machine has. -ffp-contract=off: every kernel performs each
+# element's operations exactly as written (no compiler-fused multiply-adds),
+# which is what makes the scalar, AVX2 and AVX-512 paths give the same bytes.
 set_source_files_properties(fast_decoder.cc fast_math.cc fast_matmul.cc
-  PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+  fast_rotation.cc PROPERTIES COMPILE_OPTIONS
+  "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")

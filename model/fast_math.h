@@ -3,6 +3,9 @@
 // folded network needs. Each element is computed the same way wherever it
 // falls in its array (no separate tail code), so an element's bytes do not
 // depend on the array's length: part of the fast path's batch invariance.
+// The scalar, AVX2 and AVX-512 kernels (chosen at run time, cpu_features.h)
+// perform each element's operations in the same order, so they give the
+// same bytes on any x86-64 CPU.
 // Pure functions on caller buffers; thread-safe.
 #ifndef MUGL_MODEL_FAST_MATH_H_
 #define MUGL_MODEL_FAST_MATH_H_
@@ -12,7 +15,7 @@
 namespace mugl {
 
 // exp(x) within 2 ulp-ish (relative error < 3e-7) for x in [-87, 88];
-// arguments outside are clamped.
+// arguments outside are clamped. The scalar definition every kernel follows.
 float FastExp(float x);
 float FastSigmoid(float x);
 

@@ -143,27 +143,139 @@ MUGL_AVX2 void MatMulAvx2(int m, int n, int k, const float* a, int lda,
   }
 }
 
+#define MUGL_AVX512 __attribute__((target("avx512f")))
+
+// The AVX-512 twin of Tile: rows [0, R) of C, columns [j, j + 16 V), R <= 8,
+// the last vector masked to `mask`'s lanes (masked loads never fault). Each
+// lane is the same fma chain as Tile's and MatMulScalar's.
+template <int R, int V>
+MUGL_AVX512 inline void Tile16(int k, __mmask16 mask, const float* a, int lda,
+                               const float* b, int ldb, float* c, int ldc) {
+  static_assert(R >= 1 && R <= 8 && (V == 1 || V == 2), "tile shape");
+  const __mmask16 mask0 = V == 1 ? mask : __mmask16(0xFFFF);
+  __m512 c00 = _mm512_setzero_ps(), c01 = c00, c10 = c00, c11 = c00, c20 = c00,
+         c21 = c00, c30 = c00, c31 = c00, c40 = c00, c41 = c00, c50 = c00,
+         c51 = c00, c60 = c00, c61 = c00, c70 = c00, c71 = c00;
+  const float* a0 = a;
+  const float* a1 = a + (R > 1 ? 1 : 0) * static_cast<long>(lda);
+  const float* a2 = a + (R > 2 ? 2 : 0) * static_cast<long>(lda);
+  const float* a3 = a + (R > 3 ? 3 : 0) * static_cast<long>(lda);
+  const float* a4 = a + (R > 4 ? 4 : 0) * static_cast<long>(lda);
+  const float* a5 = a + (R > 5 ? 5 : 0) * static_cast<long>(lda);
+  const float* a6 = a + (R > 6 ? 6 : 0) * static_cast<long>(lda);
+  const float* a7 = a + (R > 7 ? 7 : 0) * static_cast<long>(lda);
+  for (int p = 0; p < k; ++p) {
+    const float* bp = b + static_cast<long>(p) * ldb;
+    const __m512 b0 = _mm512_maskz_loadu_ps(mask0, bp);
+    const __m512 b1 = V == 2 ? _mm512_maskz_loadu_ps(mask, bp + 16) : b0;
+#define MUGL_TILE_ROW(r)                                              \
+  if constexpr (R > r) {                                              \
+    const __m512 ar = _mm512_set1_ps(a##r[p]);                        \
+    c##r##0 = _mm512_fmadd_ps(ar, b0, c##r##0);                       \
+    if constexpr (V == 2) c##r##1 = _mm512_fmadd_ps(ar, b1, c##r##1); \
+  }
+    MUGL_TILE_ROW(0)
+    MUGL_TILE_ROW(1)
+    MUGL_TILE_ROW(2)
+    MUGL_TILE_ROW(3)
+    MUGL_TILE_ROW(4)
+    MUGL_TILE_ROW(5)
+    MUGL_TILE_ROW(6)
+    MUGL_TILE_ROW(7)
+#undef MUGL_TILE_ROW
+  }
+#define MUGL_STORE_ROW(r)                                                  \
+  if constexpr (R > r) {                                                   \
+    _mm512_mask_storeu_ps(c + r * static_cast<long>(ldc), mask0, c##r##0); \
+    if constexpr (V == 2) {                                                \
+      _mm512_mask_storeu_ps(c + r * static_cast<long>(ldc) + 16, mask,     \
+                            c##r##1);                                      \
+    }                                                                      \
+  }
+  MUGL_STORE_ROW(0)
+  MUGL_STORE_ROW(1)
+  MUGL_STORE_ROW(2)
+  MUGL_STORE_ROW(3)
+  MUGL_STORE_ROW(4)
+  MUGL_STORE_ROW(5)
+  MUGL_STORE_ROW(6)
+  MUGL_STORE_ROW(7)
+#undef MUGL_STORE_ROW
+}
+
+// R rows of C, all n columns: tiles of 32, then one of up to 32 with its
+// last vector masked.
+template <int R>
+MUGL_AVX512 void RowBlock16(int n, int k, const float* a, int lda,
+                            const float* b, int ldb, float* c, int ldc) {
+  int j = 0;
+  for (; j + 32 <= n; j += 32) {
+    Tile16<R, 2>(k, 0xFFFF, a, lda, b + j, ldb, c + j, ldc);
+  }
+  const int rest = n - j;
+  if (rest > 16) {
+    const __mmask16 mask = static_cast<__mmask16>((1u << (rest - 16)) - 1);
+    Tile16<R, 2>(k, mask, a, lda, b + j, ldb, c + j, ldc);
+  } else if (rest > 0) {
+    const __mmask16 mask = static_cast<__mmask16>((1u << rest) - 1);
+    Tile16<R, 1>(k, mask, a, lda, b + j, ldb, c + j, ldc);
+  }
+}
+
+MUGL_AVX512 void MatMulAvx512(int m, int n, int k, const float* a, int lda,
+                              const float* b, int ldb, float* c, int ldc) {
+  constexpr int kRows = 8;  // 8 x 2 accumulators + 2 B vectors + 1 A
+  int i = 0;
+  for (; i + kRows <= m; i += kRows) {
+    RowBlock16<kRows>(n, k, a + static_cast<long>(i) * lda, lda, b, ldb,
+                      c + static_cast<long>(i) * ldc, ldc);
+  }
+  const float* ai = a + static_cast<long>(i) * lda;
+  float* ci = c + static_cast<long>(i) * ldc;
+  switch (m - i) {
+    case 7:
+      RowBlock16<7>(n, k, ai, lda, b, ldb, ci, ldc);
+      break;
+    case 6:
+      RowBlock16<6>(n, k, ai, lda, b, ldb, ci, ldc);
+      break;
+    case 5:
+      RowBlock16<5>(n, k, ai, lda, b, ldb, ci, ldc);
+      break;
+    case 4:
+      RowBlock16<4>(n, k, ai, lda, b, ldb, ci, ldc);
+      break;
+    case 3:
+      RowBlock16<3>(n, k, ai, lda, b, ldb, ci, ldc);
+      break;
+    case 2:
+      RowBlock16<2>(n, k, ai, lda, b, ldb, ci, ldc);
+      break;
+    case 1:
+      RowBlock16<1>(n, k, ai, lda, b, ldb, ci, ldc);
+      break;
+    default:
+      break;
+  }
+}
 #endif
 
 }  // namespace
 
-bool MatMulUsesAvx2() {
-#ifdef MUGL_MATMUL_X86
-  return CpuHasAvx2Fma();
-#else
-  return false;
-#endif
-}
-
 void MatMul(int m, int n, int k, const float* a, int lda, const float* b,
             int ldb, float* c, int ldc) {
+  switch (ActiveVectorIsa()) {
 #ifdef MUGL_MATMUL_X86
-  if (CpuHasAvx2Fma()) {
-    MatMulAvx2(m, n, k, a, lda, b, ldb, c, ldc);
-    return;
-  }
+    case VectorIsa::kAvx512:
+      MatMulAvx512(m, n, k, a, lda, b, ldb, c, ldc);
+      return;
+    case VectorIsa::kAvx2Fma:
+      MatMulAvx2(m, n, k, a, lda, b, ldb, c, ldc);
+      return;
 #endif
-  MatMulScalar(m, n, k, a, lda, b, ldb, c, ldc);
+    default:
+      MatMulScalar(m, n, k, a, lda, b, ldb, c, ldc);
+  }
 }
 
 }  // namespace mugl

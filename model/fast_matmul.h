@@ -3,9 +3,9 @@
 // c = fma(a[i][k], b[k][j], c) over k = 0, 1, ..., K - 1 from c = 0, whatever
 // M, N, the element's row and column, or the pointers' alignment. So a row
 // (or column) of C has the same bytes computed alone or among others: what
-// makes the fast path's motions independent of their batch. AVX2 + FMA
-// kernels are chosen at run time when the CPU has them (the build stays
-// portable); elsewhere std::fma gives the same bytes, slowly.
+// makes the fast path's motions independent of their batch. The kernel is
+// chosen at run time (cpu_features.h): AVX-512 (16 lanes), AVX2 + FMA (8
+// lanes) or std::fma, each computing the same chain, so the same bytes.
 //
 // Who may call it: the fast decoder (and its tests). Pure function on caller
 // buffers; thread-safe.
@@ -18,9 +18,6 @@ namespace mugl {
 // overlap A or B.
 void MatMul(int m, int n, int k, const float* a, int lda, const float* b,
             int ldb, float* c, int ldc);
-
-// Whether MatMul runs its AVX2 + FMA kernels on this CPU.
-bool MatMulUsesAvx2();
 
 }  // namespace mugl
 

@@ -69,7 +69,7 @@ MUGL_AVX2 void EightJoints(const float* x6, float* r9) {
 void FastRot6dToRotmatBatch(const float* x6, size_t count, float* r9) {
   size_t i = 0;
 #ifdef MUGL_ROTATION_X86
-  if (CpuHasAvx2()) {
+  if (ActiveVectorIsa() >= VectorIsa::kAvx2Fma) {
     for (; i + 8 <= count; i += 8) EightJoints(x6 + 6 * i, r9 + 9 * i);
   }
 #endif

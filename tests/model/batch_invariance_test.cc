@@ -1,18 +1,23 @@
 // Batch invariance of the served (fast) path: a motion's joints, trajectory
 // and rotations are the same bytes whatever it is batched with, its position
 // in the batch, the batch size (1 to 64), the thread count (1, 2) and other
-// calls running at the same time; prefix stability is bitwise. With a random
-// network and, when ../shared holds them, the published weights.
+// calls running at the same time; prefix stability is bitwise; and the same
+// bytes whichever vector instructions the kernels use (scalar, AVX2,
+// AVX-512: those this CPU has). With a random network and, when ../shared
+// holds them, the published weights.
 #include <atomic>
 #include <cstring>
+#include <iostream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "gtest/gtest.h"
 #include "model/checkpoint.h"
+#include "model/cpu_features.h"
 #include "model/generator.h"
 #include "model/importer.h"
+#include "model/mugl_net.h"
 #include "model/random_checkpoint.h"
 #include "tests/common/shared_data.h"
 
@@ -244,6 +249,63 @@ TEST_P(BatchInvarianceTest, RawDecodeIsBitwiseTheSameAlone) {
     EXPECT_TRUE(same(batch->rot6d, one->rot6d)) << i;
     EXPECT_TRUE(same(batch->root, one->root)) << i;
   }
+}
+
+// The kernels chosen by CPU features (cpu_features.h) compute each element
+// by the same operations: a batch generated with the scalar, AVX2 and
+// AVX-512 kernels (each this CPU has) is the same bytes, motions and raw
+// decode alike.
+TEST_P(BatchInvarianceTest, EveryVectorIsaGivesTheSameBytes) {
+  struct RestoreLimit {
+    ~RestoreLimit() { SetVectorIsaLimit(VectorIsa::kAvx512); }
+  } restore;
+  const std::vector<MotionSpec> pool =
+      Pool(checkpoint_->manifest.num_viewpoints());
+  auto generator = MakeGenerator(2);
+  ASSERT_NE(generator, nullptr);
+  std::vector<float> latents(pool.size() * NetDims::kLatent);
+  std::vector<int> classes;
+  for (size_t i = 0; i < pool.size(); ++i) {
+    generator->SampleLatent(pool[i].seed, pool[i].index,
+                            latents.data() + i * NetDims::kLatent, nullptr);
+    classes.push_back(pool[i].class_id);
+  }
+  const std::vector<float> views(pool.size() * NetDims::kViewDim, 0.25f);
+
+  SetVectorIsaLimit(VectorIsa::kScalar);
+  auto want = generator->Generate(pool);
+  ASSERT_TRUE(want.ok()) << want.status();
+  auto want_raw = generator->DecodeRaw(latents, classes, views);
+  ASSERT_TRUE(want_raw.ok()) << want_raw.status();
+  int compared = 0;
+  for (VectorIsa isa : {VectorIsa::kAvx2Fma, VectorIsa::kAvx512}) {
+    if (static_cast<int>(isa) > static_cast<int>(CpuVectorIsa())) break;
+    SetVectorIsaLimit(isa);
+    ASSERT_EQ(ActiveVectorIsa(), isa);
+    auto got = generator->Generate(pool);
+    ASSERT_TRUE(got.ok()) << got.status();
+    for (size_t i = 0; i < pool.size(); ++i) {
+      EXPECT_TRUE(SameBytes((*got)[i], (*want)[i]))
+          << VectorIsaName(isa) << " against scalar, motion " << i;
+    }
+    auto raw = generator->DecodeRaw(latents, classes, views);
+    ASSERT_TRUE(raw.ok()) << raw.status();
+    auto same = [](const std::vector<float>& x, const std::vector<float>& y) {
+      return x.size() == y.size() &&
+             std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
+    };
+    EXPECT_TRUE(same(raw->hidden, want_raw->hidden)) << VectorIsaName(isa);
+    EXPECT_TRUE(same(raw->seq, want_raw->seq)) << VectorIsaName(isa);
+    EXPECT_TRUE(same(raw->rot6d, want_raw->rot6d)) << VectorIsaName(isa);
+    EXPECT_TRUE(same(raw->root, want_raw->root)) << VectorIsaName(isa);
+    ++compared;
+  }
+  // What this CPU could compare (a CPU without AVX2 has only the scalar
+  // kernels, which the other tests cover).
+  RecordProperty("vector_isas_compared_with_scalar", compared);
+  std::cout << "compared " << compared
+            << " vector ISA(s) with scalar; the CPU has "
+            << VectorIsaName(CpuVectorIsa()) << "\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Weights, BatchInvarianceTest,

@@ -1,15 +1,18 @@
 // MatMul's promise: every element of C is the fixed-order fma chain over k,
 // whatever the product's shape, the element's place in it or the pointers'
 // alignment, so a row or column computed alone has the same bytes as among
-// others.
+// others; and the same bytes from each kernel this CPU has (scalar, AVX2,
+// AVX-512), every test below running once per kernel.
 #include "model/fast_matmul.h"
 
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "model/cpu_features.h"
 
 namespace mugl {
 namespace {
@@ -32,9 +35,18 @@ float Chain(int k, const float* a, int lda, const float* b, int ldb, int i,
   return acc;
 }
 
-TEST(FastMatMulTest, EveryElementIsTheFixedOrderChain) {
-  for (int m : {1, 2, 5, 6, 7, 13}) {
-    for (int n : {1, 6, 8, 15, 16, 17, 88, 290}) {
+class FastMatMulTest : public ::testing::TestWithParam<VectorIsa> {
+ protected:
+  void SetUp() override {
+    SetVectorIsaLimit(GetParam());
+    ASSERT_EQ(ActiveVectorIsa(), GetParam());
+  }
+  void TearDown() override { SetVectorIsaLimit(VectorIsa::kAvx512); }
+};
+
+TEST_P(FastMatMulTest, EveryElementIsTheFixedOrderChain) {
+  for (int m : {1, 2, 5, 6, 7, 8, 9, 13, 17}) {
+    for (int n : {1, 6, 8, 15, 16, 17, 31, 32, 33, 48, 88, 290}) {
       for (int k : {1, 4, 33, 88}) {
         const auto a = Random(size_t(m) * k, m * 7 + k);
         const auto b = Random(size_t(k) * n, n * 3 + k);
@@ -53,7 +65,7 @@ TEST(FastMatMulTest, EveryElementIsTheFixedOrderChain) {
   }
 }
 
-TEST(FastMatMulTest, ARowOrColumnBlockAloneHasTheSameBytes) {
+TEST_P(FastMatMulTest, ARowOrColumnBlockAloneHasTheSameBytes) {
   const int m = 23, n = 99, k = 37;
   const auto a = Random(size_t(m) * k, 1);
   const auto b = Random(size_t(k) * n, 2);
@@ -84,7 +96,7 @@ TEST(FastMatMulTest, ARowOrColumnBlockAloneHasTheSameBytes) {
   }
 }
 
-TEST(FastMatMulTest, MatchesADoubleProduct) {
+TEST_P(FastMatMulTest, MatchesADoubleProduct) {
   const int m = 9, n = 40, k = 352;
   const auto a = Random(size_t(m) * k, 5);
   const auto b = Random(size_t(k) * n, 6);
@@ -98,6 +110,12 @@ TEST(FastMatMulTest, MatchesADoubleProduct) {
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Kernels, FastMatMulTest,
+                         ::testing::ValuesIn(CpuVectorIsas()),
+                         [](const ::testing::TestParamInfo<VectorIsa>& info) {
+                           return std::string(VectorIsaName(info.param));
+                         });
 
 }  // namespace
 }  // namespace mugl
