@@ -40,11 +40,12 @@ STAGES = [
     ("decode: trajectory", r"mugl::FastDecoder::DecodeTrajectory(\(|$)"),
     ("decode: matrix products (all stages)",
      r"(mugl::MatMul(\(|$)|mugl::\(anonymous namespace\)::(Tile|MaskedTile|RowBlock"
-     r"|MatMulAvx2|MatMulScalar)"
+     r"|MatMulAvx2|MatMulAvx512|MatMulScalar)"
      r"|sgemm|SGEMM)"),
     ("decode: activations (all stages)",
      r"mugl::(\(anonymous namespace\)::)?(BiasSwish|ResidualSwish"
-     r"|ScalarResidualBlock|SigmoidArray|Swish8|Exp8)"),
+     r"|ScalarResidualBlock|SigmoidArray|Swish8|Exp8|Swish16|Exp16"
+     r"|SigmoidKernel|ExpKernel|SwishKernel|ScalarBlock8)"),
     ("motion: all (BuildMotion)", r"mugl::Generator::BuildMotion(\(|$)"),
     ("motion: 6-D to rotation", r"mugl::(Fast)?Rot6dToRotmatBatch(\(|$)"),
     ("motion: kinematics", r"mugl::ForwardKinematics(\(|$)"),

@@ -103,11 +103,14 @@ MUGL_AVX2 inline __m256 Exp8(__m256 x) {
   return _mm256_mul_ps(p, _mm256_castsi256_ps(bits));
 }
 
-MUGL_AVX2 inline __m256 Swish8(__m256 x) {
+MUGL_AVX2 inline __m256 Sigmoid8(__m256 x) {
   const __m256 e = Exp8(_mm256_sub_ps(_mm256_setzero_ps(), x));
-  return _mm256_mul_ps(x,
-                       _mm256_div_ps(_mm256_set1_ps(1.0f),
-                                     _mm256_add_ps(_mm256_set1_ps(1.0f), e)));
+  return _mm256_div_ps(_mm256_set1_ps(1.0f),
+                       _mm256_add_ps(_mm256_set1_ps(1.0f), e));
+}
+
+MUGL_AVX2 inline __m256 Swish8(__m256 x) {
+  return _mm256_mul_ps(x, Sigmoid8(x));
 }
 
 // The last n % 8 elements through the same 8-lane kernel as the others:
@@ -200,11 +203,14 @@ MUGL_AVX512 inline __m512 Exp16(__m512 x) {
   return _mm512_mul_ps(p, _mm512_castsi512_ps(bits));
 }
 
-MUGL_AVX512 inline __m512 Swish16(__m512 x) {
+MUGL_AVX512 inline __m512 Sigmoid16(__m512 x) {
   const __m512 e = Exp16(_mm512_sub_ps(_mm512_setzero_ps(), x));
-  return _mm512_mul_ps(x,
-                       _mm512_div_ps(_mm512_set1_ps(1.0f),
-                                     _mm512_add_ps(_mm512_set1_ps(1.0f), e)));
+  return _mm512_div_ps(_mm512_set1_ps(1.0f),
+                       _mm512_add_ps(_mm512_set1_ps(1.0f), e));
+}
+
+MUGL_AVX512 inline __m512 Swish16(__m512 x) {
+  return _mm512_mul_ps(x, Sigmoid16(x));
 }
 
 // The lanes of elements [i, i + 16) that exist in an array of n (masked
@@ -248,6 +254,25 @@ MUGL_AVX512 void ScalarResidualBlockAvx512(const float* x, float* out, size_t n,
     y = Swish16(_mm512_fmadd_ps(a2, y, c2));
     const __m512 shortcut = _mm512_fmadd_ps(a3, v, c3);
     _mm512_mask_storeu_ps(out + i, mask, Swish16(_mm512_add_ps(y, shortcut)));
+  }
+}
+
+MUGL_AVX2 void SigmoidArrayAvx2(const float* x, float* y, size_t n) {
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    _mm256_storeu_ps(y + i, Sigmoid8(_mm256_loadu_ps(x + i)));
+  }
+  if (i < n) {
+    const size_t tail = n - i;
+    Lanes::Store(Sigmoid8(Lanes(x + i, tail).Load()), y + i, tail);
+  }
+}
+
+MUGL_AVX512 void SigmoidArrayAvx512(const float* x, float* y, size_t n) {
+  for (size_t i = 0; i < n; i += 16) {
+    const __mmask16 mask = Mask16(i, n);
+    _mm512_mask_storeu_ps(y + i, mask,
+                          Sigmoid16(_mm512_maskz_loadu_ps(mask, x + i)));
   }
 }
 #endif
@@ -301,7 +326,16 @@ void ScalarResidualBlock(const float* x, float* out, size_t n, float a1,
 }
 
 void SigmoidArray(const float* x, float* y, size_t n) {
-  for (size_t i = 0; i < n; ++i) y[i] = SigmoidKernel(x[i]);
+  switch (ActiveVectorIsa()) {
+#ifdef MUGL_FAST_MATH_AVX2
+    case VectorIsa::kAvx512:
+      return SigmoidArrayAvx512(x, y, n);
+    case VectorIsa::kAvx2Fma:
+      return SigmoidArrayAvx2(x, y, n);
+#endif
+    default:
+      for (size_t i = 0; i < n; ++i) y[i] = SigmoidKernel(x[i]);
+  }
 }
 
 }  // namespace mugl

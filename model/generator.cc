@@ -245,7 +245,11 @@ absl::Status Generator::BuildMotion(const MotionSpec& spec, int length,
   const size_t frames = m.num_frames;
   m.joints.resize(frames * people * kJoints * 3);
   m.trajectory.resize(frames * people * 3);
-  m.rotations.resize(frames * people * kJoints * 4);
+  // Upsampling interpolates the rotations, so it needs them even when the
+  // caller does not.
+  const bool rotations =
+      spec.options.include_rotations || spec.options.upsample;
+  if (rotations) m.rotations.resize(frames * people * kJoints * 4);
   float rotmats[kJoints * 9];
   for (size_t t = 0; t < frames; ++t) {
     for (int p = 0; p < people; ++p) {
@@ -263,8 +267,10 @@ absl::Status Generator::BuildMotion(const MotionSpec& spec, int length,
       }
       for (int j = 0; j < kJoints; ++j) {
         for (int k = 0; k < 3; ++k) joints[j * 3 + k] += translation[k];
-        RotmatToQuaternion(rotmats + j * 9,
-                           m.rotations.data() + (slot * kJoints + j) * 4);
+      }
+      if (rotations) {
+        FastRotmatToQuaternionBatch(rotmats, kJoints,
+                                    m.rotations.data() + slot * kJoints * 4);
       }
     }
   }

@@ -24,6 +24,11 @@ mugl_target_warnings(mugl_motion)
 target_link_libraries(mugl_motion PUBLIC
   absl::status absl::statusor absl::strings absl::span absl::flat_hash_map
   absl::flat_hash_set nlohmann_json::nlohmann_json OpenSSL::Crypto)
+# The model's vector kernels (model/fast_rotation.cc) promise these files'
+# bytes, operation for operation: no compiler-fused multiply-adds here either,
+# whatever flags a build adds (e.g. -march=native).
+set_source_files_properties(kinematics.cc rotation.cc PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=off")
 
 # export/: mugl_export, the file exporters (JSON, NPY, BVH, HTML, glTF) shared by
 # mugl-client, mugl-sample and the server; it builds on mugl_motion alone.

@@ -100,6 +100,16 @@ TEST_P(FastMathKernelTest, ScalarResidualBlockIsTheScalarDefinition) {
   }
 }
 
+TEST_P(FastMathKernelTest, SigmoidArrayIsTheScalarDefinition) {
+  for (size_t n : Lengths()) {
+    const std::vector<float> x = Inputs(n, n + 400);
+    std::vector<float> want(n), got(n);
+    for (size_t i = 0; i < n; ++i) want[i] = FastSigmoid(x[i]);
+    SigmoidArray(x.data(), got.data(), n);
+    ASSERT_TRUE(SameBytes(got, want)) << "n " << n;
+  }
+}
+
 TEST_P(FastMathKernelTest, AnElementDoesNotDependOnItsPlaceInTheArray) {
   const std::vector<float> x = Inputs(53, 7);
   std::vector<float> whole = x;
