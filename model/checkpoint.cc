@@ -1,5 +1,7 @@
 #include "model/checkpoint.h"
 
+#include <torch/types.h>
+
 #include <algorithm>
 #include <array>
 #include <cstring>

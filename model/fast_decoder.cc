@@ -6,6 +6,7 @@
 
 #include "model/fast_math.h"
 #include "model/fast_matmul.h"
+#include "model/mugl_net.h"
 #include "model/torch_guard.h"
 
 namespace mugl {

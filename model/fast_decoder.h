@@ -15,9 +15,10 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "model/mugl_net.h"
 
 namespace mugl {
+
+class MuglNetImpl;  // model/mugl_net.h
 
 // Scratch memory for one thread's Decode calls: one buffer per intermediate
 // of FastDecoder's micro-batch, named for what it holds. Each accessor takes

@@ -10,7 +10,7 @@
 #ifndef MUGL_MODEL_MUGL_NET_H_
 #define MUGL_MODEL_MUGL_NET_H_
 
-#include <torch/torch.h>
+#include <torch/nn.h>
 
 #include <string>
 #include <vector>

@@ -3,6 +3,7 @@
 #include "model/checkpoint.h"
 
 #include <sys/stat.h>
+#include <torch/types.h>
 #include <unistd.h>
 
 #include <atomic>

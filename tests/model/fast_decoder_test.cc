@@ -7,6 +7,7 @@
 
 #include "gtest/gtest.h"
 #include "model/fast_math.h"
+#include "model/mugl_net.h"
 
 namespace mugl {
 namespace {
