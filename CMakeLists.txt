@@ -44,7 +44,6 @@ function(mugl_target_warnings target)
 endfunction()
 
 enable_testing()
-include(GoogleTest)
 
 # Dependency levels first (motion <- model <- train), then the contract, the
 # service and the clients built on them (docs/architecture.md).

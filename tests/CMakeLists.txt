@@ -1,6 +1,6 @@
 # One GoogleTest binary per tests/<folder>/<name>_test.cc, linked to the
-# library it tests; the folders mirror the sources (motion/, model/, train/,
-# server/, client/, ...).
+# library it tests, and one ctest test of the same name that runs it; the
+# folders mirror the sources (motion/, model/, train/, server/, client/, ...).
 set(MUGL_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared/mugl-official"
     CACHE PATH "Published weights and reference vectors (tests skip if absent)")
 
@@ -15,8 +15,17 @@ function(mugl_add_test path)
     MUGL_SHARED_DIR="${MUGL_SHARED_DIR}"
     MUGL_BINARY_DIR="${PROJECT_BINARY_DIR}"
     MUGL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120
-    PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2")
+  # One ctest test per executable, all of its GoogleTest cases in one
+  # process: a process that loads LibTorch takes about 0.85 s to start (its
+  # operator registrations), which, paid once per case, was half of the
+  # suite's time (and more under the sanitizers). GoogleTest's XML report
+  # (every case; skipped ones with their reason) goes to
+  # Testing/gtest/<name>.xml, which scripts/test reads. One case alone:
+  #   build/tests/<name> --gtest_filter='Suite.Case'
+  add_test(NAME ${name} COMMAND ${name}
+    --gtest_output=xml:${PROJECT_BINARY_DIR}/Testing/gtest/${name}.xml)
+  set_tests_properties(${name} PROPERTIES
+    ENVIRONMENT "OMP_NUM_THREADS=2" TIMEOUT 1200)
 endfunction()
 
 # motion/: value types and formats, no LibTorch.
