@@ -8,13 +8,14 @@ asan_dir=build-asan
 asan_jobs=${MUGL_BUILD_JOBS:-2}
 
 # Configures build-asan/ (idempotent). -O1 and line tables: fast to build,
-# fast enough to run, and stack traces with file:line.
+# fast enough to run, and stack traces with file:line. No benchmarks: they
+# are timed in the Release build.
 asan_configure() {
   local flags="-O1 -g1 -DNDEBUG"
   CC=clang CXX=clang++ cmake -S . -B "$asan_dir" -G Ninja \
     -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_C_FLAGS_RELEASE="$flags" -DCMAKE_CXX_FLAGS_RELEASE="$flags" \
-    -DMUGL_SANITIZE=address,undefined -DMUGL_FUZZ=ON >/dev/null
+    -DMUGL_SANITIZE=address,undefined -DMUGL_FUZZ=ON -DMUGL_BENCH=OFF >/dev/null
 }
 
 # Builds the given targets ("all" for everything) at low priority.
