@@ -229,7 +229,8 @@ absl::StatusOr<std::unique_ptr<FastDecoder>> FastDecoder::Create(
 void FastDecoder::Decode(int n, const float* z, const int* class_ids,
                          const float* views, float* hidden, float* seq,
                          float* rot6d, float* root, DecoderWorkspace* workspace,
-                         const FrameLimit* limit) const {
+                         const FrameLimit* limit,
+                         const MicroBatchDone& on_micro_batch) const {
   if (n <= 0) return;
   // The per-motion layers for the whole batch at once: hidden vectors, the
   // length curves and the frame counts.
@@ -251,8 +252,9 @@ void FastDecoder::Decode(int n, const float* z, const int* class_ids,
   std::stable_sort(order, order + n,
                    [&](int a, int b) { return lengths[a] < lengths[b]; });
   for (int start = 0; start < n; start += kMicroBatch) {
-    DecodeMicroBatch(std::min(kMicroBatch, n - start), h, order + start,
-                     lengths, rot6d, root, workspace);
+    const int m = std::min(kMicroBatch, n - start);
+    DecodeMicroBatch(m, h, order + start, lengths, rot6d, root, workspace);
+    if (on_micro_batch) on_micro_batch(order + start, m);
   }
 }
 

@@ -10,6 +10,7 @@
 #define MUGL_MODEL_FAST_DECODER_H_
 
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <new>
 #include <vector>
@@ -130,11 +131,15 @@ class FastDecoder {
   // motion, and its rows from L on are left as they were. The hidden layer
   // and the length curves run over all n motions at once; the rest in
   // micro-batches of motions of similar lengths (sorted by L), which cannot
-  // change a motion's bytes (see kMicroBatch).
+  // change a motion's bytes (see kMicroBatch). `on_micro_batch`, when set,
+  // is called after each micro-batch with its m motions' indices in [0, n):
+  // their rot6d and root rows are written and still in cache, so the caller
+  // can finish them (kinematics) before the next micro-batch evicts them.
+  using MicroBatchDone = std::function<void(const int* motions, int m)>;
   void Decode(int n, const float* z, const int* class_ids, const float* views,
               float* hidden, float* seq, float* rot6d, float* root,
-              DecoderWorkspace* workspace,
-              const FrameLimit* limit = nullptr) const;
+              DecoderWorkspace* workspace, const FrameLimit* limit = nullptr,
+              const MicroBatchDone& on_micro_batch = nullptr) const;
 
   // Motions decoded per inner pass (bounds the workspace to a few MB). A
   // motion's bytes do not depend on the others of its micro-batch: every

@@ -153,9 +153,10 @@ void Generator::SampleLatent(uint64_t seed, int64_t index, float* latent,
   if (component) *component = k;
 }
 
-absl::Status Generator::DecodeChunk(int count, const float* latents,
-                                    const int* class_ids, const float* views,
-                                    bool all_frames, RawDecode* out) const {
+absl::Status Generator::DecodeChunk(
+    int count, const float* latents, const int* class_ids, const float* views,
+    bool all_frames, RawDecode* out,
+    const std::function<void(const int* motions, int m)>& decoded) const {
   out->count = count;
   out->hidden.resize(static_cast<size_t>(count) * kLatent);
   out->seq.resize(static_cast<size_t>(count) * kFrames);
@@ -170,7 +171,8 @@ absl::Status Generator::DecodeChunk(int count, const float* latents,
                                   out->lengths.data()};
     impl_->fast->Decode(count, latents, class_ids, views, out->hidden.data(),
                         out->seq.data(), out->rot6d.data(), out->root.data(),
-                        &workspace, all_frames ? nullptr : &limit);
+                        &workspace, all_frames ? nullptr : &limit,
+                        all_frames ? nullptr : decoded);
     if (!all_frames) return absl::OkStatus();  // lengths are set
   } else {
     MUGL_RETURN_IF_ERROR(RunTorchGuarded("plain decode", [&]() {
@@ -202,6 +204,11 @@ absl::Status Generator::DecodeChunk(int count, const float* latents,
     out->lengths[i] =
         LengthFromCurve(out->seq.data() + static_cast<size_t>(i) * kFrames,
                         kFrames, manifest_.length_threshold);
+  }
+  if (decoded) {
+    std::vector<int> all(count);
+    for (int i = 0; i < count; ++i) all[i] = i;
+    decoded(all.data(), count);
   }
   return absl::OkStatus();
 }
@@ -316,17 +323,23 @@ absl::StatusOr<std::vector<Motion>> Generator::Produce(
                   b.views.data() + i * 6);
       b.classes[i] = spec.class_id;
     }
+    // Each motion is finished (kinematics, layout) as soon as it is
+    // decoded, while its rows are still in cache.
+    auto build = [&](const int* decoded_motions, int m) {
+      for (int k = 0; k < m; ++k) {
+        const int i = decoded_motions[k];
+        failures[begin + i] =
+            BuildMotion(specs[begin + i], b.raw.lengths[i],
+                        b.raw.rot6d.data() + size_t(i) * kFrames * kPose,
+                        b.raw.root.data() + size_t(i) * kFrames * kRoot,
+                        &motions[begin + i]);
+      }
+    };
     absl::Status decoded =
         DecodeChunk(n, b.latents.data(), b.classes.data(), b.views.data(),
-                    /*all_frames=*/false, &b.raw);
-    for (int i = 0; i < n; ++i) {
-      failures[begin + i] =
-          decoded.ok()
-              ? BuildMotion(specs[begin + i], b.raw.lengths[i],
-                            b.raw.rot6d.data() + size_t(i) * kFrames * kPose,
-                            b.raw.root.data() + size_t(i) * kFrames * kRoot,
-                            &motions[begin + i])
-              : decoded;
+                    /*all_frames=*/false, &b.raw, build);
+    if (!decoded.ok()) {
+      for (int i = 0; i < n; ++i) failures[begin + i] = decoded;
     }
   };
   if (impl_->fast) {

@@ -19,6 +19,7 @@
 #define MUGL_MODEL_GENERATOR_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -119,9 +120,14 @@ class Generator {
   // Decodes `count` motions on the calling thread. Unless all_frames, the
   // fast path writes only each motion's first `lengths[i]` frames of rot6d
   // and root (the frames its motion keeps); the rest are stale.
+  // `decoded`, when set, is called with the indices of motions as soon as
+  // they are decoded (the fast path: after each micro-batch, while their
+  // rows are in cache; the plain path: all at the end).
   absl::Status DecodeChunk(int count, const float* latents,
                            const int* class_ids, const float* views,
-                           bool all_frames, RawDecode* out) const;
+                           bool all_frames, RawDecode* out,
+                           const std::function<void(const int* motions, int m)>&
+                               decoded = nullptr) const;
   // Kinematics, trajectory, upsampling and frame of one decoded motion.
   absl::Status BuildMotion(const MotionSpec& spec, int length,
                            const float* rot6d, const float* root,
