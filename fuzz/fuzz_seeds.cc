@@ -4,8 +4,8 @@
 // with h5py's boolean type for y, GenerateRequest messages. scripts/fuzz
 // adds the published release's real files when they are present.
 #include <hdf5.h>
-#include <torch/types.h>
 #include <sys/stat.h>
+#include <torch/types.h>
 
 #include <fstream>
 #include <iostream>
