@@ -88,12 +88,24 @@ inline VectorIsa ActiveVectorIsa() {
   return static_cast<VectorIsa>(cpu < limit ? cpu : limit);
 }
 
-// Caps the kernels at `isa` for the whole process (tests and benchmarks
-// comparing the kernels; calls already running finish as they started).
-inline void SetVectorIsaLimit(VectorIsa isa) {
-  cpu_features_internal::Limit().store(static_cast<int>(isa),
-                                       std::memory_order_relaxed);
-}
+// Caps the kernels at `isa` for the whole process while it lives, then puts
+// back the limit it found (tests comparing the kernels; calls already
+// running finish as they started). Not for concurrent use by several
+// threads.
+class ScopedVectorIsaLimit {
+ public:
+  explicit ScopedVectorIsaLimit(VectorIsa isa)
+      : previous_(cpu_features_internal::Limit().exchange(
+            static_cast<int>(isa), std::memory_order_relaxed)) {}
+  ~ScopedVectorIsaLimit() {
+    cpu_features_internal::Limit().store(previous_, std::memory_order_relaxed);
+  }
+  ScopedVectorIsaLimit(const ScopedVectorIsaLimit&) = delete;
+  ScopedVectorIsaLimit& operator=(const ScopedVectorIsaLimit&) = delete;
+
+ private:
+  const int previous_;
+};
 
 }  // namespace mugl
 

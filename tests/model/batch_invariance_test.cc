@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstring>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -256,9 +257,6 @@ TEST_P(BatchInvarianceTest, RawDecodeIsBitwiseTheSameAlone) {
 // AVX-512 kernels (each this CPU has) is the same bytes, motions and raw
 // decode alike.
 TEST_P(BatchInvarianceTest, EveryVectorIsaGivesTheSameBytes) {
-  struct RestoreLimit {
-    ~RestoreLimit() { SetVectorIsaLimit(VectorIsa::kAvx512); }
-  } restore;
   const std::vector<MotionSpec> pool =
       Pool(checkpoint_->manifest.num_viewpoints());
   auto generator = MakeGenerator(2);
@@ -272,15 +270,16 @@ TEST_P(BatchInvarianceTest, EveryVectorIsaGivesTheSameBytes) {
   }
   const std::vector<float> views(pool.size() * NetDims::kViewDim, 0.25f);
 
-  SetVectorIsaLimit(VectorIsa::kScalar);
+  std::optional<ScopedVectorIsaLimit> scalar(std::in_place, VectorIsa::kScalar);
   auto want = generator->Generate(pool);
   ASSERT_TRUE(want.ok()) << want.status();
   auto want_raw = generator->DecodeRaw(latents, classes, views);
   ASSERT_TRUE(want_raw.ok()) << want_raw.status();
+  scalar.reset();
   int compared = 0;
   for (VectorIsa isa : {VectorIsa::kAvx2Fma, VectorIsa::kAvx512}) {
     if (static_cast<int>(isa) > static_cast<int>(CpuVectorIsa())) break;
-    SetVectorIsaLimit(isa);
+    const ScopedVectorIsaLimit limit(isa);
     ASSERT_EQ(ActiveVectorIsa(), isa);
     auto got = generator->Generate(pool);
     ASSERT_TRUE(got.ok()) << got.status();

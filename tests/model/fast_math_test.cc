@@ -47,11 +47,9 @@ std::vector<float> Inputs(size_t n, uint32_t seed) {
 
 class FastMathKernelTest : public ::testing::TestWithParam<VectorIsa> {
  protected:
-  void SetUp() override {
-    SetVectorIsaLimit(GetParam());
-    ASSERT_EQ(ActiveVectorIsa(), GetParam());
-  }
-  void TearDown() override { SetVectorIsaLimit(VectorIsa::kAvx512); }
+  void SetUp() override { ASSERT_EQ(ActiveVectorIsa(), GetParam()); }
+  // The kernel under test, for the test's lifetime.
+  ScopedVectorIsaLimit limit_{GetParam()};
   // Every length up to 40 (each tail of 8 and 16 lanes), the rows the
   // decoder uses, and a long one.
   static std::vector<size_t> Lengths() {

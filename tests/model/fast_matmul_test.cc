@@ -37,11 +37,9 @@ float Chain(int k, const float* a, int lda, const float* b, int ldb, int i,
 
 class FastMatMulTest : public ::testing::TestWithParam<VectorIsa> {
  protected:
-  void SetUp() override {
-    SetVectorIsaLimit(GetParam());
-    ASSERT_EQ(ActiveVectorIsa(), GetParam());
-  }
-  void TearDown() override { SetVectorIsaLimit(VectorIsa::kAvx512); }
+  void SetUp() override { ASSERT_EQ(ActiveVectorIsa(), GetParam()); }
+  // The kernel under test, for the test's lifetime.
+  ScopedVectorIsaLimit limit_{GetParam()};
 };
 
 TEST_P(FastMatMulTest, EveryElementIsTheFixedOrderChain) {
