@@ -49,7 +49,7 @@ STAGES = [
     ("motion: all (BuildMotion)", r"mugl::Generator::BuildMotion(\(|$)"),
     ("motion: 6-D to rotation", r"mugl::(Fast)?Rot6dToRotmatBatch(\(|$)"),
     ("motion: kinematics", r"mugl::ForwardKinematics(\(|$)"),
-    ("motion: quaternions", r"mugl::RotmatToQuaternion(\(|$)"),
+    ("motion: quaternions", r"mugl::(Fast)?RotmatToQuaternion(Batch)?(\(|$)"),
     ("allocation (malloc/free/new)",
      r"^(malloc|free|cfree|_int_malloc|_int_free|operator new|operator delete"
      r"|__libc_malloc|__libc_free|__GI___libc_malloc|__GI___libc_free"
