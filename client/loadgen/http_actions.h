@@ -13,10 +13,13 @@
 
 namespace mugl::loadgen {
 
-// The names in class id order; Unavailable if `target` (host:port) cannot
-// be reached within `timeout`, or the status its error object names.
+// The class names of `model`'s default version (of the server's default
+// model when `model` is empty), in class id order; Unavailable if `target`
+// (host:port) cannot be reached within `timeout`, or the status its error
+// object names (NotFound for a model the server does not serve).
 absl::StatusOr<std::vector<std::string>> FetchActionNamesOverHttp(
-    const std::string& target, absl::Duration timeout);
+    const std::string& target, const std::string& model,
+    absl::Duration timeout);
 
 }  // namespace mugl::loadgen
 

@@ -223,8 +223,8 @@ int main(int argc, char** argv) {
   std::shared_ptr<mugl::loadgen::CallTransport> transport;
   if (http) {
     absl::StatusOr<std::vector<std::string>> fetched =
-        mugl::loadgen::FetchActionNamesOverHttp(options.targets[0],
-                                                absl::Seconds(connect_timeout));
+        mugl::loadgen::FetchActionNamesOverHttp(
+            options.targets[0], options.model, absl::Seconds(connect_timeout));
     if (!fetched.ok()) return Fail(4, std::string(fetched.status().message()));
     names = *std::move(fetched);
     transport = std::make_shared<mugl::loadgen::HttpTransport>(

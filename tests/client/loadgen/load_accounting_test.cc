@@ -297,6 +297,34 @@ TEST(LoadReportTest, TalliesEachSelectorAndTheIntegrityCounts) {
       << text;
 }
 
+// --allow-not-found excuses a pinned version that is missing, not a model
+// that is: an unpinned call ("" selector) that ends NOT_FOUND still fails
+// the run.
+TEST(LoadReportTest, AllowNotFoundDoesNotExcuseUnpinnedCalls) {
+  LoadOptions options;
+  options.concurrency = 1;
+  options.requests = 2;
+  options.count = 1;
+  options.targets = {"a:1"};
+  options.model = "gone";
+  options.model_versions = {"", "3"};
+  options.allow_not_found = true;
+  RequestPlan plan(1, 0, 120, 1, 0);
+  LoadResult result;
+  result.start = absl::Now();
+  result.records.push_back(
+      FinishedRecord(options, plan, 0, grpc::StatusCode::NOT_FOUND, {}));
+  result.records.push_back(
+      FinishedRecord(options, plan, 1, grpc::StatusCode::NOT_FOUND, {}));
+  result.end = result.start + absl::Seconds(1);
+  const LoadReport report = MakeReport(options, result);
+  ASSERT_EQ(report.selectors.size(), 2u);
+  EXPECT_EQ(report.selectors[0].not_found, 1);
+  EXPECT_EQ(report.selectors[1].not_found, 1);
+  EXPECT_EQ(report.requests_not_found_allowed, 1);  // the pinned one
+  EXPECT_EQ(report.requests_failed, 1);             // the unpinned one
+}
+
 TEST(LoadReportTest, PinnedMismatchAndMixedCallsMakeTheRunUnclean) {
   LoadOptions options;
   options.concurrency = 1;

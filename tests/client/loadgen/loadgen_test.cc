@@ -362,17 +362,27 @@ TEST_F(LoadgenTest, PinnedAndUnpinnedCallsAreTalliedPerSelector) {
     EXPECT_EQ(report["motions"]["missing"], 0);
     EXPECT_TRUE(report["clean"].get<bool>()) << report;
   }
-  // An unknown model is NOT_FOUND on unpinned calls too, which
-  // --allow-not-found does not excuse (HTTP: the classes come from the
-  // default model, so the run starts).
-  nlohmann::json unknown =
-      Loadgen({"--concurrency", "1", "--requests", "2", "--model", "nope",
-               "--model-versions=", "--allow-not-found"},
-              1, /*http=*/true);
-  EXPECT_EQ(unknown["selectors"][0]["not_found"], 2) << unknown;
-  EXPECT_EQ(unknown["requests"]["failed"], 2);
-  // Over gRPC the classes are listed from the named model: exit 4.
-  Loadgen({"--concurrency", "1", "--requests", "1", "--model", "nope"}, 4);
+  // The classes are listed from the named model, over gRPC and over HTTP
+  // (GET /v1/actions?model=...): an unknown model stops the run before it
+  // starts (exit 4), naming the model.
+  for (const bool http : {false, true}) {
+    SCOPED_TRACE(http ? "http" : "grpc");
+    std::vector<std::string> args = {
+        BuiltTool("client/loadgen/mugl-loadgen"),
+        "--target",
+        absl::StrCat("127.0.0.1:",
+                     http ? server_->http_port() : server_->port()),
+        "--concurrency",
+        "1",
+        "--requests",
+        "1",
+        "--model",
+        "nope"};
+    if (http) args.insert(args.end(), {"--protocol", "http"});
+    CommandResult unknown = RunCommand(args);
+    EXPECT_EQ(unknown.exit_code, 4) << unknown.err;
+    EXPECT_NE(unknown.err.find("nope"), std::string::npos) << unknown.err;
+  }
   // Model names are checked.
   Loadgen({"--concurrency", "1", "--requests", "1", "--model", "bad name"}, 2);
 }
