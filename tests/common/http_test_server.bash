@@ -5,7 +5,10 @@
 # for GET /readyz, and stops it (by its PID only) when the test exits.
 #
 # The caller defines say() and sets `tmp` (a fresh temp dir); then:
-#   http_test_server_start BINARY CHECKPOINT   sets server_pid and http_port
+#   http_test_server_start BINARY CHECKPOINT [FLAG...]
+#                                  sets server_pid and http_port; CHECKPOINT
+#                                  "" starts it without --checkpoint (e.g.
+#                                  with --model_repository among the FLAGs)
 # die MESSAGE fails the test with the server's log; the EXIT trap stops the
 # server and removes $tmp unless the test failed or MUGL_KEEP_TMP=1.
 
@@ -42,8 +45,11 @@ die() {
 
 http_test_server_start() {
   local binary=$1 checkpoint=$2 line="" ready=0
+  shift 2
+  local flags=("$@")
+  [ -n "$checkpoint" ] && flags+=("--checkpoint=$checkpoint")
   # Every port 0: the server picks free ones and logs them.
-  "$binary" --checkpoint="$checkpoint" \
+  "$binary" "${flags[@]}" \
     --address=127.0.0.1:0 --admin_address=127.0.0.1:0 \
     --metrics_host=127.0.0.1 --metrics_port=0 --http_address=127.0.0.1:0 \
     >"$tmp/server.out" 2>"$tmp/server.log" &

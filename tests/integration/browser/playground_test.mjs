@@ -18,7 +18,13 @@
 //      download folder, set over CDP) that parses as a mugl.motion.v1
 //      document of that motion, its joints float for float those of the
 //      streamed motion;
-//   6. bad requests (count 0; an action name typed by hand that the model
+//   6. the model and version picker (the server serves model "mugl" at
+//      versions 1 and 2, labels stable -> 1 and canary -> 2, and model
+//      "mugl-copy"; playground_test.sh): it offers each model and each
+//      model's default, labels and versions; motions generated with a
+//      version, a label or the other model come from what was picked, and a
+//      download asks for the version that made its motion;
+//   7. bad requests (count 0; an action name typed by hand that the model
 //      does not have) show the server's message in #error, and nothing is
 //      listed.
 // Prints "ok: ..." per step and "N passed, 0 failed"; exits 1 on the first
@@ -270,7 +276,73 @@ async function run() {
      ` streamed motion's`);
   check(pageErrors.length === 0, `page errors: ${pageErrors}`);
 
-  // 6. Bad requests show the server's message. (Chromium logs each failed
+  // 6. The model and version picker.
+  const modelOptions = await page.$$eval('#model option', (o) => o.map((e) => e.value));
+  const chosenModel = await page.$eval('#model', (e) => e.value);
+  check(JSON.stringify(modelOptions) === JSON.stringify(['mugl', 'mugl-copy']) &&
+        chosenModel === 'mugl',
+        `the model picker offers ${JSON.stringify(modelOptions)}, "${chosenModel}" chosen`);
+  const versionOptions = await page.$$eval('#version option', (o) => o.map((e) => e.value));
+  check(JSON.stringify(versionOptions) === JSON.stringify(['', 'canary', 'stable', '1', '2']),
+        `the version picker offers ${JSON.stringify(versionOptions)}`);
+  // Picks `model` and `version` (a select's value), waits for the page to
+  // load that version's actions, generates one hugging motion and returns
+  // the details line.
+  async function generateWith(model, version) {
+    await page.select('#model', model);
+    await page.select('#version', version);
+    await waitInPage(page, () => document.body.dataset.ready === 'true',
+                     `the page did not load ${model} ${version}`);
+    await setValue(page, '#class', 'hugging');
+    await setValue(page, '#count', '1');
+    await generate(page);
+    const error = await page.$eval('#error', (e) => e.textContent);
+    check(error === '', `generating with ${model} "${version}" showed ${error}`);
+    check(await page.$$eval('#motions li', (l) => l.length) === 1,
+          `generating with ${model} "${version}" listed no motion`);
+    return page.$eval('#details', (e) => e.textContent);
+  }
+  const picked = [];
+  for (const [model, version, want] of [['mugl', '2', 'mugl v2'],
+                                        ['mugl', 'stable', 'mugl v1'],
+                                        ['mugl', 'canary', 'mugl v2'],
+                                        ['mugl-copy', '', 'mugl-copy v1']]) {
+    const text = await generateWith(model, version);
+    check(text.includes(` ${want} `), `${model} "${version}": the details read "${text}"`);
+    picked.push(`${model} "${version}" -> ${want}`);
+  }
+  // The picker is reset for the other model: only its default and version 1.
+  const copyVersions = await page.$$eval('#version option', (o) => o.map((e) => e.value));
+  check(JSON.stringify(copyVersions) === JSON.stringify(['', '1']),
+        `mugl-copy's versions are ${JSON.stringify(copyVersions)}`);
+  // A motion made through the "canary" label is downloaded from version 2
+  // itself (the request the page sends names it).
+  await generateWith('mugl', 'canary');
+  const exportBodies = [];
+  const onRequest = (r) => {
+    if (r.url().includes('v1/motions:export')) exportBodies.push(r.postData());
+  };
+  page.on('request', onRequest);
+  const pinnedDownloads = path.join(downloads, 'pinned');
+  fs.mkdirSync(pinnedDownloads, { recursive: true });
+  await cdp.send('Browser.setDownloadBehavior',
+                 { behavior: 'allow', downloadPath: pinnedDownloads });
+  await page.click('#motions li:nth-child(1) button.download[data-format="json"]');
+  const pinnedFile = await waitForDownload(page, pinnedDownloads, STEP_TIMEOUT_MS);
+  page.off('request', onRequest);
+  check(exportBodies.length === 1, `${exportBodies.length} export requests seen`);
+  const exportRequest = JSON.parse(exportBodies[0]);
+  check(exportRequest.model === 'mugl' && exportRequest.modelVersion === '2',
+        `the download asked for ${exportRequest.model} "${exportRequest.modelVersion}"`);
+  ok(`the picker offers ${JSON.stringify(modelOptions)} and ` +
+     `${JSON.stringify(versionOptions)}; ${picked.join(', ')}; the canary ` +
+     `motion's download (${path.basename(pinnedFile)}) asked for version 2`);
+  await page.select('#model', 'mugl');
+  await page.select('#version', '');
+  await waitInPage(page, () => document.body.dataset.ready === 'true',
+                   'the page did not load the default model again');
+
+  // 7. Bad requests show the server's message. (Chromium logs each failed
   // response in the console; that is expected from here on.)
   await setValue(page, '#count', '0');
   await generate(page);

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The playground page in a real browser against the real server: starts
-# mugl-server with the published weights and an HTTP address on loopback
-# port 0, reads the bound port from its server_started log line, and runs
+# mugl-server with the published weights (a model repository of two models,
+# one at two versions) and an HTTP address on loopback port 0, reads the bound port from its server_started log line, and runs
 # playground_test.mjs (puppeteer-core driving Debian's headless Chromium) on
 # http://127.0.0.1:PORT/.
 #
@@ -44,7 +44,27 @@ source "$repo/tests/common/http_test_server.bash"
 source "$repo/tests/common/test_checkpoint.bash"
 checkpoint=""  # set by test_checkpoint_or_skip
 test_checkpoint_or_skip "$import_bin" "$tmp"
-http_test_server_start "$server_bin" "$checkpoint"
+# A model repository, so that the page's model and version picker has
+# something to pick: model "mugl" at versions 1 and 2 (labels stable -> 1,
+# canary -> 2) and a second model "mugl-copy", all the same weights; "mugl"
+# is the default model.
+repo_dir="$tmp/repository"
+for dir in mugl/1 mugl/2 mugl-copy/1; do
+  mkdir -p "$repo_dir/$dir"
+  cp "$checkpoint" "$repo_dir/$dir/model.mugl"
+done
+printf 'stable 1\ncanary 2\n' >"$repo_dir/mugl/labels"
+http_test_server_start "$server_bin" "" --model_repository="$repo_dir" \
+  --default_model=mugl
+# /readyz answers once the default model is served; wait (up to 60 s) until
+# all three versions are.
+for _ in $(seq 300); do
+  available=$(curl -fs --max-time 2 "http://127.0.0.1:$http_port/v1/models" |
+    grep -o MODEL_VERSION_STATE_AVAILABLE | wc -l)
+  [ "$available" = 3 ] && break
+  sleep 0.2
+done
+[ "$available" = 3 ] || die "the repository's three versions were not all served within 60 s"
 
 # The whole browser run is bounded in the script (100 s); timeout(1) is a
 # second bound in case node itself hangs.
