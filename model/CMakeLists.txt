@@ -8,6 +8,7 @@ add_library(mugl_model STATIC
   counter_rng.cc        # counter-based random numbers keyed by (seed, index)
   fast_decoder.cc       # folded BatchNorm, products over micro-batches
   fast_math.cc          # the fast path's element-wise kernels
+  fast_normal.cc        # Box-Muller normals, the same bytes on every CPU
   fast_matmul.cc        # batch-invariant matrix product (fixed order)
   fast_rotation.cc      # 6-D to matrix, 8 joints a step, motion/'s bytes
   generator.cc          # latents -> decode -> kinematics -> Motion
@@ -36,5 +37,5 @@ target_link_libraries(mugl_model PUBLIC mugl_motion ${TORCH_LIBRARIES}
 # element's operations exactly as written (no compiler-fused multiply-adds),
 # which is what makes the scalar, AVX2 and AVX-512 paths give the same bytes.
 set_source_files_properties(fast_decoder.cc fast_math.cc fast_matmul.cc
-  fast_rotation.cc PROPERTIES COMPILE_OPTIONS
+  fast_normal.cc fast_rotation.cc PROPERTIES COMPILE_OPTIONS
   "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")

@@ -1,6 +1,8 @@
 #include "model/counter_rng.h"
 
-#include <cmath>
+#include <algorithm>
+
+#include "model/fast_normal.h"
 
 namespace mugl {
 namespace {
@@ -70,17 +72,35 @@ double CounterRng::UniformOpen() {
 }
 
 double CounterRng::Normal() {
-  if (has_spare_normal_) {
+  double value;
+  Normals(1, &value);
+  return value;
+}
+
+void CounterRng::Normals(int n, double* out) {
+  int done = 0;
+  if (n > 0 && has_spare_normal_) {
     has_spare_normal_ = false;
-    return spare_normal_;
+    out[done++] = spare_normal_;
   }
-  const double u1 = UniformOpen();
-  const double u2 = UniformOpen();
-  const double radius = std::sqrt(-2.0 * std::log(u1));
-  const double angle = 6.283185307179586476925286766559 * u2;
-  spare_normal_ = radius * std::sin(angle);
-  has_spare_normal_ = true;
-  return radius * std::cos(angle);
+  // Each pair draws u1 then u2, as one Normal() call after another would.
+  constexpr int kChunk = 64;
+  double u1[kChunk], u2[kChunk], pairs_out[2 * kChunk];
+  while (done < n) {
+    const int pairs = std::min(kChunk, (n - done + 1) / 2);
+    for (int i = 0; i < pairs; ++i) {
+      u1[i] = UniformOpen();
+      u2[i] = UniformOpen();
+    }
+    BoxMullerBatch(u1, u2, pairs, pairs_out);
+    const int take = std::min(2 * pairs, n - done);
+    std::copy_n(pairs_out, take, out + done);
+    done += take;
+    if (take < 2 * pairs) {  // n was odd: keep the last sine for later
+      spare_normal_ = pairs_out[2 * pairs - 1];
+      has_spare_normal_ = true;
+    }
+  }
 }
 
 }  // namespace mugl

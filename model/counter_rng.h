@@ -25,8 +25,12 @@ class CounterRng {
   uint32_t UniformInt(uint32_t n);
   // Uniform double in (0, 1): never 0, never 1.
   double UniformOpen();
-  // Standard normal, by the Box-Muller transform (pairs are cached).
+  // Standard normal, by the Box-Muller transform (pairs are cached), with
+  // fast_normal.h's log, sin and cos: the same bytes on every CPU.
   double Normal();
+  // n standard normals: exactly the values of n successive Normal() calls
+  // (and the same state after), computed many at a time.
+  void Normals(int n, double* out);
 
  private:
   std::array<uint32_t, 2> key_;

@@ -147,8 +147,10 @@ void Generator::SampleLatent(uint64_t seed, int64_t index, float* latent,
       impl_->prior_mean.data() + static_cast<size_t>(k) * kLatent;
   const float* stddev =
       impl_->prior_stddev.data() + static_cast<size_t>(k) * kLatent;
+  double normals[kLatent];
+  rng.Normals(kLatent, normals);
   for (int j = 0; j < kLatent; ++j) {
-    latent[j] = mean[j] + stddev[j] * static_cast<float>(rng.Normal());
+    latent[j] = mean[j] + stddev[j] * static_cast<float>(normals[j]);
   }
   if (component) *component = k;
 }

@@ -84,6 +84,7 @@ target_compile_options(checkpoint_test PRIVATE
 mugl_add_test(model/counter_rng_test mugl_model)
 mugl_add_test(model/fast_decoder_test mugl_model)
 mugl_add_test(model/fast_math_test mugl_model)
+mugl_add_test(model/fast_normal_test mugl_model)
 mugl_add_test(model/fast_matmul_test mugl_model)
 mugl_add_test(model/fast_rotation_test mugl_model)
 mugl_add_test(model/generator_test mugl_model)
