@@ -127,7 +127,12 @@ TEST(CounterRngNormalsTest, EqualSuccessiveNormalCalls) {
     std::vector<double> want(n), got(n);
     for (int i = 0; i < n; ++i) want[i] = one_by_one.Normal();
     batched.Normals(n, got.data());
-    ASSERT_EQ(std::memcmp(got.data(), want.data(), n * sizeof(double)), 0) << n;
+    // Element by element, bit for bit (memcmp may not be given the null
+    // data() of an empty vector).
+    for (int i = 0; i < n; ++i) {
+      ASSERT_EQ(std::memcmp(&got[i], &want[i], sizeof(double)), 0)
+          << "normal " << i << " of " << n;
+    }
     // The same state after (the spare sine of an odd n included).
     EXPECT_EQ(batched.Normal(), one_by_one.Normal()) << n;
     EXPECT_EQ(batched.NextUint32(), one_by_one.NextUint32()) << n;
