@@ -16,6 +16,7 @@ add_library(mugl_motion STATIC
   regular_file.cc   # opening operator-given files safely
   rotation.cc       # 6-D <-> matrix <-> quaternion, slerp
   sha256.cc         # SHA-256 of buffers and files (OpenSSL)
+  token_file.cc     # bearer tokens read from files (server and client)
   upsample.cc       # 4x temporal upsampling
   zip_archive.cc    # uncompressed zip archives in memory
 )

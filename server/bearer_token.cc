@@ -1,19 +1,12 @@
 #include "server/bearer_token.h"
 
-#include <cstdint>
+#include <algorithm>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
-#include "absl/strings/str_cat.h"
-#include "motion/file_io.h"
+#include "motion/token_file.h"
 
 namespace mugl::server {
-namespace {
-
-// A token is a few dozen bytes; anything near this is not a token file.
-constexpr uint64_t kMaxTokenFileBytes = uint64_t{1} << 20;
-
-}  // namespace
 
 bool ConstantTimeEquals(absl::string_view a, absl::string_view b) {
   // Always walk the longer string so the time does not depend on where a
@@ -52,31 +45,7 @@ absl::Status BearerTokenCheck::Check(absl::string_view authorization) const {
 }
 
 absl::StatusOr<std::string> ReadTokenFile(const std::string& path) {
-  absl::StatusOr<std::string> content = ReadWholeFile(path, kMaxTokenFileBytes);
-  if (!content.ok()) {
-    // Not a regular file, or too large: the file is wrong, not missing.
-    const absl::StatusCode code =
-        content.status().code() == absl::StatusCode::kInvalidArgument
-            ? absl::StatusCode::kInvalidArgument
-            : absl::StatusCode::kNotFound;
-    return absl::Status(
-        code, absl::StrCat("admin token file \"", path, "\" cannot be read (",
-                           content.status().message(), ")"));
-  }
-  const std::string token(absl::StripAsciiWhitespace(*content));
-  if (token.empty()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("admin token file \"", path, "\" is empty"));
-  }
-  for (char c : token) {
-    const unsigned char u = static_cast<unsigned char>(c);
-    if (u <= ' ' || u == 0x7f) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "admin token file \"", path,
-          "\": the token must not contain whitespace or control characters"));
-    }
-  }
-  return token;
+  return mugl::ReadTokenFile(path, "admin token file");
 }
 
 }  // namespace mugl::server

@@ -20,9 +20,11 @@ struct CallOptions {
   std::string token;
 };
 
-// The token given directly, or read from `token_file` (surrounding
-// whitespace removed). InvalidArgument when both are given or the file is
-// empty, not a regular file or over 1 MiB; NotFound when it cannot be read.
+// The token given directly, or read from `token_file` by the server's rules
+// (motion/token_file.h: surrounding whitespace removed). InvalidArgument
+// when both are given, or the file is empty, holds whitespace or control
+// characters inside the token, is not a regular file or is over 1 MiB;
+// NotFound when it cannot be read.
 absl::StatusOr<std::string> ResolveToken(const std::string& token,
                                          const std::string& token_file);
 
