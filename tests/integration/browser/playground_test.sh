@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The playground page in a real browser against the real server: starts
 # mugl-server with the published weights (a model repository of two models,
-# one at two versions) and an HTTP address on loopback port 0, reads the bound port from its server_started log line, and runs
-# playground_test.mjs (puppeteer-core driving Debian's headless Chromium) on
+# one at two versions) and an HTTP address on loopback port 0, reads the
+# bound port from its server_started log line, and runs playground_test.mjs
+# (puppeteer-core driving Debian's headless Chromium) on
 # http://127.0.0.1:PORT/.
 #
 #   tests/integration/browser/playground_test.sh BUILD_DIR   (ctest: playground_browser)
