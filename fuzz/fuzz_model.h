@@ -17,7 +17,7 @@
 #include "google/protobuf/stubs/logging.h"
 #include "model/generator.h"
 #include "model/random_checkpoint.h"
-#include "server/loaded_model.h"
+#include "server/models/loaded_model.h"
 
 namespace mugl::fuzz {
 

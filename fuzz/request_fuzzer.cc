@@ -12,8 +12,8 @@
 #include "fuzz/fuzz_model.h"
 #include "model/generator.h"
 #include "mugl/v1/motion.pb.h"
-#include "server/proto_conversion.h"
-#include "server/request_validation.h"
+#include "server/core/proto_conversion.h"
+#include "server/core/request_validation.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   mugl::fuzz::QuietProtobufLog();
@@ -26,7 +26,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const mugl::server::LoadedModel& model = mugl::fuzz::FuzzModel();
   mugl::server::RequestLimits limits;
   limits.max_count = 256;
-  absl::StatusOr<mugl::server::ValidatedGenerateRequest> valid =
+  absl::StatusOr<mugl::server::GenerationRequest> valid =
       mugl::server::ValidateGenerateRequest(request, model, limits,
                                             [] { return uint64_t{7}; });
   if (!valid.ok()) {

@@ -1,5 +1,5 @@
 // The HTTP status that stands for each canonical status code, and back: the
-// one table the HTTP API (server/http_status.h: 400 INVALID_ARGUMENT, 404
+// one table the HTTP API (server/http/http_status.h: 400 INVALID_ARGUMENT, 404
 // NOT_FOUND, 412 FAILED_PRECONDITION, 429 RESOURCE_EXHAUSTED, 503
 // UNAVAILABLE, 504 DEADLINE_EXCEEDED, 500 INTERNAL, ...) and its clients
 // (mugl-loadgen's HTTP mode) share. The codes are absl's, which have gRPC's

@@ -11,6 +11,7 @@
 #include <malloc.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -26,8 +27,8 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
-#include "server/bearer_token.h"
-#include "server/log.h"
+#include "server/security/bearer_token.h"
+#include "server/ops/log.h"
 #include "server/server.h"
 
 ABSL_FLAG(std::string, address, "0.0.0.0:50051",
@@ -47,9 +48,20 @@ ABSL_FLAG(std::string, http_address, "",
           "host:port of the HTTP/JSON API and the playground page "
           "(docs/http.md), e.g. 0.0.0.0:8080; port 0 picks a free port; "
           "empty (the default) disables it. HTTPS when --tls_cert is set");
-ABSL_FLAG(int, http_threads, 64,
-          "HTTP connections served at once; each streaming call holds one "
-          "while it runs, more wait for a free one");
+ABSL_FLAG(int, http_threads, 2,
+          "I/O threads of the HTTP/JSON API; every connection is served by "
+          "them, none holds a thread (slow or idle clients cost a socket)");
+ABSL_FLAG(double, http_request_timeout_s, 10.0,
+          "an HTTP request's head and body must arrive within this of its "
+          "first byte (of the connection's accept, for its first request), "
+          "seconds; else 408 and the connection is closed");
+ABSL_FLAG(double, http_idle_timeout_s, 5.0,
+          "an idle keep-alive HTTP connection is closed after this, seconds");
+ABSL_FLAG(int, http_max_connections, 10000,
+          "HTTP connections open at once; beyond, a new connection gets 503 "
+          "with the JSON error body and is closed (at most the process's "
+          "file-descriptor limit less 512, which the server raises to its "
+          "hard limit at start)");
 ABSL_FLAG(std::string, checkpoint, "",
           "native checkpoint (.mugl, written by mugl-import) to serve from "
           "the start; empty: start NOT_SERVING until "
@@ -123,7 +135,8 @@ ABSL_FLAG(int, warmup_motions, 4,
           "motions in the warm-up batch each checkpoint must generate before "
           "it is swapped in");
 ABSL_FLAG(std::string, decode_path, "fast",
-          "decoder implementation: fast (folded BatchNorm, BLAS) or plain "
+          "decoder implementation: fast (folded BatchNorm, the project's "
+          "fixed-order matrix products) or plain "
           "(the LibTorch modules); both give the same motions within 1e-5");
 
 namespace {
@@ -140,6 +153,29 @@ void OnTerminationSignal(int signal) {
   // Async-signal-safe; a full pipe means a signal is already pending.
   [[maybe_unused]] ssize_t ignored = ::write(signal_pipe[1], &byte, 1);
   errno = saved_errno;
+}
+
+// Raises the soft limit on open files to the hard one (each HTTP connection
+// is a descriptor) and returns `max_connections`, lowered (with a warning) to
+// what the limit leaves after 512 for everything else.
+int FitToDescriptorLimit(int max_connections) {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0) return max_connections;
+  if (limit.rlim_cur < limit.rlim_max) {
+    limit.rlim_cur = limit.rlim_max;
+    ::setrlimit(RLIMIT_NOFILE, &limit);
+    ::getrlimit(RLIMIT_NOFILE, &limit);
+  }
+  const long long room = static_cast<long long>(limit.rlim_cur) - 512;
+  if (room >= max_connections || limit.rlim_cur == RLIM_INFINITY) {
+    return max_connections;
+  }
+  const int fitted = static_cast<int>(std::max(1LL, room));
+  LogEvent(LogLevel::kWarning, "http_max_connections_lowered",
+           {{"asked", max_connections},
+            {"allowed", fitted},
+            {"nofile_limit", static_cast<int64_t>(limit.rlim_cur)}});
+  return fitted;
 }
 
 int Fail(const std::string& message) {
@@ -211,7 +247,13 @@ int main(int argc, char** argv) {
           ? std::string()
           : absl::StrCat(absl::GetFlag(FLAGS_metrics_host), ":", metrics_port);
   options.http_address = absl::GetFlag(FLAGS_http_address);
-  options.http_threads = absl::GetFlag(FLAGS_http_threads);
+  options.http.threads = absl::GetFlag(FLAGS_http_threads);
+  options.http.request_timeout =
+      absl::Seconds(absl::GetFlag(FLAGS_http_request_timeout_s));
+  options.http.idle_timeout =
+      absl::Seconds(absl::GetFlag(FLAGS_http_idle_timeout_s));
+  options.http.max_connections = FitToDescriptorLimit(
+      absl::GetFlag(FLAGS_http_max_connections));
   options.checkpoint_path = absl::GetFlag(FLAGS_checkpoint);
   options.checkpoint_dir = absl::GetFlag(FLAGS_checkpoint_dir);
   options.model_repository = absl::GetFlag(FLAGS_model_repository);

@@ -9,16 +9,16 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
-#include "server/admin_service.h"
-#include "server/call_admission.h"
-#include "server/health_state.h"
-#include "server/http_api.h"
-#include "server/http_listener.h"
-#include "server/log.h"
-#include "server/metrics.h"
-#include "server/metrics_http_server.h"
-#include "server/motion_service.h"
-#include "server/tls_credentials.h"
+#include "server/core/call_admission.h"
+#include "server/grpc/admin_service.h"
+#include "server/grpc/health_state.h"
+#include "server/grpc/motion_service.h"
+#include "server/http/http_api.h"
+#include "server/http/http_server.h"
+#include "server/http/metrics_endpoint.h"
+#include "server/ops/log.h"
+#include "server/ops/metrics.h"
+#include "server/security/tls_credentials.h"
 
 namespace mugl::server {
 namespace {
@@ -42,6 +42,11 @@ MuglServer::MuglServer(ServerOptions options) : options_(std::move(options)) {}
 
 absl::StatusOr<std::unique_ptr<MuglServer>> MuglServer::Start(
     ServerOptions options) {
+  if (absl::Status valid = ValidateServerOptions(options); !valid.ok()) {
+    LogEvent(LogLevel::kError, "server_start_failed",
+             {{"error", valid.ToString()}});
+    return valid;
+  }
   std::unique_ptr<MuglServer> server(new MuglServer(std::move(options)));
   if (absl::Status status = server->Init(); !status.ok()) {
     // The reason first, then the shutdown of whatever had started.
@@ -54,36 +59,24 @@ absl::StatusOr<std::unique_ptr<MuglServer>> MuglServer::Start(
 }
 
 absl::Status MuglServer::Init() {
-  if (options_.scheduler.max_batch_size < 1 ||
-      options_.scheduler.max_queued_motions < 1 ||
-      options_.scheduler.max_motions_ahead_per_call < 1 ||
-      options_.scheduler.stall_timeout <= absl::ZeroDuration() ||
-      options_.scheduler.max_batch_delay < absl::ZeroDuration() ||
-      options_.limits.max_count < 1 || options_.max_receive_message_bytes < 1) {
-    return absl::InvalidArgumentError(
-        "max_batch_size, max_queued_motions, max_motions_ahead_per_call, "
-        "stall_timeout_s, max_count and "
-        "max_receive_message_bytes must be >= 1, max_batch_delay_us >= 0");
-  }
+  BuildCore();
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
+      MakeServerCredentials(options_.tls_cert_path, options_.tls_key_path);
+  if (!credentials.ok()) return credentials.status();
+  if (absl::Status s = StartGrpc(*credentials); !s.ok()) return s;
+  if (absl::Status s = StartAdmin(*credentials); !s.ok()) return s;
+  if (absl::Status s = StartHttp(); !s.ok()) return s;
+  if (absl::Status s = StartMetrics(); !s.ok()) return s;
+  LogStarted();
+  if (absl::Status s = LoadInitialModels(); !s.ok()) return s;
+  watcher_->Start();
+  return absl::OkStatus();
+}
+
+void MuglServer::BuildCore() {
   metrics_ = std::make_unique<ServerMetrics>(options_.scheduler.max_batch_size);
   health_ = std::make_unique<HealthState>();
   admission_ = std::make_unique<CallAdmission>(metrics_.get());
-  if (!options_.model_repository.empty() && !options_.checkpoint_path.empty()) {
-    return absl::InvalidArgumentError(
-        "checkpoint, model_repository: give one or the other");
-  }
-  if (options_.registry.latest_versions < 1 ||
-      options_.model_repository_poll_interval <= absl::ZeroDuration()) {
-    return absl::InvalidArgumentError(
-        "model_versions must be >= 1 and model_repository_poll_interval_s > 0");
-  }
-  if (!options_.registry.default_model.empty()) {
-    if (absl::Status valid = ValidateModelName(options_.registry.default_model);
-        !valid.ok()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("default_", valid.message()));
-    }
-  }
   ModelRegistryOptions registry_options = options_.registry;
   HealthState* health = health_.get();
   auto user_on_available = registry_options.on_available;
@@ -102,34 +95,33 @@ absl::Status MuglServer::Init() {
                                                  registry_.get());
   scheduler_ =
       std::make_unique<BatchScheduler>(options_.scheduler, metrics_.get());
+  serving_.registry = registry_.get();
+  serving_.scheduler = scheduler_.get();
+  serving_.admission = admission_.get();
+  serving_.metrics = metrics_.get();
+  serving_.limits = options_.limits;
+}
 
-  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials =
-      MakeServerCredentials(options_.tls_cert_path, options_.tls_key_path);
-  if (!credentials.ok()) return credentials.status();
-
+absl::Status MuglServer::StartGrpc(
+    const std::shared_ptr<grpc::ServerCredentials>& credentials) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-
-  GenerateDependencies generate_deps;
-  generate_deps.registry = registry_.get();
-  generate_deps.scheduler = scheduler_.get();
-  generate_deps.admission = admission_.get();
-  generate_deps.metrics = metrics_.get();
-  generate_deps.limits = options_.limits;
-  motion_service_ = std::make_unique<MotionService>(generate_deps);
-  {
-    grpc::ServerBuilder builder;
-    builder.AddListeningPort(options_.address, *credentials, &port_);
-    builder.RegisterService(motion_service_.get());
-    ApplyCommonOptions(options_, &builder);
-    server_ = builder.BuildAndStart();
-    if (server_ == nullptr || port_ == 0) {
-      return absl::UnavailableError(
-          absl::StrCat("address: cannot listen on \"", options_.address, "\""));
-    }
+  motion_service_ = std::make_unique<MotionService>(serving_);
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(options_.address, credentials, &port_);
+  builder.RegisterService(motion_service_.get());
+  ApplyCommonOptions(options_, &builder);
+  server_ = builder.BuildAndStart();
+  if (server_ == nullptr || port_ == 0) {
+    return absl::UnavailableError(
+        absl::StrCat("address: cannot listen on \"", options_.address, "\""));
   }
   health_->Attach(server_->GetHealthCheckService());
+  return absl::OkStatus();
+}
 
+absl::Status MuglServer::StartAdmin(
+    const std::shared_ptr<grpc::ServerCredentials>& credentials) {
   AdminDependencies admin_deps;
   admin_deps.registry = registry_.get();
   admin_deps.admission = admission_.get();
@@ -138,53 +130,75 @@ absl::Status MuglServer::Init() {
   admin_deps.checkpoint_dir = options_.checkpoint_dir;
   admin_deps.watcher = watcher_.get();
   admin_service_ = std::make_unique<AdminService>(std::move(admin_deps));
-  {
-    grpc::ServerBuilder builder;
-    builder.AddListeningPort(options_.admin_address, *credentials,
-                             &admin_port_);
-    builder.RegisterService(admin_service_.get());
-    ApplyCommonOptions(options_, &builder);
-    admin_server_ = builder.BuildAndStart();
-    if (admin_server_ == nullptr || admin_port_ == 0) {
-      return absl::UnavailableError(absl::StrCat(
-          "admin_address: cannot listen on \"", options_.admin_address, "\""));
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(options_.admin_address, credentials, &admin_port_);
+  builder.RegisterService(admin_service_.get());
+  ApplyCommonOptions(options_, &builder);
+  admin_server_ = builder.BuildAndStart();
+  if (admin_server_ == nullptr || admin_port_ == 0) {
+    return absl::UnavailableError(absl::StrCat(
+        "admin_address: cannot listen on \"", options_.admin_address, "\""));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status MuglServer::StartHttp() {
+  if (options_.http_address.empty()) return absl::OkStatus();
+  http_api_ = std::make_unique<HttpApi>(serving_);
+  HttpServerOptions http_options;
+  http_options.name = "http";
+  http_options.address = options_.http_address;
+  http_options.tls_cert_path = options_.tls_cert_path;
+  http_options.tls_key_path = options_.tls_key_path;
+  http_options.io_threads = options_.http.threads;
+  http_options.request_timeout = options_.http.request_timeout;
+  http_options.idle_timeout = options_.http.idle_timeout;
+  http_options.max_connections = options_.http.max_connections;
+  http_options.max_header_count = options_.http.max_header_count;
+  http_options.max_body_bytes =
+      static_cast<size_t>(options_.max_receive_message_bytes);
+  // A reader that takes no bytes for the stall timeout is dropped, as a
+  // gRPC reader is.
+  http_options.write_timeout = options_.scheduler.stall_timeout;
+  http_options.metrics = metrics_.get();
+  absl::StatusOr<std::unique_ptr<HttpServer>> http =
+      HttpServer::Start(http_options, http_api_->Routes());
+  if (!http.ok()) {
+    return absl::Status(http.status().code(),
+                        absl::StrCat("http_address: ", http.status().message()));
+  }
+  http_ = *std::move(http);
+  http_port_ = http_->port();
+  return absl::OkStatus();
+}
+
+absl::Status MuglServer::StartMetrics() {
+  if (options_.metrics_address.empty()) return absl::OkStatus();
+  absl::StatusOr<std::unique_ptr<HttpServer>> metrics_http =
+      StartMetricsEndpoint(options_.metrics_address, metrics_->registry(),
+                           metrics_.get());
+  if (!metrics_http.ok()) return metrics_http.status();
+  metrics_http_ = *std::move(metrics_http);
+  metrics_port_ = metrics_http_->port();
+  return absl::OkStatus();
+}
+
+absl::Status MuglServer::LoadInitialModels() {
+  if (!options_.checkpoint_path.empty()) {
+    absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
+        registry_->Load(options_.checkpoint_path);
+    if (!model.ok()) return model.status();
+  }
+  if (!options_.model_repository.empty()) {
+    if (absl::Status polled = watcher_->PollNow(); !polled.ok()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("model_repository: ", polled.message()));
     }
   }
+  return absl::OkStatus();
+}
 
-  if (!options_.http_address.empty()) {
-    HttpApiDependencies http_deps;
-    http_deps.generate = generate_deps;
-    http_deps.health = health_.get();
-    HttpListenerOptions http_options;
-    http_options.name = "http_address";
-    http_options.address = options_.http_address;
-    http_options.tls_cert_path = options_.tls_cert_path;
-    http_options.tls_key_path = options_.tls_key_path;
-    http_options.threads = options_.http_threads;
-    http_options.max_header_count = options_.http_max_header_count;
-    http_options.max_body_bytes =
-        static_cast<size_t>(options_.max_receive_message_bytes);
-    // A reader that takes no bytes for the stall timeout is dropped, as a
-    // gRPC reader is.
-    http_options.write_timeout = options_.scheduler.stall_timeout;
-    absl::StatusOr<std::unique_ptr<HttpListener>> http = HttpListener::Start(
-        http_options, [&http_deps](httplib::Server& server) {
-          InstallHttpApi(http_deps, server);
-        });
-    if (!http.ok()) return http.status();
-    http_ = *std::move(http);
-    http_port_ = http_->port();
-  }
-
-  if (!options_.metrics_address.empty()) {
-    absl::StatusOr<std::unique_ptr<MetricsHttpServer>> metrics_http =
-        MetricsHttpServer::Start(options_.metrics_address,
-                                 metrics_->registry());
-    if (!metrics_http.ok()) return metrics_http.status();
-    metrics_http_ = std::move(*metrics_http);
-    metrics_port_ = metrics_http_->port();
-  }
-
+void MuglServer::LogStarted() const {
   LogEvent(LogLevel::kInfo, "server_started",
            {{"address", options_.address},
             {"port", port_},
@@ -193,6 +207,10 @@ absl::Status MuglServer::Init() {
             {"metrics_port", metrics_port_},
             {"http_address", options_.http_address},
             {"http_port", http_port_},
+            {"http_threads", options_.http.threads},
+            {"http_max_connections", options_.http.max_connections},
+            {"http_request_timeout_s",
+             absl::ToDoubleSeconds(options_.http.request_timeout)},
             {"tls", !options_.tls_cert_path.empty()},
             {"admin_token", !options_.admin_token.empty()},
             {"checkpoint_dir", options_.checkpoint_dir},
@@ -206,20 +224,6 @@ absl::Status MuglServer::Init() {
             {"stall_timeout_s",
              absl::ToDoubleSeconds(options_.scheduler.stall_timeout)},
             {"max_count", options_.limits.max_count}});
-
-  if (!options_.checkpoint_path.empty()) {
-    absl::StatusOr<std::shared_ptr<const LoadedModel>> model =
-        registry_->Load(options_.checkpoint_path);
-    if (!model.ok()) return model.status();
-  }
-  if (!options_.model_repository.empty()) {
-    if (absl::Status polled = watcher_->PollNow(); !polled.ok()) {
-      return absl::FailedPreconditionError(
-          absl::StrCat("model_repository: ", polled.message()));
-    }
-  }
-  watcher_->Start();
-  return absl::OkStatus();
 }
 
 bool MuglServer::Shutdown(absl::Duration drain_timeout) {
@@ -253,7 +257,7 @@ bool MuglServer::Shutdown(absl::Duration drain_timeout) {
   if (http_) http_->Stop();
   if (server_) server_->Wait();
   if (admin_server_) admin_server_->Wait();
-  metrics_http_.reset();
+  if (metrics_http_) metrics_http_->Stop();
   LogEvent(LogLevel::kInfo, "shutdown_finished",
            {{"drained", drained_},
             {"active_generate_calls", admission_ ? admission_->active() : 0},

@@ -5,7 +5,7 @@
 #      with kubernetes-models, unknown fields refused; the compose file against
 #      the compose-spec schema (ajv) and dclint; the Dockerfile linted with
 #      dockerfile-utils; the gateway ConfigMap = the nginx template; the
-#      dashboard's metrics defined by server/metrics.cc; the project's rules.
+#      dashboard's metrics defined by server/ops/metrics.cc; the project's rules.
 #   2. The validator itself: copies of deploy/ with one mistake each must be
 #      refused (a checker that passes everything proves nothing).
 #   3. yamllint over deploy/ and shellcheck over the scripts, when installed.
@@ -64,7 +64,7 @@ fi
 mutate() {  # mutate NAME SECTION FILE SED_EXPR EXPECTED_FAILURE_REGEX
   local name=$1 section=$2 file=$3 expr=$4 want=$5 copy="$tmp/mut-$1"
   mkdir -p "$copy/server"
-  cp -r "$repo/deploy" "$copy/" && cp "$repo/.dockerignore" "$copy/" && cp "$repo/server/metrics.cc" "$copy/server/"
+  cp -r "$repo/deploy" "$copy/" && cp "$repo/.dockerignore" "$copy/" && mkdir -p "$copy/server/ops" && cp "$repo/server/ops/metrics.cc" "$copy/server/ops/"
   sed -i "$expr" "$copy/$file"
   cmp -s "$repo/$file" "$copy/$file" && { fail "mutation $name did not change $file"; return; }
   if node "$here/validate.mjs" --repo "$copy" --only "$section" >"$copy.txt" 2>&1; then

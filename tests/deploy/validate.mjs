@@ -25,7 +25,7 @@
 //   the template's variables, and the HTTP/JSON port (--http_address) is
 //   carried from the replicas through nginx to the published ports.
 // - Grafana and Prometheus: the dashboard's queries name only metrics that
-//   server/metrics.cc defines; the scrape config targets the metrics port.
+//   server/ops/metrics.cc defines; the scrape config targets the metrics port.
 //
 // Exit status: 0 when every check passed, 1 otherwise (each failure printed).
 import fs from "node:fs";
@@ -734,14 +734,14 @@ function checkGrafana() {
   const file = path.join(deploy, "grafana/dashboards/mugl.json");
   const where = `grafana ${rel(file)}`;
   const dash = JSON.parse(fs.readFileSync(file, "utf8"));
-  const metricsCc = fs.readFileSync(path.join(repo, "server/metrics.cc"), "utf8");
+  const metricsCc = fs.readFileSync(path.join(repo, "server/ops/metrics.cc"), "utf8");
   const defined = new Set();
   for (const m of metricsCc.matchAll(/Build(Counter|Gauge|Histogram)\(\)\s*\.Name\("([a-z_:]+)"\)/g)) {
     const [kind, name] = [m[1], m[2]];
     if (kind === "Histogram") for (const s of ["_bucket", "_sum", "_count"]) defined.add(name + s);
     else defined.add(name);
   }
-  check(defined.size > 5, where, `server/metrics.cc defines ${defined.size} series names`);
+  check(defined.size > 5, where, `server/ops/metrics.cc defines ${defined.size} series names`);
   const ds = readYamlDocs(path.join(deploy, "grafana/provisioning/datasources/prometheus.yaml"))[0].datasources[0];
   const ids = new Set();
   const titles = [];
@@ -756,7 +756,7 @@ function checkGrafana() {
     for (const t of p.targets) {
       for (const m of t.expr.matchAll(/\b(mugl_[a-z_]+)\b/g)) {
         used.add(m[1]);
-        check(defined.has(m[1]), where, `"${p.title}" queries ${m[1]}, defined by server/metrics.cc`);
+        check(defined.has(m[1]), where, `"${p.title}" queries ${m[1]}, defined by server/ops/metrics.cc`);
       }
     }
   }

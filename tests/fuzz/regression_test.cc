@@ -19,9 +19,9 @@
 #include "motion/manifest.h"
 #include "motion/npy.h"
 #include "mugl/v1/motion.pb.h"
-#include "server/loaded_model.h"
-#include "server/proto_conversion.h"
-#include "server/request_validation.h"
+#include "server/models/loaded_model.h"
+#include "server/core/proto_conversion.h"
+#include "server/core/request_validation.h"
 #include "train/dataset.h"
 
 namespace mugl {
@@ -120,7 +120,7 @@ TEST(FuzzRegressionTest, Requests) {
     const std::string bytes = Slurp(path);
     v1::GenerateRequest request;
     if (!request.ParseFromString(bytes)) continue;
-    absl::StatusOr<server::ValidatedGenerateRequest> valid =
+    absl::StatusOr<server::GenerationRequest> valid =
         server::ValidateGenerateRequest(request, model, limits,
                                         [] { return uint64_t{7}; });
     if (!valid.ok()) {

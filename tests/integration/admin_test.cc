@@ -14,7 +14,7 @@
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "model/generator.h"
-#include "server/log.h"
+#include "server/ops/log.h"
 #include "tests/integration/integration_support.h"
 #include "tests/server/test_checkpoints.h"
 

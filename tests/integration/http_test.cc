@@ -26,7 +26,7 @@
 #include "motion/export/export_files.h"
 #include "motion/export/export_format.h"
 #include "motion/export/file_stem.h"
-#include "server/http_json.h"
+#include "server/http/http_json.h"
 #include "server/server.h"
 #include "tests/integration/integration_support.h"
 #include "tests/server/test_checkpoints.h"
@@ -46,7 +46,7 @@ class HttpTest : public ::testing::Test {
   server::ServerOptions Options(const std::string& checkpoint) {
     server::ServerOptions options = TestServerOptions(checkpoint);
     options.http_address = "127.0.0.1:0";
-    options.http_threads = 8;
+    options.http.threads = 2;
     return options;
   }
   void Start(server::ServerOptions options) {

@@ -16,7 +16,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
-#include "server/log.h"
+#include "server/ops/log.h"
 
 namespace mugl::testing {
 

@@ -27,6 +27,17 @@ mugl_add_test(integration/model_repository_test ${MUGL_INTEGRATION_LIBS})
 add_dependencies(model_repository_test mugl-server)
 mugl_add_test(integration/train_swap_test ${MUGL_INTEGRATION_LIBS} mugl_train)
 
+# The HTTP tests talk to the server with cpp-httplib's client (Debian's
+# libcpp-httplib-dev, built with OpenSSL; its pkg-config file carries the
+# matching defines): an independent HTTP implementation, not the server's.
+if(NOT TARGET PkgConfig::CPP_HTTPLIB)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+endif()
+foreach(test http_test tls_test model_repository_test)
+  target_link_libraries(${test} PRIVATE PkgConfig::CPP_HTTPLIB)
+endforeach()
+
 # The playground page in Debian's headless Chromium (puppeteer-core from
 # tests/integration/browser, installed by scripts/setup from its lock file)
 # against mugl-server with the published weights; skips (77) with a message

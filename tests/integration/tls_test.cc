@@ -35,7 +35,7 @@ class TlsTest : public ::testing::Test {
     options.tls_key_path = dir_ + "/key.pem";
     options.admin_token = "tls-token";
     options.http_address = "127.0.0.1:0";
-    options.http_threads = 4;
+    options.http.threads = 2;
     server_ = StartServer(options);
     ASSERT_NE(server_, nullptr);
   }

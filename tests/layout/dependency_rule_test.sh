@@ -10,7 +10,11 @@
 #   train/   nothing of server/ or client/;
 #   client/  nothing of model/, train/, server/ or LibTorch (motion/ and the
 #            proto/ messages only);
-#   server/  nothing of train/, client/ or LibTorch;
+#   server/  nothing of train/, client/ or LibTorch; and within it, by room:
+#            grpc/ and http/ never include each other; core/, batching/ and
+#            models/ no gRPC (grpcpp, server/grpc/) and no HTTP library
+#            (Boost.Beast/Asio, cpp-httplib, server/http/); batching/ and
+#            models/ no public protos (mugl/v1/) and nothing of core/;
 #   mugl-client and mugl-loadgen need no libtorch or libc10 (readelf -d).
 #
 # Usage: dependency_rule_test.sh SOURCE_DIR [BINARY...]
@@ -29,7 +33,12 @@ check_includes() {
     'model|^(train|server|client)/|^grpc|^google/protobuf/|^mugl/v1/|^hdf5|^H5'
     'train|^(server|client)/'
     'client|^(model|train|server)/|^(torch|ATen|c10)/'
-    'server|^(train|client)/|^(torch|ATen|c10)/'
+    'server|^(train|client)/|^(torch|ATen|c10)/|^httplib'
+    'server/grpc|^server/http/|^boost/'
+    'server/http|^server/grpc/|^grpcpp|^grpc/'
+    'server/core|^grpcpp|^grpc/|^server/(grpc|http)/|^boost/|^httplib'
+    'server/batching|^grpcpp|^grpc/|^server/(grpc|http|core)/|^boost/|^httplib|^mugl/v1/'
+    'server/models|^grpcpp|^grpc/|^server/(grpc|http|core|batching)/|^boost/|^httplib|^mugl/v1/'
   )
   local rule folder banned file line number included
   for rule in "${rules[@]}"; do
@@ -80,12 +89,16 @@ self_test() {
   local tree
   tree=$(mktemp -d)
   trap 'rm -rf "$tree"' RETURN
-  mkdir -p "$tree"/{motion/export,model,train,server,client/cli}
+  mkdir -p "$tree"/{motion/export,model,train,server/{core,grpc,http,batching,models},client/cli}
   printf '#include "motion/rotation.h"\n#include <vector>\n' > "$tree/motion/ok.h"
   printf '#include "motion/ok.h"\n#include <nlohmann/json.hpp>\n' > "$tree/motion/export/ok.cc"
   printf '#include "motion/ok.h"\n#include <torch/torch.h>\n' > "$tree/model/ok.cc"
   printf '#include "model/ok.h"\n' > "$tree/train/ok.cc"
   printf '#include "model/generator.h"\n' > "$tree/server/ok.cc"
+  printf '#include "server/core/generate_call.h"\n#include <grpcpp/grpcpp.h>\n' > "$tree/server/grpc/ok.cc"
+  printf '#include "server/core/generate_call.h"\n#include <boost/beast/http.hpp>\n' > "$tree/server/http/ok.cc"
+  printf '#include "server/batching/scheduler.h"\n#include "mugl/v1/motion.pb.h"\n' > "$tree/server/core/ok.cc"
+  printf '#include "server/models/loaded_model.h"\n' > "$tree/server/batching/ok.cc"
   printf '#include "motion/ok.h"\n#include "mugl/v1/motion.pb.h"\n' > "$tree/client/cli/ok.cc"
   if ! check_includes "$tree" > /dev/null; then
     echo "self-test: a tree that keeps the rule was refused"
@@ -94,8 +107,13 @@ self_test() {
   printf '// x\n#include "model/generator.h"\n' > "$tree/motion/bad.h"
   printf '#include <ATen/ATen.h>\n' > "$tree/client/cli/bad.cc"
   printf '  #  include "train/trainer.h"\n' > "$tree/server/bad.cc"
-  printf '#include "server/log.h"\n' > "$tree/model/bad.cc"
+  printf '#include "server/ops/log.h"\n' > "$tree/model/bad.cc"
   printf '#include "motion/ok.h"\n#include <grpcpp/grpcpp.h>\n' > "$tree/motion/export/bad.cc"
+  printf '#include "server/http/http_server.h"\n' > "$tree/server/grpc/bad.cc"
+  printf '#include "server/grpc/generate_reactor.h"\n' > "$tree/server/http/bad.cc"
+  printf '#include <grpcpp/grpcpp.h>\n' > "$tree/server/core/bad.cc"
+  printf '#include "mugl/v1/motion.pb.h"\n' > "$tree/server/batching/bad.cc"
+  printf '#include <boost/beast/http.hpp>\n' > "$tree/server/models/bad.h"
   local out
   if out=$(check_includes "$tree"); then
     echo "self-test: broken includes were not found"
@@ -105,8 +123,13 @@ self_test() {
   for want in "motion/bad.h:2: includes <model/generator.h>" \
               "client/cli/bad.cc:1: includes <ATen/ATen.h>" \
               "server/bad.cc:1: includes <train/trainer.h>" \
-              "model/bad.cc:1: includes <server/log.h>" \
-              "motion/export/bad.cc:2: includes <grpcpp/grpcpp.h>"; do
+              "model/bad.cc:1: includes <server/ops/log.h>" \
+              "motion/export/bad.cc:2: includes <grpcpp/grpcpp.h>" \
+              "server/grpc/bad.cc:1: includes <server/http/http_server.h>" \
+              "server/http/bad.cc:1: includes <server/grpc/generate_reactor.h>" \
+              "server/core/bad.cc:1: includes <grpcpp/grpcpp.h>" \
+              "server/batching/bad.cc:1: includes <mugl/v1/motion.pb.h>" \
+              "server/models/bad.h:1: includes <boost/beast/http.hpp>"; do
     if ! grep -qF "$want" <<< "$out"; then
       echo "self-test: missing '$want' in:"
       echo "$out"

@@ -12,7 +12,7 @@
 #include "gtest/gtest.h"
 #include "model/generator.h"
 #include "motion/motion.h"
-#include "server/loaded_model.h"
+#include "server/models/loaded_model.h"
 #include "tests/server/test_checkpoints.h"
 
 namespace mugl::testing {

@@ -1,4 +1,4 @@
-// The playground page (server/playground/index.html) in a real browser:
+// The playground page (server/http/playground/index.html) in a real browser:
 // Debian's headless Chromium driven by puppeteer-core (which downloads no
 // browser) against a running mugl-server's HTTP address.
 //

@@ -1,0 +1,23 @@
+#include "server/core/model_selection.h"
+
+#include "absl/strings/str_cat.h"
+#include "motion/model_repository_layout.h"
+
+namespace mugl::server {
+
+absl::StatusOr<std::shared_ptr<const LoadedModel>> SelectModel(
+    const ModelRegistry& registry, absl::string_view model,
+    absl::string_view model_version) {
+  if (model.size() > kMaxModelNameBytes) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "model: ", model.size(), " bytes, more than ", kMaxModelNameBytes));
+  }
+  if (model_version.size() > kMaxModelNameBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("model_version: ", model_version.size(),
+                     " bytes, more than ", kMaxModelNameBytes));
+  }
+  return registry.Resolve(model, model_version);
+}
+
+}  // namespace mugl::server

@@ -1,0 +1,53 @@
+#include "server/http/playground_page.h"
+
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/string_view.h"
+#include "gtest/gtest.h"
+
+namespace mugl::server {
+namespace {
+
+// The page file the build embedded (MUGL_PLAYGROUND_HTML, set by
+// tests/server/tests.cmake), byte for byte.
+std::string PageOnDisk() {
+  std::ifstream in(MUGL_PLAYGROUND_HTML, std::ios::binary);
+  EXPECT_TRUE(in.good()) << "cannot read " << MUGL_PLAYGROUND_HTML;
+  return std::string(std::istreambuf_iterator<char>(in),
+                     std::istreambuf_iterator<char>());
+}
+
+TEST(PlaygroundPageTest, EmbeddedBytesEqualTheFile) {
+  const std::string on_disk = PageOnDisk();
+  ASSERT_FALSE(on_disk.empty());
+  const absl::string_view embedded = PlaygroundPage();
+  EXPECT_EQ(embedded.size(), on_disk.size());
+  EXPECT_TRUE(embedded == on_disk) << "rebuild: the embedded page is stale";
+}
+
+TEST(PlaygroundPageTest, IsOneWholeHtmlDocument) {
+  const absl::string_view page = PlaygroundPage();
+  EXPECT_TRUE(absl::StartsWith(page, "<!DOCTYPE html>"));
+  EXPECT_TRUE(
+      absl::EndsWith(absl::StripTrailingAsciiWhitespace(page), "</html>"));
+}
+
+// Deployments have no internet: the page names no other host, neither as an
+// absolute URL nor protocol-relative ("//host/..."), in HTML, CSS or script.
+TEST(PlaygroundPageTest, ReferencesNoOtherHost) {
+  const std::string page = absl::AsciiStrToLower(PlaygroundPage());
+  for (const char* pattern :
+       {"http://", "https://", "src=\"//", "href=\"//", "src='//", "href='//",
+        "url(//", "url(\"//", "url('//", "@import", "fetch('//", "fetch(\"//",
+        "<base"}) {
+    EXPECT_FALSE(absl::StrContains(page, pattern))
+        << "the page contains \"" << pattern << "\"";
+  }
+}
+
+}  // namespace
+}  // namespace mugl::server
