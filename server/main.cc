@@ -106,7 +106,7 @@ ABSL_FLAG(int, max_queued_motions, 4096,
           "most motions accepted and not yet written to their clients "
           "(queued, being generated, or waiting for a slow reader); a "
           "request that does not fit gets RESOURCE_EXHAUSTED at once");
-ABSL_FLAG(int, max_motions_ahead_per_call, 128,
+ABSL_FLAG(int, max_motions_ahead_per_call, 32,
           "most motions of one call generated ahead of what its client has "
           "read (flow control for slow readers)");
 ABSL_FLAG(int, stall_timeout_s, 30,

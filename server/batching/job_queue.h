@@ -66,7 +66,7 @@ class JobQueue {
   struct Limits {
     int max_batch_size = 64;               // motions per batch, >= 1
     int max_queued_motions = 4096;         // outstanding motions, >= 1
-    int max_motions_ahead_per_call = 128;  // flow-control window, >= 1
+    int max_motions_ahead_per_call = 32;  // flow-control window, >= 1
     absl::Duration stall_timeout = absl::Seconds(30);  // > 0
   };
 

@@ -60,7 +60,7 @@ struct SchedulerOptions {
   int max_queued_motions = 4096;
   // Flow-controlled jobs (one per Generate call): motions generated ahead of
   // consumption, >= 1.
-  int max_motions_ahead_per_call = 128;
+  int max_motions_ahead_per_call = 32;
   // Flow-controlled jobs: a job with motions waiting for its sink and
   // nothing consumed for this long is dropped (OnStalled); > 0.
   absl::Duration stall_timeout = absl::Seconds(30);

@@ -294,7 +294,9 @@ class Session final : public SessionBase {
   // Buffers of the write in flight.
   std::shared_ptr<http::response<http::string_body>> response_;
   std::string head_text_, chunk_prefix_, chunk_data_;
-  std::array<char, 4096> scratch_;
+  // Where a closing connection discards what its client still sends;
+  // allocated only then (idle connections cost no such buffer).
+  std::unique_ptr<std::array<char, 4096>> scratch_;
   size_t drained_ = 0;
 };
 
@@ -815,9 +817,10 @@ void Session<Stream>::GracefulClose() {
 
 template <typename Stream>
 void Session<Stream>::Drain() {
+  if (scratch_ == nullptr) scratch_ = std::make_unique<std::array<char, 4096>>();
   auto me = self();
   socket().async_read_some(
-      net::buffer(scratch_), [me](beast::error_code ec, size_t n) {
+      net::buffer(*scratch_), [me](beast::error_code ec, size_t n) {
         me->drained_ += n;
         if (ec || me->closed_ || me->drained_ > kMaxLingerBytes) {
           me->Close();

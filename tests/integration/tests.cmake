@@ -47,3 +47,4 @@ add_test(NAME playground_browser
 set_tests_properties(playground_browser PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 180 LABELS browser
   ENVIRONMENT "MUGL_SHARED_DIR=${MUGL_SHARED_DIR}")
+include(${CMAKE_CURRENT_LIST_DIR}/http_edge_probe.cmake)
