@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -13,6 +15,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/time/clock.h"
 #include "motion/motion.h"
+#include "server/models/version_policy.h"
 #include "server/ops/log.h"
 
 namespace mugl::server {
@@ -144,7 +147,7 @@ absl::StatusOr<std::shared_ptr<const LoadedModel>> ModelRegistry::Resolve(
         "model_version: version ", version, " is not available",
         entry == slot.versions.end()
             ? std::string()
-            : absl::StrCat(" (", VersionStateName(entry->second.state), ")"),
+            : absl::StrCat(" (", VersionStateName(*entry->second.state), ")"),
         "; ", AvailableListLocked(name, slot)));
   }
   return entry->second.model;
@@ -187,7 +190,7 @@ RegistrySnapshot ModelRegistry::Snapshot() const {
     for (const auto& [version, entry] : slot.versions) {
       VersionStatus status;
       status.version = version;
-      status.state = entry.state;
+      status.state = *entry.state;
       status.error = entry.error;
       status.error_code = entry.error_code;
       status.checkpoint_path = entry.checkpoint_path;
@@ -204,20 +207,38 @@ RegistrySnapshot ModelRegistry::Snapshot() const {
   return snapshot;
 }
 
-void ModelRegistry::Transition(const std::string& model, int64_t version,
-                               VersionSlot& slot, VersionState to) {
-  if (!IsLegalVersionTransition(slot.state, to)) {
+absl::Status ModelRegistry::Transition(const std::string& model,
+                                       int64_t version, VersionSlot* slot,
+                                       std::optional<VersionState> to) {
+  const std::optional<VersionState> from =
+      slot == nullptr ? std::nullopt : slot->state;
+  // Appearing (nothing -> loading or failed) and going (unloading or failed
+  // -> nothing) are the table's ends; every other move is the table's.
+  const bool legal = !from.has_value() ? to == VersionState::kLoading ||
+                                             to == VersionState::kFailed
+                     : !to.has_value() ? *from == VersionState::kUnloading ||
+                                             *from == VersionState::kFailed
+                                       : IsLegalVersionTransition(*from, *to);
+  auto name = [](std::optional<VersionState> state) -> absl::string_view {
+    return state.has_value() ? VersionStateName(*state) : "";
+  };
+  if (!legal) {
     LogEvent(LogLevel::kError, "model_version_illegal_transition",
              {{"model", model},
               {"version", version},
-              {"from", VersionStateName(slot.state)},
-              {"to", VersionStateName(to)}});
+              {"from", from.has_value() ? name(from) : "(new)"},
+              {"to", to.has_value() ? name(to) : "(gone)"}});
+    return absl::FailedPreconditionError(absl::StrCat(
+        "version ", version, " of model \"", model, "\" cannot move from ",
+        from.has_value() ? name(from) : "(new)", " to ",
+        to.has_value() ? name(to) : "(gone)"));
   }
   if (metrics_ != nullptr) {
-    metrics_->SetVersionState(model, version, VersionStateName(slot.state),
-                              VersionStateName(to));
+    metrics_->SetVersionState(model, version, name(from), name(to));
+    if (!to.has_value()) metrics_->ForgetVersion(model, version);
   }
-  slot.state = to;
+  if (slot != nullptr) slot->state = to;
+  return absl::OkStatus();
 }
 
 absl::Status ModelRegistry::WarmUp(const Generator& generator) const {
@@ -274,17 +295,12 @@ ModelRegistry::LoadVersionLocked(const std::string& model, int64_t version,
     ModelSlot& model_slot = models_[model];
     auto [it, inserted] = model_slot.versions.try_emplace(version);
     VersionSlot& slot = it->second;
-    if (!inserted && slot.state != VersionState::kFailed) {
+    if (absl::Status moved =
+            Transition(model, version, &slot, VersionState::kLoading);
+        !moved.ok()) {
       return absl::FailedPreconditionError(
           absl::StrCat("version ", version, " of model \"", model, "\" is ",
-                       VersionStateName(slot.state)));
-    }
-    if (inserted) {
-      if (metrics_ != nullptr) {
-        metrics_->SetVersionState(model, version, "", "loading");
-      }
-    } else {
-      Transition(model, version, slot, VersionState::kLoading);
+                       VersionStateName(*slot.state)));
     }
     slot.error.clear();
     slot.error_code = absl::StatusCode::kOk;
@@ -312,7 +328,8 @@ ModelRegistry::LoadVersionLocked(const std::string& model, int64_t version,
     {
       absl::MutexLock lock(&mu_);
       VersionSlot& slot = models_[model].versions[version];
-      Transition(model, version, slot, VersionState::kFailed);
+      // kLoading -> kFailed: this load put it in kLoading.
+      Transition(model, version, &slot, VersionState::kFailed).IgnoreError();
       slot.error = std::string(status.message());
       slot.error_code = status.code();
     }
@@ -329,7 +346,8 @@ ModelRegistry::LoadVersionLocked(const std::string& model, int64_t version,
     absl::MutexLock lock(&mu_);
     ModelSlot& model_slot = models_[model];
     VersionSlot& slot = model_slot.versions[version];
-    Transition(model, version, slot, VersionState::kAvailable);
+    // kLoading -> kAvailable: this load put it in kLoading.
+    Transition(model, version, &slot, VersionState::kAvailable).IgnoreError();
     slot.model = loaded;
     slot.model_version = loaded->model_version();
     slot.content_sha256 = loaded->generator->content_checksum();
@@ -361,17 +379,13 @@ void ModelRegistry::MarkFailed(const std::string& model, int64_t version,
     auto [it, inserted] = model_slot.versions.try_emplace(version);
     VersionSlot& slot = it->second;
     if (!inserted) {
-      if (slot.state == VersionState::kFailed && slot.error == error &&
-          slot.fingerprint == fingerprint) {
+      if (slot.state != VersionState::kFailed) return;  // loaded: leave it
+      if (slot.error == error && slot.fingerprint == fingerprint) {
         return;  // already reported
       }
-      if (slot.state != VersionState::kFailed) return;  // loaded: leave it
-      Transition(model, version, slot, VersionState::kFailed);
     } else {
-      slot.state = VersionState::kFailed;
-      if (metrics_ != nullptr) {
-        metrics_->SetVersionState(model, version, "", "failed");
-      }
+      // (new) -> kFailed is legal.
+      Transition(model, version, &slot, VersionState::kFailed).IgnoreError();
     }
     slot.error = error;
     slot.error_code = absl::StatusCode::kFailedPrecondition;
@@ -390,7 +404,9 @@ void ModelRegistry::MarkFailed(const std::string& model, int64_t version,
 
 void ModelRegistry::UnloadLocked(const std::string& model, int64_t version,
                                  VersionSlot& slot, ModelSlot& model_slot) {
-  Transition(model, version, slot, VersionState::kUnloading);
+  if (!Transition(model, version, &slot, VersionState::kUnloading).ok()) {
+    return;  // only an available version unloads
+  }
   slot.unloading = slot.model;
   slot.model.reset();
   for (auto it = model_slot.labels.begin(); it != model_slot.labels.end();) {
@@ -428,10 +444,8 @@ void ModelRegistry::ForgetFailedVersion(const std::string& model,
       entry->second.state != VersionState::kFailed) {
     return;
   }
-  if (metrics_ != nullptr) {
-    metrics_->SetVersionState(model, version, "failed", "");
-    metrics_->ForgetVersion(model, version);
-  }
+  // kFailed -> (gone) is legal.
+  Transition(model, version, &entry->second, std::nullopt).IgnoreError();
   found->second.versions.erase(entry);
 }
 
@@ -480,10 +494,9 @@ int ModelRegistry::ReleaseUnloaded() {
       for (auto it = versions.begin(); it != versions.end();) {
         if (it->second.state == VersionState::kUnloading &&
             it->second.unloading.expired()) {
-          if (metrics_ != nullptr) {
-            metrics_->SetVersionState(model->first, it->first, "unloading", "");
-            metrics_->ForgetVersion(model->first, it->first);
-          }
+          // kUnloading -> (gone) is legal.
+          Transition(model->first, it->first, &it->second, std::nullopt)
+              .IgnoreError();
           LogEvent(LogLevel::kInfo, "model_version_unloaded",
                    {{"model", model->first}, {"version", it->first}});
           it = versions.erase(it);
@@ -528,14 +541,22 @@ ModelRegistry::LoadNextVersion(const std::string& model_in,
     ForgetFailedVersion(model, version);
     return loaded.status();
   }
+  // What to keep is the version policy's, as for a repository: the latest
+  // latest_versions available ones, plus those a label names.
   absl::MutexLock lock(&mu_);
   ModelSlot& model_slot = models_[model];
-  int kept = 0;
-  for (auto it = model_slot.versions.rbegin(); it != model_slot.versions.rend();
-       ++it) {
-    if (it->second.state != VersionState::kAvailable) continue;
-    if (++kept > std::max(1, options_.latest_versions)) {
-      UnloadLocked(model, it->first, it->second, model_slot);
+  std::vector<PolicyCandidate> candidates;
+  for (const auto& [number, slot] : model_slot.versions) {
+    if (slot.state == VersionState::kAvailable) {
+      candidates.push_back({number, /*loadable=*/true});
+    }
+  }
+  const std::set<int64_t> keep =
+      AspiredVersions(candidates, std::max(1, options_.latest_versions),
+                      model_slot.wanted_labels, model_slot.labels);
+  for (auto& [number, slot] : model_slot.versions) {
+    if (slot.state == VersionState::kAvailable && keep.count(number) == 0) {
+      UnloadLocked(model, number, slot, model_slot);
     }
   }
   return loaded;

@@ -27,6 +27,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,8 +39,8 @@
 #include "model/generator.h"
 #include "motion/model_repository_layout.h"
 #include "server/models/loaded_model.h"
-#include "server/ops/metrics.h"
 #include "server/models/model_version_state.h"
+#include "server/ops/metrics.h"
 
 namespace mugl::server {
 
@@ -150,7 +151,8 @@ class ModelRegistry {
 
  private:
   struct VersionSlot {
-    VersionState state = VersionState::kLoading;
+    // nullopt only between the slot's creation and its first Transition.
+    std::optional<VersionState> state;
     std::string error;
     absl::StatusCode error_code = absl::StatusCode::kOk;
     std::string checkpoint_path;
@@ -175,8 +177,14 @@ class ModelRegistry {
   std::string DefaultModelLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // 0 if none.
   static int64_t DefaultVersionLocked(const ModelSlot& slot);
-  void Transition(const std::string& model, int64_t version, VersionSlot& slot,
-                  VersionState to) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Every change of a version's state, and its metric
+  // (mugl_model_version_state), goes through here: `from` and `to` are
+  // nullopt for a version that appears (a new slot) or goes (its slot is
+  // erased). A move IsLegalVersionTransition refuses is logged, refused
+  // with FailedPrecondition and changes nothing.
+  absl::Status Transition(const std::string& model, int64_t version,
+                          VersionSlot* slot, std::optional<VersionState> to)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void ApplyWantedLabelsLocked(const std::string& model, ModelSlot& slot)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   std::string AvailableListLocked(const std::string& model,
