@@ -25,8 +25,16 @@ class ClassLookup {
   // The id whose name equals `name` ignoring ASCII case and surrounding
   // whitespace.
   std::optional<int> FindByName(absl::string_view name) const;
-  // Up to `max_names` names closest to `name` by case-insensitive edit
-  // distance (ties in id order), closest first.
+  // Up to `max_names` names closest to `name`, closest first, ignoring ASCII
+  // case. A word of a name (a run of letters and digits) matches a word of
+  // `name` when it starts with it ("hug" -> "hugging") or the two share a
+  // prefix of at least 3 characters ("hugs" -> "hugging"). Names with more of
+  // `name`'s words matched come first, so any name sharing a word or such a
+  // prefix with `name` comes before one sharing none; then those with more
+  // of them matched by an equal word ("cap" -> "hat_cap" before
+  // "capitulate"); then nearer by edit distance (a name containing `name`,
+  // or contained in it, counts as a near miss: its length difference / 4);
+  // ties in id order.
   std::vector<std::string> Closest(absl::string_view name, int max_names) const;
 
   // `text` as a class id (all digits, in range) or a name. InvalidArgument
@@ -37,6 +45,7 @@ class ClassLookup {
  private:
   std::vector<std::string> names_;
   std::vector<std::string> folded_;
+  std::vector<std::vector<std::string>> words_;  // of each folded_ name
   absl::flat_hash_map<std::string, int> id_by_folded_;
 };
 
