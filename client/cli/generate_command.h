@@ -1,5 +1,5 @@
 // `mugl-client generate`: asks the server for `count` motions of one class
-// and writes them with the exporters (JSON, NPY, BVH, HTML), exactly as
+// and writes them with the exporters (JSON, NPY, BVH, HTML, glTF), exactly as
 // mugl-sample writes the same request from the same checkpoint:
 //
 //   1. GetModelInfo (of the model version --model / --model-version select):
@@ -36,7 +36,7 @@ struct GenerateOptions {
   // Rotations are requested unless this is set (as mugl-sample); BVH needs
   // them.
   bool no_rotations = false;
-  std::string format = "json";  // json | npy | bvh | html
+  std::string format = "json";  // json | npy | bvh | html | gltf | glb
   std::string out_dir = ".";
   bool progress = true;  // a progress bar when stderr is a terminal
   ModelSelector model;   // --model, --model-version

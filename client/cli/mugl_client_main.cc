@@ -28,7 +28,7 @@ using mugl::client::ClientOptions;
 int main(int argc, char** argv) {
   CLI::App app{
       "mugl-client: generates human motions on a mugl-server and writes them "
-      "as JSON, NPY, BVH or HTML files; lists the server's classes, "
+      "as JSON, NPY, BVH, HTML or glTF files; lists the server's classes, "
       "models and versions; checks its health; swaps its checkpoint (admin)."};
   app.footer(mugl::client::ExitCodeTable());
   app.require_subcommand(1);
