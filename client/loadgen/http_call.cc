@@ -1,5 +1,8 @@
 #include "client/loadgen/http_call.h"
 
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/message_differencer.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -218,36 +221,33 @@ class MotionStreamReader {
   v1::Motion motion_;
 };
 
-// `text` as a JSON string (invalid UTF-8 replaced; the server refuses it).
-std::string JsonString(const std::string& text) {
-  return nlohmann::json(text).dump(-1, ' ', false,
-                                   nlohmann::json::error_handler_t::replace);
-}
-
-// ,"model":"<m>","modelVersion":"<v>" for the selectors that are set (the
-// proto's JSON names), or nothing.
-std::string ModelFieldsJson(const v1::GenerateRequest& request) {
-  std::string fields;
-  if (!request.model().empty()) {
-    absl::StrAppend(&fields, ",\"model\":", JsonString(request.model()));
-  }
-  if (!request.model_version().empty()) {
-    absl::StrAppend(&fields,
-                    ",\"modelVersion\":", JsonString(request.model_version()));
-  }
-  return fields;
-}
-
 }  // namespace
 
-std::string GenerateRequestJson(const v1::GenerateRequest& request) {
-  return absl::StrCat(
-      "{\"classId\":", request.class_id(), ",\"count\":", request.count(),
-      ",\"seed\":\"", request.seed(), "\",\"viewpoint\":", request.viewpoint(),
-      ",\"frame\":\"", v1::CoordinateFrame_Name(request.frame()),
-      "\",\"upsample\":", request.upsample() ? "true" : "false",
-      ",\"includeRotations\":", request.include_rotations() ? "true" : "false",
-      ModelFieldsJson(request), "}");
+absl::StatusOr<std::string> GenerateRequestJson(
+    const v1::GenerateRequest& request) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = false;
+  options.always_print_primitive_fields = false;  // defaults left out
+  options.preserve_proto_field_names = false;     // lowerCamel, as served
+  std::string body;
+  const auto printed =
+      google::protobuf::util::MessageToJsonString(request, &body, options);
+  if (!printed.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "cannot print the GenerateRequest as JSON: ",
+        std::string(printed.message().data(), printed.message().size())));
+  }
+  // The printer drops the bytes of a string that are not UTF-8 (a
+  // --model-versions selector can have them): refuse a body that says
+  // something else than `request` rather than send it.
+  v1::GenerateRequest read_back;
+  if (!google::protobuf::util::JsonStringToMessage(body, &read_back).ok() ||
+      !google::protobuf::util::MessageDifferencer::Equals(request, read_back)) {
+    return absl::InvalidArgumentError(
+        "the GenerateRequest does not print as JSON faithfully (a string "
+        "field that is not UTF-8?)");
+  }
+  return body;
 }
 
 grpc::StatusCode CodeOfHttpError(int http_status, absl::string_view body,
@@ -285,7 +285,12 @@ grpc::Status RunHttpAttempt(httplib::Client& client, HttpFraming framing,
       {"Accept", framing == HttpFraming::kProtobuf ? "application/x-protobuf"
                                                    : "application/x-ndjson"},
       {"Accept-Encoding", "identity"}};
-  req.body = GenerateRequestJson(request);
+  absl::StatusOr<std::string> body = GenerateRequestJson(request);
+  if (!body.ok()) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        std::string(body.status().message()));
+  }
+  req.body = *std::move(body);
   req.set_header("Content-Type", "application/json");
   req.response_handler = [&http_status](const httplib::Response& response) {
     http_status = response.status;

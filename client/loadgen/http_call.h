@@ -21,6 +21,7 @@
 
 #include <string>
 
+#include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "client/loadgen/request_record.h"
@@ -31,10 +32,14 @@ namespace mugl::loadgen {
 // How the response frames its motions (the request's Accept header).
 enum class HttpFraming { kNdjson, kProtobuf };
 
-// The request body: `request` in protobuf's JSON mapping ("model" and
-// "modelVersion" only when set, so that a request without them has the body
-// it always had).
-std::string GenerateRequestJson(const v1::GenerateRequest& request);
+// The request body: `request` printed by protobuf's JSON printer, as the
+// server reads it (lowerCamel names, the 64-bit seed as a string, enums by
+// name); fields at their default are left out ("model" and "modelVersion"
+// only when set), which the server reads as the default. Every field of the
+// message is sent, including ones added later. InvalidArgument if the JSON
+// would not say what `request` says (a string field that is not UTF-8).
+absl::StatusOr<std::string> GenerateRequestJson(
+    const v1::GenerateRequest& request);
 
 // The gRPC code an HTTP error response stands for: the `code` of its JSON
 // error object when it has one, else one that matches `http_status`.

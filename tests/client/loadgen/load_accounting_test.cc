@@ -1,5 +1,7 @@
 // Unit tests of mugl-loadgen's bookkeeping: the request plan, the per-request
 // motion tally across attempts, and the report's percentiles and totals.
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -182,15 +184,92 @@ TEST(HttpCallTest, RequestBodyNamesTheSelectorsOnlyWhenSet) {
   v1::GenerateRequest request;
   request.set_class_id(3);
   request.set_count(2);
-  const std::string plain = GenerateRequestJson(request);
+  const std::string plain = *GenerateRequestJson(request);
   EXPECT_EQ(plain.find("model"), std::string::npos) << plain;
   request.set_model("mugl");
   request.set_model_version("canary");
   const nlohmann::json body =
-      nlohmann::json::parse(GenerateRequestJson(request));
+      nlohmann::json::parse(*GenerateRequestJson(request));
   EXPECT_EQ(body["model"], "mugl");
   EXPECT_EQ(body["modelVersion"], "canary");
   EXPECT_EQ(body["classId"], 3);
+}
+
+// `body` read as the server reads it (server/http_json.cc: protobuf's JSON
+// parser, unknown fields refused).
+v1::GenerateRequest AsTheServerReadsIt(const std::string& body) {
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = false;
+  options.case_insensitive_enum_parsing = false;
+  v1::GenerateRequest request;
+  EXPECT_TRUE(
+      google::protobuf::util::JsonStringToMessage(body, &request, options).ok())
+      << body;
+  return request;
+}
+
+TEST(HttpCallTest, RequestBodyCarriesEveryFieldInTheServersNames) {
+  v1::GenerateRequest request;
+  request.set_class_id(7);
+  request.set_count(16);
+  request.set_seed(18446744073709551615u);
+  request.set_viewpoint(2);
+  request.set_frame(v1::COORDINATE_FRAME_Y_UP_CENTERED);
+  request.set_upsample(true);
+  request.set_include_rotations(true);
+  request.set_model("mugl");
+  request.set_model_version("3");
+  const std::string text = *GenerateRequestJson(request);
+  const nlohmann::json body = nlohmann::json::parse(text);
+  EXPECT_EQ(body, nlohmann::json::parse(R"({"classId": 7, "count": 16,
+      "seed": "18446744073709551615", "viewpoint": 2,
+      "frame": "COORDINATE_FRAME_Y_UP_CENTERED", "upsample": true,
+      "includeRotations": true, "model": "mugl", "modelVersion": "3"})"))
+      << text;
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(
+      AsTheServerReadsIt(text), request));
+}
+
+TEST(HttpCallTest, RequestBodyMeansWhatTheHandBuiltOneMeant) {
+  // The body as it was built by hand before, every field spelled out.
+  v1::GenerateRequest request;
+  request.set_class_id(0);
+  request.set_count(2);
+  request.set_seed(7);
+  request.set_include_rotations(true);
+  const std::string before =
+      R"({"classId":0,"count":2,"seed":"7","viewpoint":0,)"
+      R"("frame":"COORDINATE_FRAME_CAMERA","upsample":false,)"
+      R"("includeRotations":true})";
+  const std::string now = *GenerateRequestJson(request);
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(
+      AsTheServerReadsIt(now), AsTheServerReadsIt(before)))
+      << now;
+  // Class 0 is sent although it is the default: it is the oneof's choice.
+  EXPECT_EQ(nlohmann::json::parse(now)["classId"], 0) << now;
+}
+
+TEST(HttpCallTest, RequestBodyCarriesFieldsTheHandBuiltOneLeftOut) {
+  v1::GenerateRequest request;
+  request.set_class_name("hugging");
+  request.set_count(1);
+  const std::string text = *GenerateRequestJson(request);
+  const nlohmann::json body = nlohmann::json::parse(text);
+  EXPECT_EQ(body["className"], "hugging") << text;
+  EXPECT_FALSE(body.contains("classId")) << text;
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(
+      AsTheServerReadsIt(text), request));
+}
+
+TEST(HttpCallTest, RequestBodyIsRefusedRatherThanChangedForInvalidUtf8) {
+  v1::GenerateRequest request;
+  request.set_class_id(1);
+  request.set_count(1);
+  request.set_model("mugl");
+  request.set_model_version("canary\xff");
+  absl::StatusOr<std::string> body = GenerateRequestJson(request);
+  ASSERT_FALSE(body.ok()) << *body;
+  EXPECT_EQ(body.status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(RequestRecordTest, CountsServedVersionsAndMixedAttempts) {
