@@ -17,7 +17,13 @@ NDJSON and with length-delimited protobuf responses, scenarios 1 and 3 with
 NDJSON. The HTTP NDJSON / gRPC ratio for count=16 is printed at the end.
 
 Each measurement is repeated (--repeat) with the two servers interleaved, and
-the table shows medians. Prints one table and the targets met or missed.
+the table shows medians. Prints one table and the targets met or missed:
+count=16 streams >= 5000 motions/s; batching never loses (dynamic >=
+max_batch_size=1 in motions/s at every load run on both) and gains at
+saturation (dynamic > max_batch_size=1 at the load with the most motions in
+flight, count=16 from 16 streams); p99 at half saturation < 20 ms; HTTP
+count=16 NDJSON >= 0.7 of gRPC's motions/s and protobuf framing >= 1.0 of
+it; HTTP p99 at half saturation < 20 ms.
 
   bench/serve/run_serve_bench.py                 # after scripts/build
   bench/serve/run_serve_bench.py --build-dir build-client --repeat 5
@@ -184,6 +190,15 @@ def main():
             "single": ["--concurrency", "64", "--count", "1"] + timing,
             "stream16": ["--concurrency", "16", "--count", "16"] + timing,
         }
+        load_names = {"single": "1 motion/request, 64 clients",
+                      "stream16": "count=16, 16 streams"}
+
+        def in_flight(scenario):
+            """Motions a closed-loop scenario keeps asked for at once."""
+            args = scenarios[scenario]
+            return (int(args[args.index("--concurrency") + 1]) *
+                    int(args[args.index("--count") + 1]))
+
         # (scenario, transport): the gRPC rows on both servers, the HTTP
         # rows on the batching one.
         http_ndjson = ["--protocol", "http", "--http-framing", "ndjson"]
@@ -268,25 +283,38 @@ def main():
           "the server's mean motions per model call, model-call duration and "
           "queue wait (its Prometheus histograms). gRPC rows without HTTP "
           "in the label; HTTP rows on the dynamic-batching server.")
+
+    def met(ok):
+        return "met" if ok else "MISSED"
+
     stream = row(("stream16", "dynamic"))[0]
-    speedup = row(("single", "dynamic"))[0] / max(row(("single", "off"))[0], 1e-9)
     p99_half = row(("half", "dynamic"))[3]
-    print("targets: count=16 streams %.0f motions/s (>= 5000: %s); batching "
-          "speed-up %.1fx (>= 5x: %s); p99 at half saturation %.2f ms "
-          "(< 20: %s)" % (stream, "met" if stream >= 5000 else "MISSED",
-                          speedup, "met" if speedup >= 5 else "MISSED",
-                          p99_half, "met" if p99_half < 20 else "MISSED"))
+    # Batching against none at each closed-loop load run on both servers,
+    # the lightest first; the highest load (most motions in flight) is
+    # where the servers saturate.
+    loads = sorted((scenario for scenario, transport, _ in runs
+                    if transport == "off"), key=in_flight)
+    gains = [(load_names[scenario], row((scenario, "dynamic"))[0],
+              row((scenario, "off"))[0]) for scenario in loads]
+    print("targets: count=16 streams %.0f motions/s (>= 5000: %s); p99 at "
+          "half saturation %.2f ms (< 20: %s)" % (
+              stream, met(stream >= 5000), p99_half, met(p99_half < 20)))
+    print("batching targets: dynamic / max_batch_size=1 motions/s %s; never "
+          "loses (>= 1.00 at every load: %s); gains at saturation (> 1.00 "
+          "at %s: %s)" % (
+              ", ".join("%.2f (%s)" % (batched / max(unbatched, 1e-9), label)
+                        for label, batched, unbatched in gains),
+              met(all(batched >= unbatched for _, batched, unbatched in gains)),
+              gains[-1][0], met(gains[-1][1] > gains[-1][2])))
     ndjson = row(("stream16", "http ndjson"))[0]
     protobuf = row(("stream16", "http protobuf"))[0]
     p99_half_http = row(("half", "http ndjson"))[3]
-    print("HTTP targets: count=16 NDJSON / gRPC %.2f (>= 0.5: %s), protobuf "
-          "/ gRPC %.2f (>= 0.5: %s); HTTP p99 at half saturation %.2f ms "
+    print("HTTP targets: count=16 NDJSON / gRPC %.2f (>= 0.70: %s), protobuf "
+          "/ gRPC %.2f (>= 1.00: %s); HTTP p99 at half saturation %.2f ms "
           "(< 20: %s)" % (
-              ndjson / max(stream, 1e-9),
-              "met" if ndjson >= stream / 2 else "MISSED",
-              protobuf / max(stream, 1e-9),
-              "met" if protobuf >= stream / 2 else "MISSED",
-              p99_half_http, "met" if p99_half_http < 20 else "MISSED"))
+              ndjson / max(stream, 1e-9), met(ndjson >= 0.7 * stream),
+              protobuf / max(stream, 1e-9), met(protobuf >= stream),
+              p99_half_http, met(p99_half_http < 20)))
     print("load average (1, 5, 15 min): before %.2f %.2f %.2f, after "
           "%.2f %.2f %.2f" % (load_before + load_after))
     if options.json_out:
