@@ -32,8 +32,9 @@ find_package(CLI11 CONFIG REQUIRED)
 # glTF 2.0 container writing (Debian's libtinygltf-dev) for the glTF export.
 find_package(TinyGLTF CONFIG REQUIRED)
 
-# The BLAS LibTorch already loads (OpenBLAS via the Debian alternative); the
-# fast path calls its CBLAS interface directly on our own buffers.
+# OpenBLAS: the BLAS LibTorch loads (via the Debian alternative), which the
+# plain decode path's products run in; model/ links it for
+# openblas_set_num_threads. The fast path calls no BLAS (model/fast_matmul).
 find_library(MUGL_OPENBLAS openblas REQUIRED)
 
 # The warnings every project target is built with. With clang, the

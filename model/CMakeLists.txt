@@ -23,14 +23,17 @@ add_library(mugl_model STATIC
 )
 target_include_directories(mugl_model PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_model)
-# The BLAS LibTorch already loads (OpenBLAS via the Debian alternative); the
-# fast path calls its CBLAS interface directly on our own buffers.
+# OpenBLAS is the BLAS LibTorch loads (via the Debian alternative), which the
+# plain path's products run in; mugl_model links it for
+# openblas_set_num_threads (generator.cc). The fast path calls no BLAS: its
+# products are the project's own fixed-order MatMul (fast_matmul.cc).
 target_link_libraries(mugl_model PUBLIC mugl_motion ${TORCH_LIBRARIES}
   absl::status absl::statusor absl::strings absl::str_format absl::span
   absl::synchronization Threads::Threads ${MUGL_OPENBLAS})
 
-# The fast path's kernels (fast_math, fast_matmul, fast_rotation) carry their
-# own AVX-512 and AVX2 + FMA code paths, compiled with target attributes and
+# The fast path's kernels carry their own vector code paths (fast_math,
+# fast_matmul: AVX-512F and AVX2 + FMA; fast_normal: AVX-512F and AVX2;
+# fast_rotation: AVX2), compiled with target attributes (MUGL_TARGET_*) and
 # chosen at run time by CPU features (model/cpu_features.h), so the build
 # stays portable (no -mavx2, no -march=native) and still uses the widest
 # vectors the machine has. -ffp-contract=off: every kernel performs each

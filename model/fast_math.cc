@@ -12,8 +12,8 @@
 // whatever the build's flags and chosen at run time (ActiveVectorIsa), so a
 // portable build keeps them.
 #define MUGL_FAST_MATH_AVX2 1
-#define MUGL_AVX2 __attribute__((target("avx2,fma")))
-#define MUGL_AVX512 __attribute__((target("avx512f")))
+#define MUGL_TARGET_AVX2_FMA __attribute__((target("avx2,fma")))
+#define MUGL_TARGET_AVX512F __attribute__((target("avx512f")))
 // GCC 12's AVX-512 intrinsics initialise _mm512_undefined_ps from itself,
 // which -Wmaybe-uninitialized then reports in every caller (GCC bug 105593,
 // fixed in GCC 13).
@@ -86,7 +86,7 @@ void ScalarResidualBlockScalar(const float* x, float* out, size_t n, float a1,
 
 #ifdef MUGL_FAST_MATH_AVX2
 // Eight lanes of ExpKernel.
-MUGL_AVX2 inline __m256 Exp8(__m256 x) {
+MUGL_TARGET_AVX2_FMA inline __m256 Exp8(__m256 x) {
   x = _mm256_min_ps(_mm256_max_ps(x, _mm256_set1_ps(-87.0f)),
                     _mm256_set1_ps(88.0f));
   const __m256 n =
@@ -103,13 +103,13 @@ MUGL_AVX2 inline __m256 Exp8(__m256 x) {
   return _mm256_mul_ps(p, _mm256_castsi256_ps(bits));
 }
 
-MUGL_AVX2 inline __m256 Sigmoid8(__m256 x) {
+MUGL_TARGET_AVX2_FMA inline __m256 Sigmoid8(__m256 x) {
   const __m256 e = Exp8(_mm256_sub_ps(_mm256_setzero_ps(), x));
   return _mm256_div_ps(_mm256_set1_ps(1.0f),
                        _mm256_add_ps(_mm256_set1_ps(1.0f), e));
 }
 
-MUGL_AVX2 inline __m256 Swish8(__m256 x) {
+MUGL_TARGET_AVX2_FMA inline __m256 Swish8(__m256 x) {
   return _mm256_mul_ps(x, Sigmoid8(x));
 }
 
@@ -121,15 +121,15 @@ struct Lanes {
   Lanes(const float* x, size_t tail) {
     for (size_t i = 0; i < tail; ++i) v[i] = x[i];
   }
-  MUGL_AVX2 __m256 Load() const { return _mm256_load_ps(v); }
-  MUGL_AVX2 static void Store(__m256 value, float* x, size_t tail) {
+  MUGL_TARGET_AVX2_FMA __m256 Load() const { return _mm256_load_ps(v); }
+  MUGL_TARGET_AVX2_FMA static void Store(__m256 value, float* x, size_t tail) {
     alignas(32) float out[8];
     _mm256_store_ps(out, value);
     for (size_t i = 0; i < tail; ++i) x[i] = out[i];
   }
 };
 
-MUGL_AVX2 void BiasSwishAvx2(float* x, size_t n, float bias) {
+MUGL_TARGET_AVX2_FMA void BiasSwishAvx2(float* x, size_t n, float bias) {
   size_t i = 0;
   const __m256 b = _mm256_set1_ps(bias);
   for (; i + 8 <= n; i += 8) {
@@ -142,14 +142,14 @@ MUGL_AVX2 void BiasSwishAvx2(float* x, size_t n, float bias) {
   }
 }
 
-MUGL_AVX2 inline __m256 ResidualSwish8(__m256 y, __m256 s, __m256 by,
-                                       __m256 bs) {
+MUGL_TARGET_AVX2_FMA inline __m256 ResidualSwish8(__m256 y, __m256 s, __m256 by,
+                                                  __m256 bs) {
   const __m256 inner = Swish8(_mm256_add_ps(y, by));
   return Swish8(_mm256_add_ps(_mm256_add_ps(inner, s), bs));
 }
 
-MUGL_AVX2 void ResidualSwishAvx2(float* y, const float* s, size_t n,
-                                 float bias_y, float bias_s) {
+MUGL_TARGET_AVX2_FMA void ResidualSwishAvx2(float* y, const float* s, size_t n,
+                                            float bias_y, float bias_s) {
   size_t i = 0;
   const __m256 by = _mm256_set1_ps(bias_y), bs = _mm256_set1_ps(bias_s);
   for (; i + 8 <= n; i += 8) {
@@ -164,7 +164,7 @@ MUGL_AVX2 void ResidualSwishAvx2(float* y, const float* s, size_t n,
   }
 }
 
-MUGL_AVX2 inline __m256 ScalarBlock8(__m256 v, const float* k) {
+MUGL_TARGET_AVX2_FMA inline __m256 ScalarBlock8(__m256 v, const float* k) {
   __m256 y =
       Swish8(_mm256_fmadd_ps(_mm256_set1_ps(k[0]), v, _mm256_set1_ps(k[1])));
   y = Swish8(_mm256_fmadd_ps(_mm256_set1_ps(k[2]), y, _mm256_set1_ps(k[3])));
@@ -173,8 +173,8 @@ MUGL_AVX2 inline __m256 ScalarBlock8(__m256 v, const float* k) {
   return Swish8(_mm256_add_ps(y, shortcut));
 }
 
-MUGL_AVX2 void ScalarResidualBlockAvx2(const float* x, float* out, size_t n,
-                                       const float* k) {
+MUGL_TARGET_AVX2_FMA void ScalarResidualBlockAvx2(const float* x, float* out,
+                                                  size_t n, const float* k) {
   size_t i = 0;
   for (; i + 8 <= n; i += 8) {
     _mm256_storeu_ps(out + i, ScalarBlock8(_mm256_loadu_ps(x + i), k));
@@ -186,7 +186,7 @@ MUGL_AVX2 void ScalarResidualBlockAvx2(const float* x, float* out, size_t n,
 }
 
 // Sixteen lanes of ExpKernel (AVX-512F), the same operations.
-MUGL_AVX512 inline __m512 Exp16(__m512 x) {
+MUGL_TARGET_AVX512F inline __m512 Exp16(__m512 x) {
   x = _mm512_min_ps(_mm512_max_ps(x, _mm512_set1_ps(-87.0f)),
                     _mm512_set1_ps(88.0f));
   const __m512 n =
@@ -203,24 +203,24 @@ MUGL_AVX512 inline __m512 Exp16(__m512 x) {
   return _mm512_mul_ps(p, _mm512_castsi512_ps(bits));
 }
 
-MUGL_AVX512 inline __m512 Sigmoid16(__m512 x) {
+MUGL_TARGET_AVX512F inline __m512 Sigmoid16(__m512 x) {
   const __m512 e = Exp16(_mm512_sub_ps(_mm512_setzero_ps(), x));
   return _mm512_div_ps(_mm512_set1_ps(1.0f),
                        _mm512_add_ps(_mm512_set1_ps(1.0f), e));
 }
 
-MUGL_AVX512 inline __m512 Swish16(__m512 x) {
+MUGL_TARGET_AVX512F inline __m512 Swish16(__m512 x) {
   return _mm512_mul_ps(x, Sigmoid16(x));
 }
 
 // The lanes of elements [i, i + 16) that exist in an array of n (masked
 // loads read nothing, and so never fault, past them).
-MUGL_AVX512 inline __mmask16 Mask16(size_t i, size_t n) {
+MUGL_TARGET_AVX512F inline __mmask16 Mask16(size_t i, size_t n) {
   return n - i >= 16 ? __mmask16(0xFFFF)
                      : static_cast<__mmask16>((1u << (n - i)) - 1);
 }
 
-MUGL_AVX512 void BiasSwishAvx512(float* x, size_t n, float bias) {
+MUGL_TARGET_AVX512F void BiasSwishAvx512(float* x, size_t n, float bias) {
   const __m512 b = _mm512_set1_ps(bias);
   for (size_t i = 0; i < n; i += 16) {
     const __mmask16 mask = Mask16(i, n);
@@ -229,8 +229,8 @@ MUGL_AVX512 void BiasSwishAvx512(float* x, size_t n, float bias) {
   }
 }
 
-MUGL_AVX512 void ResidualSwishAvx512(float* y, const float* s, size_t n,
-                                     float bias_y, float bias_s) {
+MUGL_TARGET_AVX512F void ResidualSwishAvx512(float* y, const float* s, size_t n,
+                                             float bias_y, float bias_s) {
   const __m512 by = _mm512_set1_ps(bias_y), bs = _mm512_set1_ps(bias_s);
   for (size_t i = 0; i < n; i += 16) {
     const __mmask16 mask = Mask16(i, n);
@@ -242,8 +242,8 @@ MUGL_AVX512 void ResidualSwishAvx512(float* y, const float* s, size_t n,
   }
 }
 
-MUGL_AVX512 void ScalarResidualBlockAvx512(const float* x, float* out, size_t n,
-                                           const float* k) {
+MUGL_TARGET_AVX512F void ScalarResidualBlockAvx512(const float* x, float* out,
+                                                   size_t n, const float* k) {
   const __m512 a1 = _mm512_set1_ps(k[0]), c1 = _mm512_set1_ps(k[1]),
                a2 = _mm512_set1_ps(k[2]), c2 = _mm512_set1_ps(k[3]),
                a3 = _mm512_set1_ps(k[4]), c3 = _mm512_set1_ps(k[5]);
@@ -257,7 +257,7 @@ MUGL_AVX512 void ScalarResidualBlockAvx512(const float* x, float* out, size_t n,
   }
 }
 
-MUGL_AVX2 void SigmoidArrayAvx2(const float* x, float* y, size_t n) {
+MUGL_TARGET_AVX2_FMA void SigmoidArrayAvx2(const float* x, float* y, size_t n) {
   size_t i = 0;
   for (; i + 8 <= n; i += 8) {
     _mm256_storeu_ps(y + i, Sigmoid8(_mm256_loadu_ps(x + i)));
@@ -268,7 +268,8 @@ MUGL_AVX2 void SigmoidArrayAvx2(const float* x, float* y, size_t n) {
   }
 }
 
-MUGL_AVX512 void SigmoidArrayAvx512(const float* x, float* y, size_t n) {
+MUGL_TARGET_AVX512F void SigmoidArrayAvx512(const float* x, float* y,
+                                            size_t n) {
   for (size_t i = 0; i < n; i += 16) {
     const __mmask16 mask = Mask16(i, n);
     _mm512_mask_storeu_ps(y + i, mask,

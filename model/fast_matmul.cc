@@ -28,14 +28,15 @@ void MatMulScalar(int m, int n, int k, const float* a, int lda, const float* b,
 }
 
 #ifdef MUGL_MATMUL_X86
-#define MUGL_AVX2 __attribute__((target("avx2,fma")))
+#define MUGL_TARGET_AVX2_FMA __attribute__((target("avx2,fma")))
 
 // Rows [0, R) of C, columns [j, j + 8 V), V = 1 or 2: R x V accumulators of
 // 8 lanes, named one by one so that they stay in registers (GCC keeps an
 // array of them in memory, storing every one at every step).
 template <int R, int V>
-MUGL_AVX2 inline void Tile(int k, const float* a, int lda, const float* b,
-                           int ldb, float* c, int ldc) {
+MUGL_TARGET_AVX2_FMA inline void Tile(int k, const float* a, int lda,
+                                      const float* b, int ldb, float* c,
+                                      int ldc) {
   static_assert(R >= 1 && R <= 6 && (V == 1 || V == 2), "tile shape");
   __m256 c00 = _mm256_setzero_ps(), c01 = c00, c10 = c00, c11 = c00, c20 = c00,
          c21 = c00, c30 = c00, c31 = c00, c40 = c00, c41 = c00, c50 = c00,
@@ -84,8 +85,9 @@ MUGL_AVX2 inline void Tile(int k, const float* a, int lda, const float* b,
 // Rows [0, R) of C, the last `width` < 8 columns (masked loads and stores;
 // each lane the same chain as a full tile's).
 template <int R>
-MUGL_AVX2 inline void MaskedTile(int k, int width, const float* a, int lda,
-                                 const float* b, int ldb, float* c, int ldc) {
+MUGL_TARGET_AVX2_FMA inline void MaskedTile(int k, int width, const float* a,
+                                            int lda, const float* b, int ldb,
+                                            float* c, int ldc) {
   const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   const __m256i mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(width), lanes);
   __m256 acc[R];
@@ -104,16 +106,17 @@ MUGL_AVX2 inline void MaskedTile(int k, int width, const float* a, int lda,
 
 // R rows of C, all n columns: tiles of 16, then 8, then the masked rest.
 template <int R>
-MUGL_AVX2 void RowBlock(int n, int k, const float* a, int lda, const float* b,
-                        int ldb, float* c, int ldc) {
+MUGL_TARGET_AVX2_FMA void RowBlock(int n, int k, const float* a, int lda,
+                                   const float* b, int ldb, float* c, int ldc) {
   int j = 0;
   for (; j + 16 <= n; j += 16) Tile<R, 2>(k, a, lda, b + j, ldb, c + j, ldc);
   for (; j + 8 <= n; j += 8) Tile<R, 1>(k, a, lda, b + j, ldb, c + j, ldc);
   if (j < n) MaskedTile<R>(k, n - j, a, lda, b + j, ldb, c + j, ldc);
 }
 
-MUGL_AVX2 void MatMulAvx2(int m, int n, int k, const float* a, int lda,
-                          const float* b, int ldb, float* c, int ldc) {
+MUGL_TARGET_AVX2_FMA void MatMulAvx2(int m, int n, int k, const float* a,
+                                     int lda, const float* b, int ldb, float* c,
+                                     int ldc) {
   constexpr int kRows = 6;  // 6 x 2 accumulators + 2 B vectors + 1 A
   int i = 0;
   for (; i + kRows <= m; i += kRows) {
@@ -143,14 +146,15 @@ MUGL_AVX2 void MatMulAvx2(int m, int n, int k, const float* a, int lda,
   }
 }
 
-#define MUGL_AVX512 __attribute__((target("avx512f")))
+#define MUGL_TARGET_AVX512F __attribute__((target("avx512f")))
 
 // The AVX-512 twin of Tile: rows [0, R) of C, columns [j, j + 16 V), R <= 8,
 // the last vector masked to `mask`'s lanes (masked loads never fault). Each
 // lane is the same fma chain as Tile's and MatMulScalar's.
 template <int R, int V>
-MUGL_AVX512 inline void Tile16(int k, __mmask16 mask, const float* a, int lda,
-                               const float* b, int ldb, float* c, int ldc) {
+MUGL_TARGET_AVX512F inline void Tile16(int k, __mmask16 mask, const float* a,
+                                       int lda, const float* b, int ldb,
+                                       float* c, int ldc) {
   static_assert(R >= 1 && R <= 8 && (V == 1 || V == 2), "tile shape");
   const __mmask16 mask0 = V == 1 ? mask : __mmask16(0xFFFF);
   __m512 c00 = _mm512_setzero_ps(), c01 = c00, c10 = c00, c11 = c00, c20 = c00,
@@ -206,8 +210,9 @@ MUGL_AVX512 inline void Tile16(int k, __mmask16 mask, const float* a, int lda,
 // R rows of C, all n columns: tiles of 32, then one of up to 32 with its
 // last vector masked.
 template <int R>
-MUGL_AVX512 void RowBlock16(int n, int k, const float* a, int lda,
-                            const float* b, int ldb, float* c, int ldc) {
+MUGL_TARGET_AVX512F void RowBlock16(int n, int k, const float* a, int lda,
+                                    const float* b, int ldb, float* c,
+                                    int ldc) {
   int j = 0;
   for (; j + 32 <= n; j += 32) {
     Tile16<R, 2>(k, 0xFFFF, a, lda, b + j, ldb, c + j, ldc);
@@ -222,8 +227,9 @@ MUGL_AVX512 void RowBlock16(int n, int k, const float* a, int lda,
   }
 }
 
-MUGL_AVX512 void MatMulAvx512(int m, int n, int k, const float* a, int lda,
-                              const float* b, int ldb, float* c, int ldc) {
+MUGL_TARGET_AVX512F void MatMulAvx512(int m, int n, int k, const float* a,
+                                      int lda, const float* b, int ldb,
+                                      float* c, int ldc) {
   constexpr int kRows = 8;  // 8 x 2 accumulators + 2 B vectors + 1 A
   int i = 0;
   for (; i + kRows <= m; i += kRows) {

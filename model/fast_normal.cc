@@ -9,8 +9,8 @@
 
 #if defined(__x86_64__)
 #define MUGL_NORMAL_X86 1
-#define MUGL_AVX2 __attribute__((target("avx2")))
-#define MUGL_AVX512 __attribute__((target("avx512f")))
+#define MUGL_TARGET_AVX2 __attribute__((target("avx2")))
+#define MUGL_TARGET_AVX512F __attribute__((target("avx512f")))
 #endif
 #define MUGL_ALWAYS_INLINE inline __attribute__((always_inline))
 
@@ -253,24 +253,25 @@ MUGL_ALWAYS_INLINE void SinCosLoop(const double* x, int n, double* sin_out,
 }
 
 #ifdef MUGL_NORMAL_X86
-MUGL_AVX2 void BoxMullerAvx2(const double* u1, const double* u2, int pairs,
-                             double* out) {
+MUGL_TARGET_AVX2 void BoxMullerAvx2(const double* u1, const double* u2,
+                                    int pairs, double* out) {
   BoxMullerLoop<D4>(u1, u2, pairs, out);
 }
-MUGL_AVX512 void BoxMullerAvx512(const double* u1, const double* u2, int pairs,
-                                 double* out) {
+MUGL_TARGET_AVX512F void BoxMullerAvx512(const double* u1, const double* u2,
+                                         int pairs, double* out) {
   BoxMullerLoop<D8>(u1, u2, pairs, out);
 }
-MUGL_AVX2 void LogAvx2(const double* x, int n, double* out) {
+MUGL_TARGET_AVX2 void LogAvx2(const double* x, int n, double* out) {
   LogLoop<D4>(x, n, out);
 }
-MUGL_AVX512 void LogAvx512(const double* x, int n, double* out) {
+MUGL_TARGET_AVX512F void LogAvx512(const double* x, int n, double* out) {
   LogLoop<D8>(x, n, out);
 }
-MUGL_AVX2 void SinCosAvx2(const double* x, int n, double* s, double* c) {
+MUGL_TARGET_AVX2 void SinCosAvx2(const double* x, int n, double* s, double* c) {
   SinCosLoop<D4>(x, n, s, c);
 }
-MUGL_AVX512 void SinCosAvx512(const double* x, int n, double* s, double* c) {
+MUGL_TARGET_AVX512F void SinCosAvx512(const double* x, int n, double* s,
+                                      double* c) {
   SinCosLoop<D8>(x, n, s, c);
 }
 #endif

@@ -14,11 +14,11 @@ namespace mugl {
 namespace {
 
 #ifdef MUGL_ROTATION_X86
-#define MUGL_AVX2 __attribute__((target("avx2")))
+#define MUGL_TARGET_AVX2 __attribute__((target("avx2")))
 
 // ax bx + ay by + az bz, left to right, as the scalar code rounds it.
-MUGL_AVX2 inline __m256 Dot(__m256 ax, __m256 ay, __m256 az, __m256 bx,
-                            __m256 by, __m256 bz) {
+MUGL_TARGET_AVX2 inline __m256 Dot(__m256 ax, __m256 ay, __m256 az, __m256 bx,
+                                   __m256 by, __m256 bz) {
   return _mm256_add_ps(
       _mm256_add_ps(_mm256_mul_ps(ax, bx), _mm256_mul_ps(ay, by)),
       _mm256_mul_ps(az, bz));
@@ -26,7 +26,7 @@ MUGL_AVX2 inline __m256 Dot(__m256 ax, __m256 ay, __m256 az, __m256 bx,
 
 // Eight joints: x6 (8 x 6) to r9 (8 x 9), through lane-major copies. Each
 // lane computes what Rot6dToRotmat computes, operation for operation.
-MUGL_AVX2 void EightJoints(const float* x6, float* r9) {
+MUGL_TARGET_AVX2 void EightJoints(const float* x6, float* r9) {
   alignas(32) float in[6][8];
   for (int j = 0; j < 8; ++j) {
     for (int c = 0; c < 6; ++c) in[c][j] = x6[j * 6 + c];
@@ -64,12 +64,13 @@ MUGL_AVX2 void EightJoints(const float* x6, float* r9) {
   }
 }
 
-MUGL_AVX2 inline __m256 Ge(__m256 a, __m256 b) {
+MUGL_TARGET_AVX2 inline __m256 Ge(__m256 a, __m256 b) {
   return _mm256_cmp_ps(a, b, _CMP_GE_OQ);
 }
 
 // mask ? if_set : otherwise, lane by lane.
-MUGL_AVX2 inline __m256 Pick(__m256 mask, __m256 if_set, __m256 otherwise) {
+MUGL_TARGET_AVX2 inline __m256 Pick(__m256 mask, __m256 if_set,
+                                    __m256 otherwise) {
   return _mm256_blendv_ps(otherwise, if_set, mask);
 }
 
@@ -77,7 +78,7 @@ MUGL_AVX2 inline __m256 Pick(__m256 mask, __m256 if_set, __m256 otherwise) {
 // RotmatToQuaternion computes, operation for operation: the four branches'
 // candidates computed in every lane, the branch taken chosen by the same
 // comparisons (ordered: false for NaN, as in the scalar code).
-MUGL_AVX2 void EightQuaternions(const float* r9, float* wxyz) {
+MUGL_TARGET_AVX2 void EightQuaternions(const float* r9, float* wxyz) {
   alignas(32) float in[9][8];
   for (int j = 0; j < 8; ++j) {
     for (int c = 0; c < 9; ++c) in[c][j] = r9[j * 9 + c];

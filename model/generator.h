@@ -35,8 +35,12 @@ namespace mugl {
 struct Checkpoint;  // model/checkpoint.h (includes LibTorch)
 
 enum class DecodePath {
-  kFast,   // folded BatchNorm, BLAS over batches (fast_decoder.h)
-  kPlain,  // the LibTorch modules, layer by layer (mugl_net.h)
+  // Folded BatchNorm, the products over batches in the project's own
+  // fixed-order MatMul (fast_decoder.h, fast_matmul.h); no BLAS.
+  kFast,
+  // The LibTorch modules, layer by layer (mugl_net.h); LibTorch's products
+  // run in OpenBLAS.
+  kPlain,
 };
 
 struct GeneratorOptions {
