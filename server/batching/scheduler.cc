@@ -294,7 +294,7 @@ void BatchScheduler::RunBatch(std::vector<BatchSlice> batch) {
 
   if (!motions.ok()) {
     LogEvent(LogLevel::kError, "model_call_failed",
-             {{"model_version", model.model_version()},
+             {{"model_version", model.checkpoint_id()},
               {"batch_size", specs.size()},
               {"error", motions.status().ToString()}});
     const absl::Status failure = absl::InternalError(

@@ -7,17 +7,17 @@ namespace mugl::server {
 
 absl::StatusOr<std::shared_ptr<const LoadedModel>> SelectModel(
     const ModelRegistry& registry, absl::string_view model,
-    absl::string_view model_version) {
+    absl::string_view version_selector) {
   if (model.size() > kMaxModelNameBytes) {
     return absl::InvalidArgumentError(absl::StrCat(
         "model: ", model.size(), " bytes, more than ", kMaxModelNameBytes));
   }
-  if (model_version.size() > kMaxModelNameBytes) {
+  if (version_selector.size() > kMaxModelNameBytes) {
     return absl::InvalidArgumentError(
-        absl::StrCat("model_version: ", model_version.size(),
+        absl::StrCat("model_version: ", version_selector.size(),
                      " bytes, more than ", kMaxModelNameBytes));
   }
-  return registry.Resolve(model, model_version);
+  return registry.Resolve(model, version_selector);
 }
 
 }  // namespace mugl::server

@@ -22,7 +22,7 @@ namespace mugl::server {
 // naming the field and what is available).
 absl::StatusOr<std::shared_ptr<const LoadedModel>> SelectModel(
     const ModelRegistry& registry, absl::string_view model,
-    absl::string_view model_version);
+    absl::string_view version_selector);
 
 }  // namespace mugl::server
 

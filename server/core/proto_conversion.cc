@@ -54,7 +54,7 @@ void MotionToProto(const Motion& motion, const LoadedModel& model,
   out->set_seed(motion.seed);
   out->set_viewpoint(viewpoint);
   out->set_upsampled(options.upsample);
-  out->set_model_version(model.model_version());
+  out->set_model_version(model.checkpoint_id());
   out->set_model(model.name);
   out->set_version(model.version);
 }
@@ -65,7 +65,7 @@ void ActionsToProto(const LoadedModel& model, v1::ListActionsResponse* out) {
   for (int id = 0; id < manifest.sizes.num_classes; ++id) {
     ActionToProto(manifest, id, out->add_actions());
   }
-  out->set_model_version(model.model_version());
+  out->set_model_version(model.checkpoint_id());
   out->set_model(model.name);
   out->set_version(model.version);
 }
@@ -147,7 +147,7 @@ void ModelsToProto(const RegistrySnapshot& snapshot,
       out_version->set_version(version.version);
       out_version->set_state(VersionStateToProto(version.state));
       out_version->set_error(version.error);
-      out_version->set_model_version(version.model_version);
+      out_version->set_model_version(version.checkpoint_id);
       out_version->set_content_sha256(version.content_sha256);
       out_version->set_checkpoint_path(version.checkpoint_path);
       for (const std::string& label : version.labels) {

@@ -6,12 +6,12 @@
 namespace mugl::server {
 
 absl::StatusOr<std::shared_ptr<const LoadedModel>> UnaryCalls::ServingModel(
-    absl::string_view model, absl::string_view model_version) const {
+    absl::string_view model, absl::string_view version_selector) const {
   if (absl::Status serving = deps_.admission->CheckNotDraining();
       !serving.ok()) {
     return serving;
   }
-  return SelectModel(*deps_.registry, model, model_version);
+  return SelectModel(*deps_.registry, model, version_selector);
 }
 
 absl::Status UnaryCalls::ListActions(const v1::ListActionsRequest& request,
@@ -43,8 +43,8 @@ absl::Status UnaryCalls::ListModels(const v1::ListModelsRequest&,
 }
 
 absl::Status UnaryCalls::Ready(absl::string_view model,
-                               absl::string_view model_version) const {
-  return ServingModel(model, model_version).status();
+                               absl::string_view version_selector) const {
+  return ServingModel(model, version_selector).status();
 }
 
 }  // namespace mugl::server

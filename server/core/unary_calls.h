@@ -35,12 +35,12 @@ class UnaryCalls {
                           v1::ListModelsResponse* response) const;
   // OK when a Generate call with these selectors would be served now.
   absl::Status Ready(absl::string_view model,
-                     absl::string_view model_version) const;
+                     absl::string_view version_selector) const;
 
  private:
   // The version the selectors name, or UNAVAILABLE while draining.
   absl::StatusOr<std::shared_ptr<const LoadedModel>> ServingModel(
-      absl::string_view model, absl::string_view model_version) const;
+      absl::string_view model, absl::string_view version_selector) const;
 
   const ServingDependencies deps_;
 };

@@ -31,7 +31,10 @@ struct LoadedModel {
         name(std::move(name_in)),
         version(version_in) {}
 
-  const std::string& model_version() const {
+  // The checkpoint's own identifier (its manifest's model_version, e.g.
+  // "mugl-official-199"): what Motion.model_version and ModelInfo carry. Not
+  // the integer `version` it is served as, nor a request's version selector.
+  const std::string& checkpoint_id() const {
     return generator->model_version();
   }
   const Manifest& manifest() const { return generator->manifest(); }

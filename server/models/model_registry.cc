@@ -194,7 +194,7 @@ RegistrySnapshot ModelRegistry::Snapshot() const {
       status.error = entry.error;
       status.error_code = entry.error_code;
       status.checkpoint_path = entry.checkpoint_path;
-      status.model_version = entry.model_version;
+      status.checkpoint_id = entry.checkpoint_id;
       status.content_sha256 = entry.content_sha256;
       status.fingerprint = entry.fingerprint;
       for (const auto& [label, labelled] : slot.labels) {
@@ -349,20 +349,20 @@ ModelRegistry::LoadVersionLocked(const std::string& model, int64_t version,
     // kLoading -> kAvailable: this load put it in kLoading.
     Transition(model, version, &slot, VersionState::kAvailable).IgnoreError();
     slot.model = loaded;
-    slot.model_version = loaded->model_version();
+    slot.checkpoint_id = loaded->checkpoint_id();
     slot.content_sha256 = loaded->generator->content_checksum();
     ApplyWantedLabelsLocked(model, model_slot);
   }
   if (metrics_ != nullptr) {
     metrics_->RecordModelLoad(model, true, took);
-    metrics_->SetModelAvailable(model, version, loaded->model_version(),
+    metrics_->SetModelAvailable(model, version, loaded->checkpoint_id(),
                                 loaded->generator->content_checksum(), true);
   }
   LogEvent(LogLevel::kInfo, "model_version_available",
            {{"model", model},
             {"version", version},
             {"path", path},
-            {"model_version", loaded->model_version()},
+            {"model_version", loaded->checkpoint_id()},
             {"checksum", loaded->generator->content_checksum()},
             {"serial", loaded->serial},
             {"load_seconds", absl::ToDoubleSeconds(took)}});
@@ -413,13 +413,13 @@ void ModelRegistry::UnloadLocked(const std::string& model, int64_t version,
     it = it->second == version ? model_slot.labels.erase(it) : std::next(it);
   }
   if (metrics_ != nullptr) {
-    metrics_->SetModelAvailable(model, version, slot.model_version,
+    metrics_->SetModelAvailable(model, version, slot.checkpoint_id,
                                 slot.content_sha256, false);
   }
   LogEvent(LogLevel::kInfo, "model_version_unloading",
            {{"model", model},
             {"version", version},
-            {"model_version", slot.model_version}});
+            {"model_version", slot.checkpoint_id}});
 }
 
 void ModelRegistry::UnloadVersion(const std::string& model, int64_t version) {

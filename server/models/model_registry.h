@@ -70,7 +70,7 @@ struct VersionStatus {
   std::string error;                                    // kFailed only
   absl::StatusCode error_code = absl::StatusCode::kOk;  // likewise
   std::string checkpoint_path;
-  std::string model_version;   // the checkpoint's, once read
+  std::string checkpoint_id;   // the checkpoint's model_version, once read
   std::string content_sha256;  // likewise
   std::vector<std::string> labels;
   FileFingerprint fingerprint;  // of the file loaded or tried
@@ -156,7 +156,7 @@ class ModelRegistry {
     std::string error;
     absl::StatusCode error_code = absl::StatusCode::kOk;
     std::string checkpoint_path;
-    std::string model_version;
+    std::string checkpoint_id;
     std::string content_sha256;
     FileFingerprint fingerprint;
     std::shared_ptr<const LoadedModel> model;    // kAvailable only

@@ -166,16 +166,16 @@ prometheus::Gauge& ServerMetrics::GaugeOf(
   const std::string key = absl::StrCat(listener, "/", reason);
   absl::MutexLock lock(&http_mu_);
   prometheus::Gauge*& slot = http_gauges_[key];
-  if (slot == nullptr) slot = &family.Add({{"listener", std::string(listener)}});
+  if (slot == nullptr)
+    slot = &family.Add({{"listener", std::string(listener)}});
   return *slot;
 }
 
 prometheus::Counter& ServerMetrics::CounterOf(
-    prometheus::Family<prometheus::Counter>& family,
-    absl::string_view listener, absl::string_view reason) {
-  const std::string key =
-      absl::StrCat(&family == &http_refused_ ? "r/" : "c/", listener, "/",
-                   reason);
+    prometheus::Family<prometheus::Counter>& family, absl::string_view listener,
+    absl::string_view reason) {
+  const std::string key = absl::StrCat(&family == &http_refused_ ? "r/" : "c/",
+                                       listener, "/", reason);
   absl::MutexLock lock(&http_mu_);
   prometheus::Counter*& slot = http_counters_[key];
   if (slot == nullptr) {
@@ -290,13 +290,13 @@ void ServerMetrics::SetVersionState(const std::string& model, int64_t version,
 }
 
 void ServerMetrics::SetModelAvailable(const std::string& model, int64_t version,
-                                      const std::string& model_version,
+                                      const std::string& checkpoint_id,
                                       const std::string& checksum,
                                       bool available) {
   prometheus::Gauge& gauge =
       model_info_.Add({{"model", model},
                        {"version", absl::StrCat(version)},
-                       {"model_version", model_version},
+                       {"model_version", checkpoint_id},
                        {"checksum", checksum}});
   if (available) {
     gauge.Set(1);

@@ -70,7 +70,7 @@ class ServerMetrics {
   // mugl_model_info{model,version,model_version,checksum} = 1 while that
   // version is available; gone once it is not.
   void SetModelAvailable(const std::string& model, int64_t version,
-                         const std::string& model_version,
+                         const std::string& checkpoint_id,
                          const std::string& checksum, bool available);
   // A Generate call admitted on a version:
   // mugl_model_calls_total{model,version}.

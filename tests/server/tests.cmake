@@ -23,6 +23,8 @@ mugl_add_test(server/models/model_registry_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/models/repository_watcher_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/models/version_policy_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/http/http_json_test ${MUGL_SERVER_TEST_LIBS})
+# The HTTP server on its own (toy routes, raw loopback sockets).
+mugl_add_test(server/http/http_server_test mugl_server_http)
 # The embedded playground page against the file it was generated from.
 mugl_add_test(server/http/playground_page_test mugl_server)
 target_compile_definitions(playground_page_test PRIVATE

@@ -48,7 +48,7 @@ TEST_F(ModelRegistryTest, EmptyUntilLoadedThenServesTheCheckpoint) {
   ModelRegistryOptions options;
   options.on_available = [&](const LoadedModel& model) {
     ++swaps;
-    EXPECT_EQ(model.model_version(), "reg-v1");
+    EXPECT_EQ(model.checkpoint_id(), "reg-v1");
   };
   ModelRegistry registry(options, nullptr);
   EXPECT_EQ(registry.Current(), nullptr);
@@ -56,7 +56,7 @@ TEST_F(ModelRegistryTest, EmptyUntilLoadedThenServesTheCheckpoint) {
       registry.Load(v1_);
   ASSERT_TRUE(loaded.ok()) << loaded.status();
   EXPECT_EQ(registry.Current(), *loaded);
-  EXPECT_EQ((*loaded)->model_version(), "reg-v1");
+  EXPECT_EQ((*loaded)->checkpoint_id(), "reg-v1");
   EXPECT_EQ((*loaded)->checkpoint_path, v1_);
   EXPECT_EQ((*loaded)->serial, 1u);
   EXPECT_EQ(swaps, 1);
@@ -67,10 +67,10 @@ TEST_F(ModelRegistryTest, SwapKeepsPinnedModelsAlive) {
   ASSERT_TRUE(registry.Load(v1_).ok());
   std::shared_ptr<const LoadedModel> pinned = registry.Current();
   ASSERT_TRUE(registry.Load(v2_).ok());
-  EXPECT_EQ(registry.Current()->model_version(), "reg-v2");
+  EXPECT_EQ(registry.Current()->checkpoint_id(), "reg-v2");
   EXPECT_EQ(registry.Current()->serial, 2u);
   // The old model still generates for whoever holds it.
-  EXPECT_EQ(pinned->model_version(), "reg-v1");
+  EXPECT_EQ(pinned->checkpoint_id(), "reg-v1");
   absl::StatusOr<std::vector<Motion>> motions =
       pinned->generator->GenerateRequest(0, 1, 2, 0, {});
   ASSERT_TRUE(motions.ok()) << motions.status();
@@ -193,8 +193,8 @@ TEST_F(ModelVersionsTest, KeepsTheLatestNVersions) {
   ASSERT_TRUE(registry.LoadNextVersion("m", v2_).ok());
   ASSERT_TRUE(registry.LoadNextVersion("m", v1_).ok());
   EXPECT_FALSE(registry.Resolve("m", "1").ok());
-  EXPECT_EQ((*registry.Resolve("m", "2"))->model_version(), "reg-v2");
-  EXPECT_EQ((*registry.Resolve("m", "3"))->model_version(), "reg-v1");
+  EXPECT_EQ((*registry.Resolve("m", "2"))->checkpoint_id(), "reg-v2");
+  EXPECT_EQ((*registry.Resolve("m", "3"))->checkpoint_id(), "reg-v1");
   EXPECT_EQ((*registry.Resolve("m", ""))->version, 3);
   // The only model is the default one.
   EXPECT_EQ((*registry.Resolve("", ""))->version, 3);
@@ -290,7 +290,7 @@ TEST_F(ModelVersionsTest, AnAvailableVersionIsNotLoadedTwice) {
   ASSERT_TRUE(registry.LoadVersion("m", 1, v1_, {}).ok());
   EXPECT_EQ(registry.LoadVersion("m", 1, v2_, {}).status().code(),
             absl::StatusCode::kFailedPrecondition);
-  EXPECT_EQ((*registry.Resolve("m", "1"))->model_version(), "reg-v1");
+  EXPECT_EQ((*registry.Resolve("m", "1"))->checkpoint_id(), "reg-v1");
 }
 
 TEST_F(ModelVersionsTest, MarkFailedIsReportedOnce) {

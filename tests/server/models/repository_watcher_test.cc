@@ -86,7 +86,7 @@ TEST_F(RepositoryWatcherTest, ServesTheLatestAndReplacesItOnlyOnceLoaded) {
   RepositoryWatcher watcher(Options(), &registry);
   ASSERT_TRUE(watcher.PollNow().ok());
   EXPECT_EQ(Describe(registry, "m"), "2:available default=2");
-  EXPECT_EQ((*registry.Resolve("", ""))->model_version(), "repo-v2");
+  EXPECT_EQ((*registry.Resolve("", ""))->checkpoint_id(), "repo-v2");
 
   std::shared_ptr<const LoadedModel> pinned = *registry.Resolve("m", "2");
   DropIn("m", 3, 2);
