@@ -67,8 +67,8 @@ void HandleGenerate(const ServingDependencies& deps,
       ReadGenerateRequest(exchange->request(), now, &error);
   if (!parsed.ok()) {
     exchange->Respond(std::move(error));
-    RecordCall(deps.metrics, kHttpProtocol, "Generate",
-               parsed.status().code(), now);
+    RecordCall(deps.metrics, kHttpProtocol, "Generate", parsed.status().code(),
+               now);
     return;
   }
   HttpGenerateStream::Start(deps, std::move(exchange), *parsed);
@@ -124,16 +124,16 @@ std::vector<HttpRoute> HttpApi::Routes() {
              },
              *exchange);
        }});
-  routes.push_back(
-      {"GET", "/v1/models",
-       [unary, metrics](std::shared_ptr<HttpExchange> exchange) {
-         ServeMessage<v1::ListModelsResponse>(
-             metrics, "ListModels",
-             [&](v1::ListModelsResponse* out) {
-               return unary->ListModels(v1::ListModelsRequest(), out);
-             },
-             *exchange);
-       }});
+  routes.push_back({"GET", "/v1/models",
+                    [unary, metrics](std::shared_ptr<HttpExchange> exchange) {
+                      ServeMessage<v1::ListModelsResponse>(
+                          metrics, "ListModels",
+                          [&](v1::ListModelsResponse* out) {
+                            return unary->ListModels(v1::ListModelsRequest(),
+                                                     out);
+                          },
+                          *exchange);
+                    }});
   routes.push_back({"GET", "/", [](std::shared_ptr<HttpExchange> exchange) {
                       const absl::string_view page = PlaygroundPage();
                       HttpResponse response;
@@ -143,10 +143,10 @@ std::vector<HttpRoute> HttpApi::Routes() {
                       response.body = std::string(page);
                       exchange->Respond(std::move(response));
                     }});
-  routes.push_back({"GET", "/healthz",
-                    [](std::shared_ptr<HttpExchange> exchange) {
-                      exchange->Respond(StatusJson(200, "live"));
-                    }});
+  routes.push_back(
+      {"GET", "/healthz", [](std::shared_ptr<HttpExchange> exchange) {
+         exchange->Respond(StatusJson(200, "live"));
+       }});
   routes.push_back(
       {"GET", "/readyz", [unary](std::shared_ptr<HttpExchange> exchange) {
          const HttpRequest& req = exchange->request();

@@ -34,8 +34,8 @@ bool HttpGenerateStream::StartWrite(const GenerateCall& call,
   const GenerationRequest& request = call.request();
   MotionToProto(motion, call.model(), request.viewpoint, request.options,
                 &message_);
-  std::string frame;
-  absl::Status printed = AppendMotionFrame(framing_, message_, &frame);
+  frame_.clear();  // keeps its capacity: no allocation per motion
+  absl::Status printed = AppendMotionFrame(framing_, message_, &frame_);
   if (!head_started_) {
     HttpResponse head;
     head.status = 200;
@@ -55,9 +55,9 @@ bool HttpGenerateStream::StartWrite(const GenerateCall& call,
   if (!printed.ok()) {
     // Never for the public messages; the stream ends with the error frame,
     // and the call as if the client had left.
-    frame.clear();
-    AppendErrorFrame(framing_, printed, &frame);
-    exchange_->WriteChunk(std::move(frame), true, [me, last](bool) {
+    frame_.clear();
+    AppendErrorFrame(framing_, printed, &frame_);
+    exchange_->WriteBorrowedChunk(frame_, true, [me, last](bool) {
       if (last) {
         me->Done();
       } else {
@@ -66,8 +66,8 @@ bool HttpGenerateStream::StartWrite(const GenerateCall& call,
     });
     return false;
   }
-  if (last) AppendEndFrame(framing_, &frame);
-  exchange_->WriteChunk(std::move(frame), last, [me, last](bool ok) {
+  if (last) AppendEndFrame(framing_, &frame_);
+  exchange_->WriteBorrowedChunk(frame_, last, [me, last](bool ok) {
     if (last) {
       me->Done();
     } else {
@@ -91,10 +91,10 @@ void HttpGenerateStream::Finish(const GenerateCall&,
     Done();
     return;
   }
-  std::string frame;
-  AppendErrorFrame(framing_, status, &frame);
+  frame_.clear();
+  AppendErrorFrame(framing_, status, &frame_);
   auto me = shared_from_this();
-  exchange_->WriteChunk(std::move(frame), true, [me](bool) { me->Done(); });
+  exchange_->WriteBorrowedChunk(frame_, true, [me](bool) { me->Done(); });
 }
 
 void HttpGenerateStream::Cancel() { exchange_->Abort(); }

@@ -58,6 +58,7 @@ class HttpGenerateStream final
   // Touched by the one writer at a time (one write in flight).
   bool head_started_ = false;
   v1::Motion message_;
+  std::string frame_;  // the chunk in flight, borrowed by the exchange
 };
 
 }  // namespace mugl::server

@@ -17,8 +17,7 @@ constexpr absl::string_view kJson = "application/json";
 
 // The deadline a request asks for: `timeout` in the query or a
 // Request-Timeout header, as a duration ("2.5s", "300ms") or seconds ("2.5").
-absl::StatusOr<absl::Time> DeadlineOf(const HttpRequest& req,
-                                      absl::Time now) {
+absl::StatusOr<absl::Time> DeadlineOf(const HttpRequest& req, absl::Time now) {
   std::string text;
   if (req.has_param("timeout")) {
     text = req.param("timeout");
@@ -45,8 +44,7 @@ absl::StatusOr<absl::Time> DeadlineOf(const HttpRequest& req,
 
 // A body must say it is JSON (a charset parameter is fine).
 absl::Status CheckJsonContentType(const HttpRequest& req) {
-  const std::string type =
-      absl::AsciiStrToLower(req.header("Content-Type"));
+  const std::string type = absl::AsciiStrToLower(req.header("Content-Type"));
   const absl::string_view media = absl::StripAsciiWhitespace(
       absl::string_view(type).substr(0, std::min(type.find(';'), type.size())));
   if (media != kJson) {

@@ -136,12 +136,14 @@ class HttpServer::Impl : public std::enable_shared_from_this<Impl> {
 
   // Runs `fn` on `executor` while the I/O threads run; after Stop joined
   // them, at once on the calling thread.
+  // (Inline when the caller already runs on `executor`, e.g. a write's
+  // completion starting the next write.)
   template <typename Executor, typename Fn>
   void Dispatch(const Executor& executor, Fn&& fn) {
     {
-      absl::MutexLock lock(&mu_);
+      absl::ReaderMutexLock lock(&mu_);
       if (!joined_) {
-        net::post(executor, std::forward<Fn>(fn));
+        net::dispatch(executor, std::forward<Fn>(fn));
         return;
       }
     }
@@ -226,7 +228,10 @@ class Session final : public SessionBase {
   // The exchange's requests, posted to the strand.
   void Respond(uint64_t exchange, HttpResponse response);
   void StartStream(uint64_t exchange, HttpResponse head);
-  void WriteChunk(uint64_t exchange, std::string data, bool last,
+  // `borrowed` when not null (the caller keeps it until `done`), else
+  // `owned`.
+  void WriteChunk(uint64_t exchange, std::string owned,
+                  const std::string* borrowed, bool last,
                   std::function<void(bool)> done);
   void Abort(uint64_t exchange);
   void OnClientGone(uint64_t exchange, std::function<void()> gone);
@@ -293,7 +298,8 @@ class Session final : public SessionBase {
   bool watching_ = false;
   // Buffers of the write in flight.
   std::shared_ptr<http::response<http::string_body>> response_;
-  std::string head_text_, chunk_prefix_, chunk_data_;
+  std::string head_text_, chunk_data_;
+  char chunk_prefix_[24];
   // Where a closing connection discards what its client still sends;
   // allocated only then (idle connections cost no such buffer).
   std::unique_ptr<std::array<char, 4096>> scratch_;
@@ -315,7 +321,11 @@ class Exchange final : public HttpExchange {
     };
     write_ = [raw](uint64_t id, std::string d, bool last,
                    std::function<void(bool)> done) {
-      raw->WriteChunk(id, std::move(d), last, std::move(done));
+      raw->WriteChunk(id, std::move(d), nullptr, last, std::move(done));
+    };
+    write_borrowed_ = [raw](uint64_t id, const std::string* d, bool last,
+                            std::function<void(bool)> done) {
+      raw->WriteChunk(id, std::string(), d, last, std::move(done));
     };
     abort_ = [raw](uint64_t id) { raw->Abort(id); };
     gone_ = [raw](uint64_t id, std::function<void()> gone) {
@@ -336,6 +346,10 @@ class Exchange final : public HttpExchange {
                   std::function<void(bool ok)> done) override {
     write_(id_, std::move(data), last, std::move(done));
   }
+  void WriteBorrowedChunk(const std::string& data, bool last,
+                          std::function<void(bool ok)> done) override {
+    write_borrowed_(id_, &data, last, std::move(done));
+  }
   void Abort() override { abort_(id_); }
   void OnClientGone(std::function<void()> gone) override {
     gone_(id_, std::move(gone));
@@ -351,6 +365,9 @@ class Exchange final : public HttpExchange {
   std::function<void(uint64_t, HttpResponse)> respond_, start_;
   std::function<void(uint64_t, std::string, bool, std::function<void(bool)>)>
       write_;
+  std::function<void(uint64_t, const std::string*, bool,
+                     std::function<void(bool)>)>
+      write_borrowed_;
   std::function<void(uint64_t)> abort_;
   std::function<void(uint64_t, std::function<void()>)> gone_;
   std::function<void(uint64_t, absl::Time, std::function<void()>)> deadline_;
@@ -410,7 +427,6 @@ void Session<Stream>::Run() {
 template <typename Stream>
 void Session<Stream>::Begin() {
   if (refusing_) {
-    server_->CountClose("over_connection_limit");
     keep_alive_ = false;
     WriteResponse(
         ErrorResponse(503, absl::StrCat("the server has its most connections "
@@ -694,10 +710,11 @@ void Session<Stream>::StartStream(uint64_t exchange, HttpResponse head) {
 }
 
 template <typename Stream>
-void Session<Stream>::WriteChunk(uint64_t exchange, std::string data, bool last,
+void Session<Stream>::WriteChunk(uint64_t exchange, std::string owned,
+                                 const std::string* borrowed, bool last,
                                  std::function<void(bool)> done) {
   auto me = self();
-  OnStrand([me, exchange, data = std::move(data), last,
+  OnStrand([me, exchange, owned = std::move(owned), borrowed, last,
             done = std::move(done)]() mutable {
     if (me->exchange_ != exchange || me->closed_ || !me->streaming_) {
       done(false);
@@ -711,16 +728,18 @@ void Session<Stream>::WriteChunk(uint64_t exchange, std::string data, bool last,
       // From the head on, a client that closes is noticed at once.
       me->WatchForClientGone(exchange);
     }
-    me->chunk_data_ = std::move(data);
-    me->chunk_prefix_.clear();
-    if (!me->chunk_data_.empty()) {
-      char hex[32];
-      const int n =
-          std::snprintf(hex, sizeof(hex), "%zx\r\n", me->chunk_data_.size());
-      me->chunk_prefix_.assign(hex, static_cast<size_t>(n));
-      me->chunk_data_.append("\r\n");
-      buffers.push_back(net::buffer(me->chunk_prefix_));
-      buffers.push_back(net::buffer(me->chunk_data_));
+    const std::string* payload = borrowed;
+    if (payload == nullptr) {
+      me->chunk_data_ = std::move(owned);
+      payload = &me->chunk_data_;
+    }
+    static constexpr char kCrLf[] = "\r\n";
+    if (!payload->empty()) {
+      const int n = std::snprintf(me->chunk_prefix_, sizeof(me->chunk_prefix_),
+                                  "%zx\r\n", payload->size());
+      buffers.push_back(net::buffer(me->chunk_prefix_, static_cast<size_t>(n)));
+      buffers.push_back(net::buffer(*payload));
+      buffers.push_back(net::buffer(kCrLf, 2));
     }
     static constexpr char kLastChunk[] = "0\r\n\r\n";
     if (last) buffers.push_back(net::buffer(kLastChunk, 5));
@@ -780,7 +799,15 @@ void Session<Stream>::WatchForClientGone(uint64_t exchange) {
   socket().async_wait(
       tcp::socket::wait_read, [me, exchange](beast::error_code ec) {
         me->watching_ = false;
-        if (me->closed_ || me->exchange_ != exchange) return;
+        if (me->closed_) return;
+        if (me->exchange_ != exchange) {
+          // Fired for an earlier exchange (its client sent the next
+          // request): watch the stream now running, if one is.
+          if (me->exchange_ != 0 && me->streaming_ && me->head_sent_) {
+            me->WatchForClientGone(me->exchange_);
+          }
+          return;
+        }
         bool gone = static_cast<bool>(ec);
         if (!gone) {
           char byte;
@@ -817,7 +844,8 @@ void Session<Stream>::GracefulClose() {
 
 template <typename Stream>
 void Session<Stream>::Drain() {
-  if (scratch_ == nullptr) scratch_ = std::make_unique<std::array<char, 4096>>();
+  if (scratch_ == nullptr)
+    scratch_ = std::make_unique<std::array<char, 4096>>();
   auto me = self();
   socket().async_read_some(
       net::buffer(*scratch_), [me](beast::error_code ec, size_t n) {
@@ -936,8 +964,10 @@ void HttpServer::Impl::OnAccept(beast::error_code ec, tcp::socket socket) {
   const bool refusing = connections_.load() >= options_.max_connections;
   if (refusing && refusing_.load() >= kMaxRefusing) {
     beast::error_code ignored;
-    socket.close(ignored);  // too many already being refused
-    CountClose("over_connection_limit");
+    socket.close(ignored);  // too many already being refused: no 503
+    if (options_.metrics != nullptr) {
+      options_.metrics->AddHttpConnectionRefused(options_.name);
+    }
   } else {
     std::shared_ptr<SessionBase> session;
     if (ssl_) {

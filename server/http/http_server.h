@@ -84,6 +84,10 @@ class HttpExchange {
   // chunk in flight at a time.
   virtual void WriteChunk(std::string data, bool last,
                           std::function<void(bool ok)> done) = 0;
+  // WriteChunk without a copy: `data` must stay valid and unchanged until
+  // `done` runs.
+  virtual void WriteBorrowedChunk(const std::string& data, bool last,
+                                  std::function<void(bool ok)> done) = 0;
   // Closes the connection now (a stalled reader): writes in flight complete
   // with !ok, and the exchange is over.
   virtual void Abort() = 0;

@@ -7,9 +7,8 @@
 namespace mugl::server {
 
 std::string ErrorObjectJson(absl::StatusCode code, absl::string_view message) {
-  nlohmann::json error = {
-      {"code", std::string(StatusCodeName(code))},
-      {"message", std::string(message)}};
+  nlohmann::json error = {{"code", std::string(StatusCodeName(code))},
+                          {"message", std::string(message)}};
   return error.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 

@@ -23,7 +23,8 @@ absl::StatusOr<std::unique_ptr<HttpServer>> StartMetricsEndpoint(
   std::vector<HttpRoute> routes;
   routes.push_back(
       {"GET", "/metrics",
-       [registry = std::move(registry)](std::shared_ptr<HttpExchange> exchange) {
+       [registry =
+            std::move(registry)](std::shared_ptr<HttpExchange> exchange) {
          HttpResponse response;
          response.content_type = "text/plain; version=0.0.4; charset=utf-8";
          response.body =
