@@ -7,7 +7,12 @@ target_link_libraries(generator_bench PRIVATE mugl_model benchmark::benchmark)
 add_executable(train_bench train_bench.cc)
 target_link_libraries(train_bench PRIVATE mugl_train benchmark::benchmark)
 
-foreach(bench generator_bench train_bench)
+# motion_framing_bench: what the HTTP edge spends per motion in each framing.
+add_executable(motion_framing_bench motion_framing_bench.cc)
+target_link_libraries(motion_framing_bench PRIVATE mugl_server
+                      benchmark::benchmark)
+
+foreach(bench generator_bench train_bench motion_framing_bench)
   mugl_target_warnings(${bench})
   target_compile_definitions(${bench} PRIVATE
     MUGL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared/mugl-official")

@@ -27,8 +27,8 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/time.h"
-#include "server/security/bearer_token.h"
 #include "server/ops/log.h"
+#include "server/security/bearer_token.h"
 #include "server/server.h"
 
 ABSL_FLAG(std::string, address, "0.0.0.0:50051",
@@ -234,9 +234,7 @@ int main(int argc, char** argv) {
     // For the plain path: LibTorch sizes its intra-op pool from
     // OMP_NUM_THREADS on a thread's first parallel call; none has run yet.
     setenv("OMP_NUM_THREADS", std::to_string(model_threads).c_str(), 1);
-  } else if (model_threads < 0) {
-    return Fail("model_threads: must be >= 0");
-  }
+  }  // a negative count is refused with the other options (server_options.h)
 
   mugl::server::ServerOptions options;
   options.address = absl::GetFlag(FLAGS_address);
@@ -252,8 +250,8 @@ int main(int argc, char** argv) {
       absl::Seconds(absl::GetFlag(FLAGS_http_request_timeout_s));
   options.http.idle_timeout =
       absl::Seconds(absl::GetFlag(FLAGS_http_idle_timeout_s));
-  options.http.max_connections = FitToDescriptorLimit(
-      absl::GetFlag(FLAGS_http_max_connections));
+  options.http.max_connections =
+      FitToDescriptorLimit(absl::GetFlag(FLAGS_http_max_connections));
   options.checkpoint_path = absl::GetFlag(FLAGS_checkpoint);
   options.checkpoint_dir = absl::GetFlag(FLAGS_checkpoint_dir);
   options.model_repository = absl::GetFlag(FLAGS_model_repository);

@@ -1,12 +1,14 @@
-// A generation job as its caller describes it to the scheduler: which motions
-// of which pinned model (GenerationJobSpec), and where they go (MotionSink).
-// The batch scheduler (scheduler.h) takes these; its job queue
-// (job_queue.h) keeps them.
+// A generation job as its caller describes it to the scheduler: what a
+// validated request asks for (GenerationRequest), of which pinned model
+// (GenerationJobSpec), and where the motions go (MotionSink). The batch
+// scheduler (scheduler.h) takes these; its job queue (job_queue.h) keeps
+// them.
 //
-// Who may call it: the motion service and the Generate reactors build specs
-// and implement sinks; the scheduler and its job queue read specs and call
-// sinks. Plain value types: thread-compatible. How and on which thread sink
-// methods are called is said in scheduler.h.
+// Who may call it: the call core (core/generation_request.h fills specs from
+// requests, core/generate_call.h is the sink of both edges' calls) and
+// tests; the scheduler and its job queue read specs and call sinks. Plain value
+// types: thread-compatible. How and on which thread sink methods are called is
+// said in scheduler.h.
 #ifndef MUGL_SERVER_BATCHING_GENERATION_JOB_H_
 #define MUGL_SERVER_BATCHING_GENERATION_JOB_H_
 

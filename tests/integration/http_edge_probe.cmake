@@ -20,5 +20,5 @@ add_test(NAME http_edge_probe
     --quick
     --json ${PROJECT_BINARY_DIR}/Testing/http_edge_probe.json)
 set_tests_properties(http_edge_probe PROPERTIES
-  SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS integration RUN_SERIAL TRUE
+  SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS probe RUN_SERIAL TRUE
   ENVIRONMENT "OMP_NUM_THREADS=2;PYTHONDONTWRITEBYTECODE=1")

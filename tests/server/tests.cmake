@@ -10,6 +10,7 @@ target_compile_definitions(mugl_server_test_support PRIVATE
   MUGL_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 set(MUGL_SERVER_TEST_LIBS mugl_server mugl_server_test_support)
+mugl_add_test(server/server_options_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/grpc/status_util_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/ops/log_test ${MUGL_SERVER_TEST_LIBS})
 mugl_add_test(server/security/bearer_token_test ${MUGL_SERVER_TEST_LIBS})

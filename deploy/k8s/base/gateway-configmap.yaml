@@ -136,9 +136,9 @@ data:
     upstream mugl_http {
         zone mugl_http 256k;
         ${MUGL_HTTP_UPSTREAM_SERVERS}
-        # Idle upstream connections kept for reuse, per worker. Few: a replica
-        # gives each open HTTP connection one of its --http_threads while it is
-        # open, idle or not. Closed before the replica's own 5 s keep-alive
+        # Idle upstream connections kept for reuse, per worker. Few: each costs
+        # the replica a socket (its I/O threads serve every connection) and it
+        # closes idle ones itself. Closed before the replica's own 5 s keep-alive
         # timeout, so nginx never reuses one the replica is closing; at most the
         # replica's 1000 requests per connection.
         keepalive 16;
