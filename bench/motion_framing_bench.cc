@@ -26,6 +26,7 @@
 #include "model/random_checkpoint.h"
 #include "mugl/v1/motion.pb.h"
 #include "server/core/proto_conversion.h"
+#include "server/http/http_json.h"
 #include "server/http/http_motion_framing.h"
 #include "server/models/loaded_model.h"
 
@@ -136,6 +137,27 @@ void BM_Frame(benchmark::State& state, bool upsample,
   Report(state, motions, bytes / std::max<int64_t>(1, state.iterations()));
 }
 
+// NDJSON's metadata alone: protobuf's JSON printer on the message without
+// its float arrays.
+void BM_PrintJsonHead(benchmark::State& state) {
+  const std::vector<Motion>& motions = Motions(false);
+  std::vector<v1::Motion> heads(motions.size());
+  for (size_t i = 0; i < motions.size(); ++i) {
+    v1::Motion full;
+    server::MotionToProto(motions[i], BenchModel(), 0, Options(false), &full);
+    heads[i].CopyFrom(full);
+    heads[i].clear_joints();
+    heads[i].clear_trajectory();
+    heads[i].clear_rotations();
+  }
+  std::string text;
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(server::PrintJson(heads[i], &text).ok());
+    i = (i + 1) % heads.size();
+  }
+}
+
 // The floor of NDJSON's cost: std::to_chars of one float, the shortest text
 // that reads back as the same float.
 void BM_ToCharsFloat(benchmark::State& state) {
@@ -167,6 +189,7 @@ BENCHMARK_CAPTURE(BM_Frame, NdjsonUpsampled, true,
                   server::MotionFraming::kNdjson);
 BENCHMARK_CAPTURE(BM_Frame, ProtobufUpsampled, true,
                   server::MotionFraming::kProtobuf);
+BENCHMARK(BM_PrintJsonHead);
 BENCHMARK(BM_ToCharsFloat);
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstring>
 
 #include "absl/strings/str_cat.h"
 
@@ -47,33 +48,48 @@ absl::Status PrintJson(const google::protobuf::Message& message,
 namespace {
 
 // Appends `values` as a JSON array of numbers; non-finite values as the
-// strings protobuf's mapping uses ("NaN", "Infinity", "-Infinity").
+// strings protobuf's mapping uses ("NaN", "Infinity", "-Infinity"). Writes
+// straight into `out`'s storage (sized for the longest text first): a float
+// is at most 15 characters by std::to_chars ("-1.17549435e-38"), a
+// non-finite one 11 with its quotes.
 void AppendFloatArray(const google::protobuf::RepeatedField<float>& values,
                       std::string* out) {
-  out->push_back('[');
-  char buffer[32];
+  constexpr size_t kMaxPerValue = 16;  // the text and a comma
+  const size_t start = out->size();
+  out->resize(start + 2 + kMaxPerValue * static_cast<size_t>(values.size()));
+  char* p = out->data() + start;
+  char* const end = out->data() + out->size();
+  auto put = [&p](absl::string_view text) {
+    std::memcpy(p, text.data(), text.size());
+    p += text.size();
+  };
+  *p++ = '[';
   for (int i = 0; i < values.size(); ++i) {
-    if (i > 0) out->push_back(',');
+    if (i > 0) *p++ = ',';
     const float value = values[i];
     if (std::isnan(value)) {
-      out->append("\"NaN\"");
+      put("\"NaN\"");
     } else if (std::isinf(value)) {
-      out->append(value > 0 ? "\"Infinity\"" : "\"-Infinity\"");
+      put(value > 0 ? "\"Infinity\"" : "\"-Infinity\"");
     } else if (value == 0.0f && std::signbit(value)) {
       // "-0" would read back as +0 (an integer), "-0.0" as -0.
-      out->append("-0.0");
+      put("-0.0");
     } else {
-      const std::to_chars_result result =
-          std::to_chars(buffer, buffer + sizeof(buffer), value);
-      out->append(buffer, result.ptr);
+      p = std::to_chars(p, end, value).ptr;
     }
   }
-  out->push_back(']');
+  *p++ = ']';
+  out->resize(static_cast<size_t>(p - out->data()));
 }
 
 }  // namespace
 
 absl::Status PrintMotionJson(const v1::Motion& motion, std::string* out) {
+  out->clear();
+  return AppendMotionJson(motion, out);
+}
+
+absl::Status AppendMotionJson(const v1::Motion& motion, std::string* out) {
   // Everything but the float arrays through protobuf's printer: their
   // fields print as empty arrays, filled in below. A key with its quotes,
   // colon and bracket cannot occur inside a JSON string (quotes there are
@@ -87,11 +103,11 @@ absl::Status PrintMotionJson(const v1::Motion& motion, std::string* out) {
   if (absl::Status status = PrintJson(head, &printed); !status.ok()) {
     return status;
   }
-  out->clear();
-  out->reserve(printed.size() +
+  out->reserve(out->size() + printed.size() +
                16 * static_cast<size_t>(motion.joints_size() +
                                         motion.trajectory_size() +
-                                        motion.rotations_size()));
+                                        motion.rotations_size()) +
+               8);
   struct Field {
     absl::string_view key;
     const google::protobuf::RepeatedField<float>* values;

@@ -38,6 +38,8 @@ absl::Status PrintJson(const google::protobuf::Message& message,
 // other field. Parsing either text gives the same message, float for float
 // (tests/server/http_json_test.cc).
 absl::Status PrintMotionJson(const v1::Motion& motion, std::string* out);
+// PrintMotionJson's text appended to `out` (which keeps what it holds).
+absl::Status AppendMotionJson(const v1::Motion& motion, std::string* out);
 
 }  // namespace mugl::server
 

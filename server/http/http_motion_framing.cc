@@ -72,15 +72,15 @@ absl::Status AppendMotionFrame(MotionFraming framing, const v1::Motion& motion,
     }
     return absl::OkStatus();
   }
-  std::string json;
-  if (absl::Status status = PrintMotionJson(motion, &json); !status.ok()) {
+  // Printed straight into `out`: no copy of the text.
+  const size_t start = out->size();
+  const bool sse = framing == MotionFraming::kServerSentEvents;
+  if (sse) out->append("event: motion\ndata: ");
+  if (absl::Status status = AppendMotionJson(motion, out); !status.ok()) {
+    out->resize(start);
     return status;
   }
-  if (framing == MotionFraming::kServerSentEvents) {
-    absl::StrAppend(out, "event: motion\ndata: ", json, "\n\n");
-  } else {
-    absl::StrAppend(out, json, "\n");
-  }
+  out->append(sse ? "\n\n" : "\n");
   return absl::OkStatus();
 }
 
