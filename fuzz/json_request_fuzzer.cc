@@ -14,9 +14,9 @@
 #include "fuzz/fuzz_model.h"
 #include "model/generator.h"
 #include "mugl/v1/motion.pb.h"
-#include "server/http/http_json.h"
 #include "server/core/proto_conversion.h"
 #include "server/core/request_validation.h"
+#include "server/http/http_json.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   mugl::fuzz::QuietProtobufLog();

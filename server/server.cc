@@ -164,8 +164,9 @@ absl::Status MuglServer::StartHttp() {
   absl::StatusOr<std::unique_ptr<HttpServer>> http =
       HttpServer::Start(http_options, http_api_->Routes());
   if (!http.ok()) {
-    return absl::Status(http.status().code(),
-                        absl::StrCat("http_address: ", http.status().message()));
+    return absl::Status(
+        http.status().code(),
+        absl::StrCat("http_address: ", http.status().message()));
   }
   http_ = *std::move(http);
   http_port_ = http_->port();

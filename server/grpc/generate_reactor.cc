@@ -35,8 +35,8 @@ GenerateReactor::GenerateReactor(const ServingDependencies& deps,
     : context_(context),
       call_(GenerateCall::Create(deps, kGrpcProtocol, "Generate", this)) {}
 
-bool GenerateReactor::StartWrite(const GenerateCall& call,
-                                 const Motion& motion, bool last) {
+bool GenerateReactor::StartWrite(const GenerateCall& call, const Motion& motion,
+                                 bool last) {
   const GenerationRequest& request = call.request();
   MotionToProto(motion, call.model(), request.viewpoint, request.options,
                 &message_);

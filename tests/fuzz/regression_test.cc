@@ -19,9 +19,9 @@
 #include "motion/manifest.h"
 #include "motion/npy.h"
 #include "mugl/v1/motion.pb.h"
-#include "server/models/loaded_model.h"
 #include "server/core/proto_conversion.h"
 #include "server/core/request_validation.h"
+#include "server/models/loaded_model.h"
 #include "train/dataset.h"
 
 namespace mugl {

@@ -138,8 +138,8 @@ class GenerateCallTest : public ::testing::Test {
 
 TEST_F(GenerateCallTest, WritesEveryMotionInOrderOneAtATimeAndEndsOk) {
   FakeTransport transport(/*sync=*/false);
-  auto call = GenerateCall::Create(deps_, kGrpcProtocol, "Generate",
-                                   &transport);
+  auto call =
+      GenerateCall::Create(deps_, kGrpcProtocol, "Generate", &transport);
   call->Start(Request(11), absl::InfiniteFuture());
   EXPECT_EQ(admission_->active(), 1);
   Drain(transport, *call);
@@ -185,8 +185,8 @@ TEST_F(GenerateCallTest, AMotionLimitGivesTheRequestsFirstMotions) {
 TEST_F(GenerateCallTest, RefusalsEndThroughFinishWithTheirCodes) {
   {
     FakeTransport transport(false);
-    auto call = GenerateCall::Create(deps_, kGrpcProtocol, "Generate",
-                                     &transport);
+    auto call =
+        GenerateCall::Create(deps_, kGrpcProtocol, "Generate", &transport);
     call->Start(Request(0), absl::InfiniteFuture());
     ASSERT_TRUE(transport.ended().has_value());
     EXPECT_EQ(transport.ended()->code(), absl::StatusCode::kInvalidArgument);
@@ -197,8 +197,8 @@ TEST_F(GenerateCallTest, RefusalsEndThroughFinishWithTheirCodes) {
     v1::GenerateRequest request = Request(2);
     request.set_model("nope");
     FakeTransport transport(false);
-    auto call = GenerateCall::Create(deps_, kGrpcProtocol, "Generate",
-                                     &transport);
+    auto call =
+        GenerateCall::Create(deps_, kGrpcProtocol, "Generate", &transport);
     call->Start(request, absl::InfiniteFuture());
     ASSERT_TRUE(transport.ended().has_value());
     EXPECT_EQ(transport.ended()->code(), absl::StatusCode::kNotFound);
@@ -207,8 +207,8 @@ TEST_F(GenerateCallTest, RefusalsEndThroughFinishWithTheirCodes) {
   EXPECT_EQ(admission_->active(), 0);
   admission_->StartDraining();
   FakeTransport transport(false);
-  auto call = GenerateCall::Create(deps_, kGrpcProtocol, "Generate",
-                                   &transport);
+  auto call =
+      GenerateCall::Create(deps_, kGrpcProtocol, "Generate", &transport);
   call->Start(Request(2), absl::InfiniteFuture());
   ASSERT_TRUE(transport.ended().has_value());
   EXPECT_EQ(*transport.ended(), CallAdmission::DrainingError());
@@ -218,8 +218,8 @@ TEST_F(GenerateCallTest, RefusalsEndThroughFinishWithTheirCodes) {
 
 TEST_F(GenerateCallTest, AClientThatLeavesEndsTheCallCancelledAndFreesItsWork) {
   FakeTransport transport(/*sync=*/false);
-  auto call = GenerateCall::Create(deps_, kGrpcProtocol, "Generate",
-                                   &transport);
+  auto call =
+      GenerateCall::Create(deps_, kGrpcProtocol, "Generate", &transport);
   call->Start(Request(64), absl::InfiniteFuture());
   ASSERT_TRUE(transport.AwaitWriteOrEnd());
   ASSERT_TRUE(transport.CompleteWrite(*call, true));
