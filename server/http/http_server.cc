@@ -291,6 +291,7 @@ class Session final : public SessionBase {
   uint64_t next_exchange_ = 1;
   HttpRequest request_;
   bool keep_alive_ = false;
+  bool head_request_ = false;  // HEAD: the response's head alone
   bool streaming_ = false;
   bool head_sent_ = false;
   HttpResponse stream_head_;
@@ -627,9 +628,12 @@ void Session<Stream>::Dispatch() {
   head_sent_ = false;
   gone_ = nullptr;
 
+  // HEAD is GET without the body (its headers, Content-Length included).
+  head_request_ = request_.method == "HEAD";
   int error = 0;
   const HttpRoute* route =
-      server_->FindRoute(request_.method, request_.path, &error);
+      server_->FindRoute(head_request_ ? std::string("GET") : request_.method,
+                         request_.path, &error);
   if (route == nullptr) {
     HttpResponse response = ErrorResponse(
         error,
@@ -667,6 +671,19 @@ void Session<Stream>::WriteResponse(HttpResponse response, bool keep_alive) {
   beast::get_lowest_layer(stream_).expires_after(
       ToSteady(server_->options().write_timeout));
   auto me = self();
+  if (head_request_) {
+    auto head = std::make_shared<http::response<http::empty_body>>(
+        response_->result(), 11);
+    for (const auto& field : response_->base()) {
+      head->insert(field.name_string(), field.value());
+    }
+    response_.reset();
+    http::async_write(stream_, *head, [me, head](beast::error_code ec, size_t) {
+      beast::get_lowest_layer(me->stream_).expires_never();
+      me->ExchangeOver(!ec);
+    });
+    return;
+  }
   http::async_write(stream_, *response_, [me](beast::error_code ec, size_t) {
     beast::get_lowest_layer(me->stream_).expires_never();
     me->response_.reset();

@@ -113,7 +113,7 @@ class HttpServer {
   // Binds, listens and starts the I/O threads. InvalidArgument for malformed
   // options, Unavailable if the address cannot be bound or the TLS files
   // cannot be loaded. A path no route has: 404; a route's path with another
-  // method: 405.
+  // method: 405; HEAD on a GET route: the GET's response head alone.
   static absl::StatusOr<std::unique_ptr<HttpServer>> Start(
       const HttpServerOptions& options, std::vector<HttpRoute> routes);
   ~HttpServer();  // Stop

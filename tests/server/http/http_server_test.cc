@@ -166,6 +166,17 @@ TEST_F(HttpServerTest, RoutesAnswerAndUnknownOnesGetJsonErrorsOnOneConnection) {
   reply = client.ReadUntil("}");
   EXPECT_TRUE(absl::StrContains(reply, "405")) << reply;
   client.Forget();
+  // HEAD: GET's head, Content-Length included, and no body.
+  ASSERT_TRUE(client.Send("HEAD /hello?name=x HTTP/1.1\r\nHost: x\r\n\r\n"));
+  reply = client.ReadUntil("\r\n\r\n");
+  EXPECT_TRUE(absl::StrContains(reply, "200 OK")) << reply;
+  EXPECT_TRUE(absl::StrContains(reply, "Content-Length: 7")) << reply;
+  client.Forget();
+  ASSERT_TRUE(client.Send(Get("/hello?name=after")));
+  reply = client.ReadUntil("hello after");
+  EXPECT_EQ(reply.find("hello x"), std::string::npos) << reply;
+  EXPECT_TRUE(absl::StrContains(reply, "hello after")) << reply;
+  client.Forget();
   ASSERT_TRUE(client.Send(
       "POST /echo HTTP/1.1\r\nContent-Length: 5\r\nConnection: close\r\n\r\n"
       "abcde"));
