@@ -86,6 +86,13 @@ class ExportCollector final
 
   void Start(const HttpGenerateRequest& request) {
     self_ = shared_from_this();
+    if (request.deadline != absl::InfiniteFuture()) {
+      // As for a stream: the deadline also ends a call whose batch runs.
+      std::weak_ptr<ExportCollector> weak = self_;
+      exchange_->OnDeadline(request.deadline, [weak] {
+        if (auto me = weak.lock()) me->call_->DeadlinePassed();
+      });
+    }
     call_->Start(request.request, request.deadline,
                  query_.index >= 0 ? static_cast<int>(query_.index + 1) : 0);
   }
