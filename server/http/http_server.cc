@@ -243,8 +243,6 @@ class Session final : public SessionBase {
     server_->Dispatch(executor_, std::forward<Fn>(fn));
   }
 
-  const HttpRequest& request() const { return request_; }
-
  private:
   bool tls() const { return !std::is_same_v<Stream, beast::tcp_stream>; }
   tcp::socket& socket() { return beast::get_lowest_layer(stream_).socket(); }
@@ -289,7 +287,6 @@ class Session final : public SessionBase {
   // The exchange in progress (0: none).
   uint64_t exchange_ = 0;
   uint64_t next_exchange_ = 1;
-  HttpRequest request_;
   bool keep_alive_ = false;
   bool head_request_ = false;  // HEAD: the response's head alone
   bool streaming_ = false;
@@ -307,71 +304,42 @@ class Session final : public SessionBase {
   size_t drained_ = 0;
 };
 
+// One request's answer, handed to its route: forwards to its session, which
+// checks on its strand that the exchange is still the current one.
+template <typename Stream>
 class Exchange final : public HttpExchange {
  public:
-  template <typename Stream>
-  Exchange(std::shared_ptr<Session<Stream>> session, uint64_t id)
-      : request_(session->request()), id_(id) {
-    auto* raw = session.get();
-    holder_ = session;
-    respond_ = [raw](uint64_t id, HttpResponse r) {
-      raw->Respond(id, std::move(r));
-    };
-    start_ = [raw](uint64_t id, HttpResponse r) {
-      raw->StartStream(id, std::move(r));
-    };
-    write_ = [raw](uint64_t id, std::string d, bool last,
-                   std::function<void(bool)> done) {
-      raw->WriteChunk(id, std::move(d), nullptr, last, std::move(done));
-    };
-    write_borrowed_ = [raw](uint64_t id, const std::string* d, bool last,
-                            std::function<void(bool)> done) {
-      raw->WriteChunk(id, std::string(), d, last, std::move(done));
-    };
-    abort_ = [raw](uint64_t id) { raw->Abort(id); };
-    gone_ = [raw](uint64_t id, std::function<void()> gone) {
-      raw->OnClientGone(id, std::move(gone));
-    };
-    deadline_ = [raw](uint64_t id, absl::Time when,
-                      std::function<void()> expired) {
-      raw->OnDeadline(id, when, std::move(expired));
-    };
-  }
+  Exchange(std::shared_ptr<Session<Stream>> session, uint64_t id,
+           HttpRequest request)
+      : session_(std::move(session)), id_(id), request_(std::move(request)) {}
 
   const HttpRequest& request() const override { return request_; }
   void Respond(HttpResponse response) override {
-    respond_(id_, std::move(response));
+    session_->Respond(id_, std::move(response));
   }
-  void StartStream(HttpResponse head) override { start_(id_, std::move(head)); }
+  void StartStream(HttpResponse head) override {
+    session_->StartStream(id_, std::move(head));
+  }
   void WriteChunk(std::string data, bool last,
                   std::function<void(bool ok)> done) override {
-    write_(id_, std::move(data), last, std::move(done));
+    session_->WriteChunk(id_, std::move(data), nullptr, last, std::move(done));
   }
   void WriteBorrowedChunk(const std::string& data, bool last,
                           std::function<void(bool ok)> done) override {
-    write_borrowed_(id_, &data, last, std::move(done));
+    session_->WriteChunk(id_, std::string(), &data, last, std::move(done));
   }
-  void Abort() override { abort_(id_); }
+  void Abort() override { session_->Abort(id_); }
   void OnClientGone(std::function<void()> gone) override {
-    gone_(id_, std::move(gone));
+    session_->OnClientGone(id_, std::move(gone));
   }
   void OnDeadline(absl::Time deadline, std::function<void()> expired) override {
-    deadline_(id_, deadline, std::move(expired));
+    session_->OnDeadline(id_, deadline, std::move(expired));
   }
 
  private:
-  const HttpRequest request_;
+  const std::shared_ptr<Session<Stream>> session_;  // kept alive by it
   const uint64_t id_;
-  std::shared_ptr<SessionBase> holder_;  // keeps the session alive
-  std::function<void(uint64_t, HttpResponse)> respond_, start_;
-  std::function<void(uint64_t, std::string, bool, std::function<void(bool)>)>
-      write_;
-  std::function<void(uint64_t, const std::string*, bool,
-                     std::function<void(bool)>)>
-      write_borrowed_;
-  std::function<void(uint64_t)> abort_;
-  std::function<void(uint64_t, std::function<void()>)> gone_;
-  std::function<void(uint64_t, absl::Time, std::function<void()>)> deadline_;
+  const HttpRequest request_;
 };
 
 template <typename Stream>
@@ -606,20 +574,20 @@ template <typename Stream>
 void Session<Stream>::Dispatch() {
   http::request<http::string_body> message = parser_->release();
   parser_.reset();
-  request_ = HttpRequest();
-  request_.method = Str(message.method_string());
-  request_.target = Str(message.target());
-  const size_t question = request_.target.find('?');
-  request_.path = request_.target.substr(0, question);
+  HttpRequest request;
+  request.method = Str(message.method_string());
+  request.target = Str(message.target());
+  const size_t question = request.target.find('?');
+  request.path = request.target.substr(0, question);
   if (question != std::string::npos) {
-    request_.query =
-        ParseQuery(absl::string_view(request_.target).substr(question + 1));
+    request.query =
+        ParseQuery(absl::string_view(request.target).substr(question + 1));
   }
   for (const auto& field : message.base()) {
-    request_.headers.emplace_back(Str(field.name_string()), Str(field.value()));
+    request.headers.emplace_back(Str(field.name_string()), Str(field.value()));
   }
-  request_.body = std::move(message.body());
-  request_.peer = peer_;
+  request.body = std::move(message.body());
+  request.peer = peer_;
   ++requests_;
   keep_alive_ = message.keep_alive() && !server_->stopping() &&
                 requests_ < server_->options().keep_alive_max_requests;
@@ -629,22 +597,22 @@ void Session<Stream>::Dispatch() {
   gone_ = nullptr;
 
   // HEAD is GET without the body (its headers, Content-Length included).
-  head_request_ = request_.method == "HEAD";
+  head_request_ = request.method == "HEAD";
   int error = 0;
   const HttpRoute* route =
-      server_->FindRoute(head_request_ ? std::string("GET") : request_.method,
-                         request_.path, &error);
+      server_->FindRoute(head_request_ ? std::string("GET") : request.method,
+                         request.path, &error);
   if (route == nullptr) {
     HttpResponse response = ErrorResponse(
-        error,
-        error == 404
-            ? absl::StrCat("no such endpoint: ", request_.method, " ",
-                           request_.path)
-            : absl::StrCat("method ", request_.method, " not allowed here"));
+        error, error == 404 ? absl::StrCat("no such endpoint: ", request.method,
+                                           " ", request.path)
+                            : absl::StrCat("method ", request.method,
+                                           " not allowed here"));
     WriteResponse(std::move(response), keep_alive_);
     return;
   }
-  route->handler(std::make_shared<Exchange>(self(), exchange_));
+  route->handler(std::make_shared<Exchange<Stream>>(self(), exchange_,
+                                                    std::move(request)));
 }
 
 template <typename Stream>
