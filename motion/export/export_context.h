@@ -8,6 +8,7 @@
 #ifndef MUGL_MOTION_EXPORT_EXPORT_CONTEXT_H_
 #define MUGL_MOTION_EXPORT_EXPORT_CONTEXT_H_
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,14 @@
 #include "motion/motion.h"
 
 namespace mugl {
+
+struct BodyShape;  // motion/body/body_shape.h
+
+// The up axis of the SMPL-X export's world (docs/formats.md, "SMPL-X").
+enum class SmplxUpAxis {
+  kZ,  // AMASS's convention: z up (the y-up frame turned +90 degrees about x)
+  kY,  // SMPL-X's own: the y-up person-centred frame as it is
+};
 
 struct ExportContext {
   // Indexed by Motion::class_id. A class id outside the list is written as
@@ -30,6 +39,13 @@ struct ExportContext {
   Skeleton skeleton;
   // E.g. "mugl-official-199".
   std::string model_version;
+  // The SMPL-X export's up axis.
+  SmplxUpAxis smplx_up = SmplxUpAxis::kZ;
+  // The user's body (--body-model FILE, fitted to `skeleton`), or null. With
+  // one, SMPL-X files carry its betas and rest joints and glTF files its
+  // skinned mesh; without, zero betas with the checkpoint's rest joints, and
+  // the tapered boxes. Immutable; shared by every export that uses it.
+  std::shared_ptr<const BodyShape> body;
 };
 
 // The context of a checkpoint: its class names, model version and skeleton,
