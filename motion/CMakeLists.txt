@@ -13,6 +13,7 @@ add_library(mugl_motion STATIC
   manifest.cc       # the native checkpoint's JSON manifest
   model_repository_layout.cc  # DIR/<model>/<version>/, labels, atomic adds
   npy.cc            # numpy .npy read/write, .npz archives of them
+  npz_reader.cc     # numpy .npz archives read (stored or deflated)
   regular_file.cc   # opening operator-given files safely
   rotation.cc       # 6-D <-> matrix <-> quaternion, slerp
   sha256.cc         # SHA-256 of buffers and files (OpenSSL)
@@ -25,6 +26,9 @@ mugl_target_warnings(mugl_motion)
 target_link_libraries(mugl_motion PUBLIC
   absl::status absl::statusor absl::strings absl::span absl::flat_hash_map
   absl::flat_hash_set nlohmann_json::nlohmann_json OpenSSL::Crypto)
+# Raw deflate for .npz members (npz_reader.cc); no header of ours exposes it.
+find_package(ZLIB REQUIRED)
+target_link_libraries(mugl_motion PRIVATE ZLIB::ZLIB)
 # The model's vector kernels (model/fast_rotation.cc) promise these files'
 # bytes, operation for operation: no compiler-fused multiply-adds here either,
 # whatever flags a build adds (e.g. -march=native).

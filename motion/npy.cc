@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "motion/file_io.h"
+#include "motion/status_macros.h"
 #include "motion/zip_archive.h"
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
@@ -28,18 +29,54 @@ absl::Status Bad(absl::string_view what) {
   return absl::InvalidArgumentError(absl::StrCat("npy: ", what));
 }
 
+// The most code points of a "<U<n>" element (itemsize 4n); far beyond any
+// text the project reads or writes.
+constexpr size_t kMaxUnicodeChars = size_t{1} << 24;
+
 // A supported element type.
 struct Dtype {
-  char kind = 0;  // 'f', 'i', 'u' or 'b'
+  char kind = 0;  // 'f', 'i', 'u', 'b' or 'U' (UTF-32LE text)
   size_t itemsize = 0;
   std::string Name() const {
+    if (kind == 'U') return absl::StrCat("<U", itemsize / 4);
     return absl::StrCat(itemsize == 1 ? "|" : "<", std::string(1, kind),
                         itemsize);
   }
 };
 
+// "<U<n>" / "=U<n>" (n >= 1 code points of UTF-32LE).
+absl::StatusOr<Dtype> ParseUnicodeDtype(absl::string_view s,
+                                        const std::string& shown) {
+  if (s[0] == '>') {
+    return Bad(absl::StrCat(shown, " is big-endian, which is unsupported"));
+  }
+  if (s[0] != '<' && s[0] != '=') {
+    return Bad(absl::StrCat(shown, " has no byte order"));
+  }
+  const absl::string_view digits = s.substr(2);
+  if (digits.empty() || digits.size() > 9 || digits[0] == '0') {
+    return Bad(absl::StrCat(shown, " is not supported"));
+  }
+  size_t chars = 0;
+  for (char c : digits) {
+    if (!absl::ascii_isdigit(c)) {
+      return Bad(absl::StrCat(shown, " is not supported"));
+    }
+    chars = chars * 10 + static_cast<size_t>(c - '0');
+  }
+  if (chars > kMaxUnicodeChars) {
+    return Bad(absl::StrCat(shown, " is longer than ", kMaxUnicodeChars,
+                            " characters"));
+  }
+  Dtype d;
+  d.kind = 'U';
+  d.itemsize = chars * 4;
+  return d;
+}
+
 absl::StatusOr<Dtype> ParseDtype(absl::string_view s) {
   const std::string shown = absl::StrCat("dtype '", absl::CHexEscape(s), "'");
+  if (s.size() >= 3 && s[1] == 'U') return ParseUnicodeDtype(s, shown);
   if (s.size() < 3 || s.size() > 4) {
     return Bad(absl::StrCat(shown, " is not supported"));
   }
@@ -97,7 +134,9 @@ class HeaderParser {
  public:
   explicit HeaderParser(absl::string_view text) : text_(text) {}
 
-  absl::Status Parse(std::string* descr, std::vector<int64_t>* shape) {
+  // `fortran_order` receives the flag; Parse itself accepts either value.
+  absl::Status Parse(std::string* descr, std::vector<int64_t>* shape,
+                     bool* fortran_order) {
     bool have_descr = false, have_order = false, have_shape = false;
     SkipSpace();
     if (!Eat('{')) return Error("does not start with '{'");
@@ -115,8 +154,10 @@ class HeaderParser {
       } else if (key == "fortran_order" && !have_order) {
         have_order = true;
         if (Eat("True")) {
-          return Bad("fortran_order True is unsupported");
-        } else if (!Eat("False")) {
+          *fortran_order = true;
+        } else if (Eat("False")) {
+          *fortran_order = false;
+        } else {
           return Error("fortran_order is not True or False");
         }
       } else if (key == "shape" && !have_shape) {
@@ -227,8 +268,14 @@ struct ParsedHeader {
   size_t data_bytes = 0;
 };
 
-// Checks everything about a .npy file without copying its data.
-absl::StatusOr<ParsedHeader> ParseHeader(absl::string_view bytes) {
+// The magic, version and header length: where the header text starts and
+// how long it is. Needs only the first 12 bytes.
+struct HeaderPrefix {
+  size_t text_start = 0;
+  size_t text_bytes = 0;
+};
+
+absl::StatusOr<HeaderPrefix> ParsePrefix(absl::string_view bytes) {
   if (bytes.size() < kMagicSize + 2 ||
       bytes.substr(0, kMagicSize) != absl::string_view(kMagic, kMagicSize)) {
     return Bad("not a .npy file (no \\x93NUMPY magic)");
@@ -241,34 +288,51 @@ absl::StatusOr<ParsedHeader> ParseHeader(absl::string_view bytes) {
   }
   const size_t len_bytes = major == 1 ? 2 : 4;
   if (bytes.size() < kMagicSize + 2 + len_bytes) return Bad("truncated header");
-  size_t header_len = 0;
+  HeaderPrefix prefix;
   for (size_t i = 0; i < len_bytes; ++i) {
-    header_len |= size_t{static_cast<unsigned char>(bytes[8 + i])} << (8 * i);
+    prefix.text_bytes |= size_t{static_cast<unsigned char>(bytes[8 + i])}
+                         << (8 * i);
   }
-  const size_t header_start = kMagicSize + 2 + len_bytes;
-  if (header_len > kMaxHeaderBytes) {
-    return Bad(absl::StrCat("header of ", header_len, " bytes is too long"));
+  prefix.text_start = kMagicSize + 2 + len_bytes;
+  if (prefix.text_bytes > kMaxHeaderBytes) {
+    return Bad(
+        absl::StrCat("header of ", prefix.text_bytes, " bytes is too long"));
   }
-  if (bytes.size() - header_start < header_len) return Bad("truncated header");
-  const absl::string_view text = bytes.substr(header_start, header_len);
+  return prefix;
+}
+
+// The header's dict: its descr (unparsed), shape and order.
+absl::Status ParseHeaderText(absl::string_view bytes,
+                             const HeaderPrefix& prefix, std::string* descr,
+                             std::vector<int64_t>* shape, bool* fortran_order) {
+  if (bytes.size() - prefix.text_start < prefix.text_bytes) {
+    return Bad("truncated header");
+  }
+  const absl::string_view text =
+      bytes.substr(prefix.text_start, prefix.text_bytes);
   for (char c : text) {
     // Versions 1 and 2 are latin-1, 3 is UTF-8; this parser needs only ASCII.
     if (static_cast<unsigned char>(c) >= 0x80 || c == '\0') {
       return Bad("header has non-ASCII or NUL characters");
     }
   }
+  HeaderParser parser(text);
+  return parser.Parse(descr, shape, fortran_order);
+}
+
+// Checks everything about a .npy file without copying its data.
+absl::StatusOr<ParsedHeader> ParseHeader(absl::string_view bytes) {
+  MUGL_ASSIGN_OR_RETURN(const HeaderPrefix prefix, ParsePrefix(bytes));
   ParsedHeader parsed;
   std::string descr;
-  HeaderParser parser(text);
-  if (absl::Status s = parser.Parse(&descr, &parsed.shape); !s.ok()) return s;
-  absl::StatusOr<Dtype> dtype = ParseDtype(descr);
-  if (!dtype.ok()) return dtype.status();
-  parsed.dtype = *dtype;
-  absl::StatusOr<size_t> data_bytes =
-      DataBytes(parsed.shape, parsed.dtype.itemsize);
-  if (!data_bytes.ok()) return data_bytes.status();
-  parsed.data_offset = header_start + header_len;
-  parsed.data_bytes = *data_bytes;
+  bool fortran_order = false;
+  MUGL_RETURN_IF_ERROR(
+      ParseHeaderText(bytes, prefix, &descr, &parsed.shape, &fortran_order));
+  if (fortran_order) return Bad("fortran_order True is unsupported");
+  MUGL_ASSIGN_OR_RETURN(parsed.dtype, ParseDtype(descr));
+  MUGL_ASSIGN_OR_RETURN(parsed.data_bytes,
+                        DataBytes(parsed.shape, parsed.dtype.itemsize));
+  parsed.data_offset = prefix.text_start + prefix.text_bytes;
   const size_t have = bytes.size() - parsed.data_offset;
   if (have != parsed.data_bytes) {
     return Bad(absl::StrCat("shape (", absl::StrJoin(parsed.shape, ", "),
@@ -311,6 +375,10 @@ absl::StatusOr<std::vector<Out>> Convert(const NpyArray& array) {
   if (*num_bytes != array.data.size()) {
     return Bad(absl::StrCat("array holds ", array.data.size(),
                             " bytes, its shape needs ", *num_bytes));
+  }
+  if (dtype->kind == 'U') {
+    return Bad(
+        absl::StrCat("dtype '", dtype->Name(), "' is text, not numbers"));
   }
   const size_t n = *num_bytes / dtype->itemsize;
   std::vector<Out> out(n);
@@ -401,6 +469,30 @@ absl::StatusOr<NpyArray> ParseNpy(absl::string_view bytes) {
   return array;
 }
 
+absl::StatusOr<size_t> NpyHeaderSize(absl::string_view prefix) {
+  MUGL_ASSIGN_OR_RETURN(const HeaderPrefix parsed, ParsePrefix(prefix));
+  return parsed.text_start + parsed.text_bytes;
+}
+
+absl::StatusOr<NpyHeaderInfo> ParseNpyHeaderInfo(absl::string_view prefix) {
+  MUGL_ASSIGN_OR_RETURN(const HeaderPrefix parsed, ParsePrefix(prefix));
+  NpyHeaderInfo info;
+  MUGL_RETURN_IF_ERROR(ParseHeaderText(prefix, parsed, &info.descr, &info.shape,
+                                       &info.fortran_order));
+  info.header_bytes = parsed.text_start + parsed.text_bytes;
+  absl::StatusOr<Dtype> dtype = ParseDtype(info.descr);
+  if (!dtype.ok()) {
+    info.unsupported = std::string(dtype.status().message());
+    // The shape must still be sane.
+    MUGL_RETURN_IF_ERROR(DataBytes(info.shape, 1).status());
+    return info;
+  }
+  info.dtype = dtype->Name();
+  MUGL_ASSIGN_OR_RETURN(info.data_bytes,
+                        DataBytes(info.shape, dtype->itemsize));
+  return info;
+}
+
 absl::StatusOr<NpyArray> ReadNpy(const std::string& path) {
   absl::StatusOr<std::string> bytes = ReadWholeFile(path, kNoFileSizeLimit);
   if (!bytes.ok()) return bytes.status();
@@ -433,6 +525,101 @@ std::string SerializeNpyFloat(const std::vector<int64_t>& shape,
   absl::StatusOr<size_t> num_bytes = DataBytes(shape, sizeof(float));
   if (!num_bytes.ok()) return std::string();
   return SerializeNpy("<f4", shape, data, *num_bytes);
+}
+
+std::string SerializeNpyUnicodeScalar(absl::string_view utf8) {
+  std::vector<char32_t> chars;
+  size_t i = 0;
+  while (i < utf8.size()) {
+    const unsigned char b0 = static_cast<unsigned char>(utf8[i]);
+    size_t len;
+    char32_t c;
+    if (b0 < 0x80) {
+      len = 1;
+      c = b0;
+    } else if (b0 >= 0xc2 && b0 < 0xe0) {
+      len = 2;
+      c = b0 & 0x1f;
+    } else if (b0 >= 0xe0 && b0 < 0xf0) {
+      len = 3;
+      c = b0 & 0x0f;
+    } else if (b0 >= 0xf0 && b0 < 0xf5) {
+      len = 4;
+      c = b0 & 0x07;
+    } else {
+      return std::string();  // continuation byte, overlong lead, or > U+10FFFF
+    }
+    if (utf8.size() - i < len) return std::string();
+    for (size_t k = 1; k < len; ++k) {
+      const unsigned char b = static_cast<unsigned char>(utf8[i + k]);
+      if ((b & 0xc0) != 0x80) return std::string();
+      c = (c << 6) | (b & 0x3f);
+    }
+    const char32_t least[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (c < least[len] || c > 0x10ffff || (c >= 0xd800 && c <= 0xdfff) ||
+        c == 0) {
+      return std::string();
+    }
+    chars.push_back(c);
+    i += len;
+  }
+  if (chars.size() > kMaxUnicodeChars) return std::string();
+  if (chars.empty()) chars.push_back(0);  // np.array('') is '<U1'
+  std::string data(chars.size() * 4, '\0');
+  for (size_t k = 0; k < chars.size(); ++k) {
+    for (int b = 0; b < 4; ++b) {
+      data[k * 4 + b] = static_cast<char>((chars[k] >> (8 * b)) & 0xff);
+    }
+  }
+  return SerializeNpy(absl::StrCat("<U", chars.size()), {}, data.data(),
+                      data.size());
+}
+
+absl::StatusOr<std::string> NpyUnicodeScalarAsUtf8(const NpyArray& array) {
+  MUGL_ASSIGN_OR_RETURN(const Dtype dtype, ParseDtype(array.dtype));
+  if (dtype.kind != 'U' || !array.shape.empty()) {
+    return Bad(absl::StrCat("expected a 0-d unicode array, not shape (",
+                            absl::StrJoin(array.shape, ", "), ") of ",
+                            array.dtype));
+  }
+  if (array.data.size() != dtype.itemsize) {
+    return Bad(absl::StrCat("unicode scalar holds ", array.data.size(),
+                            " bytes, its dtype needs ", dtype.itemsize));
+  }
+  size_t n = dtype.itemsize / 4;
+  auto code_point = [&](size_t k) {
+    char32_t c = 0;
+    for (int b = 0; b < 4; ++b) {
+      c |= char32_t{static_cast<unsigned char>(array.data[k * 4 + b])}
+           << (8 * b);
+    }
+    return c;
+  };
+  while (n > 0 && code_point(n - 1) == 0) --n;
+  std::string out;
+  for (size_t k = 0; k < n; ++k) {
+    const char32_t c = code_point(k);
+    if (c > 0x10ffff || (c >= 0xd800 && c <= 0xdfff)) {
+      return Bad(absl::StrCat("unicode scalar holds ", static_cast<uint32_t>(c),
+                              ", not a Unicode scalar value"));
+    }
+    if (c < 0x80) {
+      out.push_back(static_cast<char>(c));
+    } else if (c < 0x800) {
+      out.push_back(static_cast<char>(0xc0 | (c >> 6)));
+      out.push_back(static_cast<char>(0x80 | (c & 0x3f)));
+    } else if (c < 0x10000) {
+      out.push_back(static_cast<char>(0xe0 | (c >> 12)));
+      out.push_back(static_cast<char>(0x80 | ((c >> 6) & 0x3f)));
+      out.push_back(static_cast<char>(0x80 | (c & 0x3f)));
+    } else {
+      out.push_back(static_cast<char>(0xf0 | (c >> 18)));
+      out.push_back(static_cast<char>(0x80 | ((c >> 12) & 0x3f)));
+      out.push_back(static_cast<char>(0x80 | ((c >> 6) & 0x3f)));
+      out.push_back(static_cast<char>(0x80 | (c & 0x3f)));
+    }
+  }
+  return out;
 }
 
 absl::Status WriteNpy(const std::string& path, absl::string_view dtype,

@@ -5,8 +5,13 @@
 // members are inflated with zlib only up to the size their .npy header and
 // the zip directory promise (and a caller's cap), and members whose dtype is
 // unsupported (object arrays, strings the caller does not ask for) are
-// skipped unless asked for by name. Any code may call these; thread-safe (no
-// shared state), never throws. Little-endian hosts only.
+// skipped unless asked for by name. Members whose name does not end in ".npy"
+// are not arrays and are skipped; Fortran-ordered members are transposed, so
+// every NpyArray is in C order. Local headers may carry numpy.savez's Zip64
+// placeholders (force_zip64: sizes 0xffffffff, the real ones in the central
+// directory); archives that really need Zip64 (4 GiB) are refused. Any code
+// may call these; thread-safe (no shared state), never throws. Little-endian
+// hosts only.
 #ifndef MUGL_MOTION_NPZ_READER_H_
 #define MUGL_MOTION_NPZ_READER_H_
 

@@ -64,9 +64,11 @@ absl::Status CheckFileName(absl::string_view name) {
 
 }  // namespace
 
-uint32_t ZipCrc32(absl::string_view bytes) {
-  uint32_t c = 0xffffffffu;
-  for (char b : bytes) {
+uint32_t ZipCrc32(absl::string_view bytes) { return ZipCrc32(bytes, 0); }
+
+uint32_t ZipCrc32(absl::string_view more, uint32_t crc) {
+  uint32_t c = crc ^ 0xffffffffu;
+  for (char b : more) {
     c = kCrcTable[(c ^ static_cast<unsigned char>(b)) & 0xff] ^ (c >> 8);
   }
   return c ^ 0xffffffffu;

@@ -32,6 +32,11 @@ absl::StatusOr<std::string> SerializeStoredZip(
 // 0xEDB88320), as written by SerializeStoredZip.
 uint32_t ZipCrc32(absl::string_view bytes);
 
+// The CRC-32 of the bytes whose CRC-32 is `crc` followed by `more`:
+// ZipCrc32(b, ZipCrc32(a)) == ZipCrc32(a + b), and ZipCrc32(a, 0) ==
+// ZipCrc32(a). For readers that see a file in pieces.
+uint32_t ZipCrc32(absl::string_view more, uint32_t crc);
+
 }  // namespace mugl
 
 #endif  // MUGL_MOTION_ZIP_ARCHIVE_H_

@@ -37,6 +37,7 @@ mugl_add_test(motion/http_status_codes_test mugl_motion)
 mugl_add_test(motion/kinematics_test mugl_motion)
 mugl_add_test(motion/model_repository_layout_test mugl_motion)
 mugl_add_test(motion/npy_test mugl_motion)
+mugl_add_test(motion/npz_reader_test mugl_motion)
 mugl_add_test(motion/regular_file_test mugl_motion)
 mugl_add_test(motion/rotation_test mugl_motion)
 mugl_add_test(motion/upsample_test mugl_motion)
@@ -73,6 +74,8 @@ find_package(PNG REQUIRED)
 target_link_libraries(html_writer_test PRIVATE PNG::PNG)
 find_package(ZLIB REQUIRED)
 target_link_libraries(npz_writer_test PRIVATE ZLIB::ZLIB)
+# The npz reader's test deflates its own archives.
+target_link_libraries(npz_reader_test PRIVATE ZLIB::ZLIB)
 
 # model/: the network, the generator, checkpoints.
 # Motions bitwise equal whatever their batch, position, threads or load.

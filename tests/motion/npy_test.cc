@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -195,9 +196,22 @@ TEST(NpyTest, CorruptFilesRefused) {
       {"complex",
        V1("{'descr': '<c8', 'fortran_order': False, 'shape': (1,), }", eight),
        "not supported"},
-      {"unicode",
-       V1("{'descr': '<U2', 'fortran_order': False, 'shape': (1,), }", eight),
+      {"big-endian unicode",
+       V1("{'descr': '>U2', 'fortran_order': False, 'shape': (1,), }", eight),
+       "big-endian"},
+      {"unicode without a length",
+       V1("{'descr': '<U', 'fortran_order': False, 'shape': (1,), }", eight),
        "not supported"},
+      {"unicode of zero",
+       V1("{'descr': '<U0', 'fortran_order': False, 'shape': (1,), }", eight),
+       "not supported"},
+      {"unicode too long",
+       V1("{'descr': '<U99999999', 'fortran_order': False, 'shape': (1,), }",
+          eight),
+       "longer than"},
+      {"unicode short data",
+       V1("{'descr': '<U3', 'fortran_order': False, 'shape': (1,), }", eight),
+       "needs 12"},
       {"object",
        V1("{'descr': '|O', 'fortran_order': False, 'shape': (1,), }", eight),
        "not supported"},
@@ -455,6 +469,176 @@ TEST(NpyTest, ReadsWhatNumpyWrites) {
   // A 2-D Fortran-ordered array keeps fortran_order True: refused.
   EXPECT_THAT(ReadNpy(dir + "fortran.npy").status().message(),
               HasSubstr("fortran_order True"));
+}
+
+// Code points as UTF-32LE bytes.
+std::string Utf32(const std::vector<char32_t>& chars) {
+  std::string out;
+  for (char32_t c : chars) {
+    for (int b = 0; b < 4; ++b) out.push_back(static_cast<char>(c >> (8 * b)));
+  }
+  return out;
+}
+
+TEST(NpyUnicodeTest, ScalarRoundTrips) {
+  const std::string bytes = SerializeNpyUnicodeScalar("neutral");
+  ASSERT_FALSE(bytes.empty());
+  absl::StatusOr<NpyArray> array = ParseNpy(bytes);
+  ASSERT_TRUE(array.ok()) << array.status();
+  EXPECT_EQ(array->dtype, "<U7");
+  EXPECT_TRUE(array->shape.empty());
+  EXPECT_EQ(std::string(array->data.begin(), array->data.end()),
+            Utf32({'n', 'e', 'u', 't', 'r', 'a', 'l'}));
+  EXPECT_EQ(*NpyUnicodeScalarAsUtf8(*array), "neutral");
+  EXPECT_EQ(bytes.size() % 64, 28u);  // data after a 64-aligned header
+
+  // Every UTF-8 length, and JSON text.
+  for (const std::string& text :
+       {"h\xc3\xa9llo \xe2\x9c\x93 \xf0\x9d\x84\x9e"s,
+        "{\"schema\": \"mugl.smplx.v1\", \"seed\": \"7\"}"s, ""s}) {
+    absl::StatusOr<NpyArray> a = ParseNpy(SerializeNpyUnicodeScalar(text));
+    ASSERT_TRUE(a.ok()) << a.status();
+    EXPECT_EQ(*NpyUnicodeScalarAsUtf8(*a), text);
+  }
+  // n counts code points, not bytes; '' is one NUL, as numpy's '<U1'.
+  EXPECT_EQ(ParseNpy(SerializeNpyUnicodeScalar("\xc3\xa9t\xc3\xa9"))->dtype,
+            "<U3");
+  EXPECT_EQ(ParseNpy(SerializeNpyUnicodeScalar(""))->dtype, "<U1");
+  // Text is not numbers.
+  EXPECT_FALSE(NpyAsDoubles(*array).ok());
+  EXPECT_FALSE(NpyAsFloats(*array).ok());
+}
+
+TEST(NpyUnicodeTest, InvalidUtf8Refused) {
+  for (const std::string& bad :
+       {"\x80"s, "a\xc3"s, "\xc0\x80"s, "\xe0\x80\x80"s,
+        "\xed\xa0\x80"s /* surrogate */, "\xf4\x90\x80\x80"s /* > U+10FFFF */,
+        "\xf8\x88\x80\x80\x80"s, "\xc3("s, "a\0b"s}) {
+    EXPECT_EQ(SerializeNpyUnicodeScalar(bad), "") << absl::CHexEscape(bad);
+  }
+}
+
+TEST(NpyUnicodeTest, ArraysOfTextRoundTrip) {
+  // np.array(['ab', 'c']): '<U2', the shorter string NUL-padded.
+  const std::string data = Utf32({'a', 'b', 'c', 0});
+  const std::string bytes = SerializeNpy("<U2", {2}, data.data(), data.size());
+  absl::StatusOr<NpyArray> array = ParseNpy(bytes);
+  ASSERT_TRUE(array.ok()) << array.status();
+  EXPECT_EQ(array->dtype, "<U2");
+  EXPECT_THAT(array->shape, ElementsAre(2));
+  EXPECT_EQ(std::string(array->data.begin(), array->data.end()), data);
+  EXPECT_EQ(SerializeNpy("<U2", {2}, data.data(), data.size() - 1), "");
+  EXPECT_EQ(SerializeNpy("=U2", {2}, data.data(), data.size()), bytes);
+  EXPECT_EQ(SerializeNpy(">U2", {2}, data.data(), data.size()), "");
+  // A 1-d array is no scalar.
+  EXPECT_THAT(NpyUnicodeScalarAsUtf8(*array).status().message(),
+              HasSubstr("0-d unicode"));
+}
+
+TEST(NpyUnicodeTest, BadScalarsRefused) {
+  NpyArray array;
+  array.dtype = "<U2";
+  const std::string surrogate = Utf32({'a', 0xd800});
+  array.data.assign(surrogate.begin(), surrogate.end());
+  EXPECT_THAT(NpyUnicodeScalarAsUtf8(array).status().message(),
+              HasSubstr("not a Unicode scalar value"));
+  const std::string big = Utf32({0x110000, 0});
+  array.data.assign(big.begin(), big.end());
+  EXPECT_FALSE(NpyUnicodeScalarAsUtf8(array).ok());
+  array.data.resize(4);
+  EXPECT_THAT(NpyUnicodeScalarAsUtf8(array).status().message(),
+              HasSubstr("needs 8"));
+  array.dtype = "<f4";
+  EXPECT_FALSE(NpyUnicodeScalarAsUtf8(array).ok());
+  // Interior NULs stay, trailing ones go (numpy's str of the element).
+  array.dtype = "<U4";
+  const std::string inner = Utf32({'a', 0, 'b', 0});
+  array.data.assign(inner.begin(), inner.end());
+  EXPECT_EQ(*NpyUnicodeScalarAsUtf8(array), "a\0b"s);
+}
+
+TEST(NpyUnicodeTest, NumpyReadsOurText) {
+  const std::string python = FindPython("numpy");
+  if (python.empty()) GTEST_SKIP() << "numpy is not importable; skipping";
+  const std::string gender = TempPath("gender.npy");
+  const std::string text = TempPath("text.npy");
+  const std::string pair = TempPath("pair.npy");
+  std::ofstream(gender, std::ios::binary)
+      << SerializeNpyUnicodeScalar("neutral");
+  const std::string utf8 = "{\"a\": \"h\xc3\xa9 \xf0\x9d\x84\x9e\"}";
+  std::ofstream(text, std::ios::binary) << SerializeNpyUnicodeScalar(utf8);
+  const std::string data = Utf32({'a', 'b', 'c', 0});
+  std::ofstream(pair, std::ios::binary)
+      << SerializeNpy("<U2", {2}, data.data(), data.size());
+  const std::string check = absl::StrCat(
+      python, " -c \"import numpy as np, sys; g = np.load('", gender,
+      "'); t = np.load('", text, "'); p = np.load('", pair,
+      "'); ok = g.dtype == np.dtype('<U7') and g.shape == () and "
+      "g[()] == 'neutral' and t[()].encode('utf-8') == bytes.fromhex('",
+      absl::BytesToHexString(utf8),
+      "') and t.dtype == np.dtype('<U13') and p.tolist() == ['ab', 'c']; "
+      "sys.exit(0 if ok else 1)\"");
+  EXPECT_EQ(std::system(check.c_str()), 0) << check;
+}
+
+TEST(NpyUnicodeTest, ReadsNumpysText) {
+  const std::string python = FindPython("numpy");
+  if (python.empty()) GTEST_SKIP() << "numpy is not importable; skipping";
+  const std::string dir = TempPath("text_from_numpy_");
+  const std::string script =
+      absl::StrCat(python, " -c \"import numpy as np; p = '", dir,
+                   "'; np.save(p + 'g.npy', np.array('neutral')); "
+                   "np.save(p + 'e.npy', np.array('')); "
+                   "np.save(p + 'u.npy', np.array('\\u00e9\\U0001d11e')); "
+                   "np.save(p + 'a.npy', np.array(['ab', 'c']))\"");
+  ASSERT_EQ(std::system(script.c_str()), 0) << script;
+  absl::StatusOr<NpyArray> g = ReadNpy(dir + "g.npy");
+  ASSERT_TRUE(g.ok()) << g.status();
+  EXPECT_EQ(g->dtype, "<U7");
+  EXPECT_EQ(*NpyUnicodeScalarAsUtf8(*g), "neutral");
+  absl::StatusOr<NpyArray> e = ReadNpy(dir + "e.npy");
+  ASSERT_TRUE(e.ok()) << e.status();
+  EXPECT_EQ(e->dtype, "<U1");
+  EXPECT_EQ(*NpyUnicodeScalarAsUtf8(*e), "");
+  absl::StatusOr<NpyArray> u = ReadNpy(dir + "u.npy");
+  ASSERT_TRUE(u.ok()) << u.status();
+  EXPECT_EQ(*NpyUnicodeScalarAsUtf8(*u), "\xc3\xa9\xf0\x9d\x84\x9e");
+  absl::StatusOr<NpyArray> a = ReadNpy(dir + "a.npy");
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(a->dtype, "<U2");
+  EXPECT_EQ(std::string(a->data.begin(), a->data.end()),
+            Utf32({'a', 'b', 'c', 0}));
+}
+
+TEST(NpyHeaderInfoTest, ReadsHeadersWithoutData) {
+  const double v[2] = {1, 2};
+  const std::string bytes = SerializeNpy("<f8", {2}, v, sizeof(v));
+  absl::StatusOr<size_t> size = NpyHeaderSize(bytes.substr(0, 10));
+  ASSERT_TRUE(size.ok()) << size.status();
+  EXPECT_EQ(*size, bytes.size() - 16);
+  absl::StatusOr<NpyHeaderInfo> info =
+      ParseNpyHeaderInfo(bytes.substr(0, *size));
+  ASSERT_TRUE(info.ok()) << info.status();
+  EXPECT_EQ(info->dtype, "<f8");
+  EXPECT_EQ(info->header_bytes, *size);
+  EXPECT_EQ(info->data_bytes, 16u);
+  EXPECT_FALSE(info->fortran_order);
+  EXPECT_FALSE(ParseNpyHeaderInfo(bytes.substr(0, *size - 1)).ok());
+  EXPECT_FALSE(NpyHeaderSize(bytes.substr(0, 9)).ok());
+  // An object array: a header, but no dtype ParseNpy supports.
+  const std::string object =
+      V1("{'descr': '|O', 'fortran_order': False, 'shape': (), }", "junk");
+  info = ParseNpyHeaderInfo(object);
+  ASSERT_TRUE(info.ok()) << info.status();
+  EXPECT_EQ(info->descr, "|O");
+  EXPECT_EQ(info->dtype, "");
+  EXPECT_THAT(info->unsupported, HasSubstr("not supported"));
+  // Fortran order is reported, not refused.
+  info = ParseNpyHeaderInfo(
+      V1("{'descr': '<f4', 'fortran_order': True, 'shape': (2, 3), }", ""));
+  ASSERT_TRUE(info.ok()) << info.status();
+  EXPECT_TRUE(info->fortran_order);
+  EXPECT_EQ(info->data_bytes, 24u);
 }
 
 }  // namespace

@@ -64,6 +64,10 @@ TEST(ZipArchiveTest, CrcIsZipsCrc32) {
   EXPECT_EQ(ZipCrc32(""), 0u);
   const std::string binary = SampleFiles()[1].second;
   EXPECT_EQ(ZipCrc32(binary), testing::BitwiseCrc32(binary));
+  // Continued over pieces.
+  EXPECT_EQ(ZipCrc32("6789", ZipCrc32("12345")), 0xcbf43926u);
+  EXPECT_EQ(ZipCrc32("123456789", 0), 0xcbf43926u);
+  EXPECT_EQ(ZipCrc32("", ZipCrc32(binary)), ZipCrc32(binary));
 }
 
 TEST(ZipArchiveTest, BadNamesRefused) {
