@@ -4,6 +4,7 @@ add_library(mugl_export STATIC
   bone_mesh.cc       # the tapered-box body the glTF export skins
   bvh_writer.cc      # BVH, one file per person
   euler.cc           # rotation matrices -> Euler angles for BVH
+  export_body.cc     # the user's SMPL-X body fitted for the exporters
   export_bundle.cc   # one file, or several as one zip
   export_context.cc  # what the writers need beside the motion
   export_files.cc    # the exported files in memory: names, bytes, types
@@ -18,6 +19,7 @@ add_library(mugl_export STATIC
   json_writer.cc     # the JSON layout (docs/formats.md)
   motion_check.cc    # checks of a motion before it is written
   npz_writer.cc      # the .npz layout
+  smplx_writer.cc    # SMPL-X body parameters, AMASS's .npz layout
   yup_motion.cc      # a motion in the y-up, centred frame
 )
 target_include_directories(mugl_export PUBLIC ${PROJECT_SOURCE_DIR})

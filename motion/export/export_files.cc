@@ -19,6 +19,7 @@
 #include "motion/export/json_writer.h"
 #include "motion/export/motion_check.h"
 #include "motion/export/npz_writer.h"
+#include "motion/export/smplx_writer.h"
 #include "motion/motion.h"
 #include "motion/status_macros.h"
 
@@ -38,6 +39,9 @@ absl::Status CheckAll(absl::Span<const Motion> motions, ExportFormat format,
     }
     if (format == ExportFormat::kGltf || format == ExportFormat::kGlb) {
       MUGL_RETURN_IF_ERROR(RequireRotations(m, "glTF"));
+    }
+    if (format == ExportFormat::kSmplx) {
+      MUGL_RETURN_IF_ERROR(RequireRotations(m, "SMPL-X"));
     }
     if (format == ExportFormat::kNpy && m.frame != motions[0].frame) {
       return absl::InvalidArgumentError(absl::StrCat(
@@ -72,6 +76,7 @@ absl::StatusOr<std::string> RenderOneFile(const Motion& m, ExportFormat format,
       return MotionToGlb(m, context);
     case ExportFormat::kNpy:
     case ExportFormat::kBvh:
+    case ExportFormat::kSmplx:
       break;
   }
   return absl::InternalError("not a one-file-per-motion format");
@@ -92,6 +97,13 @@ std::vector<std::string> ExportFileNames(absl::Span<const Motion> motions,
     case ExportFormat::kBvh:
       for (const Motion& m : motions) {
         for (std::string& name : BvhFileNames(m, context)) {
+          names.push_back(std::move(name));
+        }
+      }
+      break;
+    case ExportFormat::kSmplx:
+      for (const Motion& m : motions) {
+        for (std::string& name : SmplxFileNames(m, context)) {
           names.push_back(std::move(name));
         }
       }
@@ -130,6 +142,15 @@ absl::StatusOr<std::vector<ExportFile>> RenderExportFiles(
       for (int p = 0; p < m.num_people; ++p) {
         MUGL_ASSIGN_OR_RETURN(std::string text, MotionToBvh(m, context, p));
         files.push_back({std::move(names[p]), std::move(text), media_type});
+      }
+      continue;
+    }
+    if (format == ExportFormat::kSmplx) {
+      std::vector<std::string> names = SmplxFileNames(m, context);
+      for (int p = 0; p < m.num_people; ++p) {
+        MUGL_ASSIGN_OR_RETURN(std::string bytes,
+                              MotionToSmplxNpz(m, context, p));
+        files.push_back({std::move(names[p]), std::move(bytes), media_type});
       }
       continue;
     }

@@ -18,9 +18,10 @@ absl::StatusOr<ExportFormat> ParseExportFormat(absl::string_view name) {
   if (lower == "html") return ExportFormat::kHtml;
   if (lower == "gltf") return ExportFormat::kGltf;
   if (lower == "glb") return ExportFormat::kGlb;
+  if (lower == "smplx" || lower == "smpl-x") return ExportFormat::kSmplx;
   return absl::InvalidArgumentError(
       absl::StrCat("unknown export format \"", name,
-                   "\"; choose json, npy, bvh, html, gltf or glb"));
+                   "\"; choose json, npy, bvh, html, gltf, glb or smplx"));
 }
 
 absl::string_view ExportFormatName(ExportFormat format) {
@@ -37,6 +38,8 @@ absl::string_view ExportFormatName(ExportFormat format) {
       return "gltf";
     case ExportFormat::kGlb:
       return "glb";
+    case ExportFormat::kSmplx:
+      return "smplx";
   }
   return "unknown";
 }
@@ -55,6 +58,8 @@ absl::string_view ExportFileExtension(ExportFormat format) {
       return ".gltf";
     case ExportFormat::kGlb:
       return ".glb";
+    case ExportFormat::kSmplx:
+      return ".npz";
   }
   return "";
 }
@@ -73,6 +78,8 @@ absl::string_view ExportMediaType(ExportFormat format) {
       return "model/gltf+json";
     case ExportFormat::kGlb:
       return "model/gltf-binary";
+    case ExportFormat::kSmplx:
+      return "application/octet-stream";
   }
   return "application/octet-stream";
 }

@@ -26,13 +26,14 @@ namespace {
 struct ExportQuery {
   ExportFormat format = ExportFormat::kJson;
   int64_t index = -1;
+  SmplxUpAxis smplx_up = SmplxUpAxis::kZ;  // ?up=z|y, for format=smplx
 };
 
 absl::StatusOr<ExportQuery> ReadExportQuery(const HttpRequest& req) {
   ExportQuery query;
   if (!req.has_param("format")) {
     return absl::InvalidArgumentError(
-        "format: give ?format=json, npz, bvh, html, gltf or glb");
+        "format: give ?format=json, npz, bvh, html, gltf, glb or smplx");
   }
   absl::StatusOr<ExportFormat> format = ParseExportFormat(req.param("format"));
   if (!format.ok()) {
@@ -40,6 +41,20 @@ absl::StatusOr<ExportQuery> ReadExportQuery(const HttpRequest& req) {
         absl::StrCat("format: ", format.status().message()));
   }
   query.format = *format;
+  if (req.has_param("up")) {
+    const std::string up = req.param("up");
+    if (up == "z") {
+      query.smplx_up = SmplxUpAxis::kZ;
+    } else if (up == "y") {
+      query.smplx_up = SmplxUpAxis::kY;
+    } else {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "up: \"", up, "\" is not an up axis; give z (AMASS) or y (SMPL-X)"));
+    }
+    if (query.format != ExportFormat::kSmplx) {
+      return absl::InvalidArgumentError("up: only format=smplx has an up axis");
+    }
+  }
   if (req.has_param("index")) {
     const std::string text = req.param("index");
     if (!absl::SimpleAtoi(text, &query.index) || query.index < 0) {
@@ -53,7 +68,8 @@ absl::StatusOr<ExportQuery> ReadExportQuery(const HttpRequest& req) {
 // The one download for the collected motions: the last one alone
 // (`only_last`) or all of them, in `format`.
 absl::StatusOr<ExportFile> ExportCollected(std::vector<Motion> motions,
-                                           bool only_last, ExportFormat format,
+                                           bool only_last,
+                                           const ExportQuery& query,
                                            const LoadedModel& model) {
   std::vector<Motion> chosen;
   if (only_last) {
@@ -64,8 +80,9 @@ absl::StatusOr<ExportFile> ExportCollected(std::vector<Motion> motions,
   absl::StatusOr<ExportContext> context =
       ExportContextFromManifest(model.manifest());
   if (!context.ok()) return context.status();
+  context->smplx_up = query.smplx_up;
   absl::StatusOr<std::vector<ExportFile>> files =
-      RenderExportFiles(chosen, format, *context);
+      RenderExportFiles(chosen, query.format, *context);
   if (!files.ok()) return files.status();
   return BundleExportFiles(*std::move(files),
                            ArchiveFileStem(chosen, *context));
@@ -104,9 +121,8 @@ class ExportCollector final
     auto me = shared_from_this();
     const LoadedModel* model = &call.model();
     render_pool_([me, model] {
-      absl::StatusOr<ExportFile> file =
-          ExportCollected(std::move(me->motions_), me->query_.index >= 0,
-                          me->query_.format, *model);
+      absl::StatusOr<ExportFile> file = ExportCollected(
+          std::move(me->motions_), me->query_.index >= 0, me->query_, *model);
       std::optional<absl::StatusCode> failed;
       if (!file.ok()) {
         failed = file.status().code();

@@ -424,7 +424,8 @@ TEST_F(HttpTest, ExportsAreTheFilesOfTheExporters) {
       ExportContextFromManifest(model->manifest());
   ASSERT_TRUE(context.ok());
 
-  for (const char* format : {"json", "npz", "bvh", "html", "gltf", "glb"}) {
+  for (const char* format :
+       {"json", "npz", "bvh", "html", "gltf", "glb", "smplx"}) {
     SCOPED_TRACE(format);
     absl::StatusOr<ExportFormat> parsed = ParseExportFormat(format);
     ASSERT_TRUE(parsed.ok());
@@ -455,6 +456,24 @@ TEST_F(HttpTest, ExportsAreTheFilesOfTheExporters) {
     ASSERT_TRUE(bundle.ok());
     EXPECT_TRUE(all->body == bundle->bytes) << "all motions differ";
   }
+  {
+    // SMPL-X with SMPL-X's own y up.
+    httplib::Result y =
+        Post(body, "/v1/motions:export?format=smplx&up=y&index=0");
+    ASSERT_TRUE(y);
+    ASSERT_EQ(y->status, 200) << y->body.substr(0, 300);
+    ExportContext y_context = *context;
+    y_context.smplx_up = SmplxUpAxis::kY;
+    const absl::Span<const Motion> first =
+        absl::MakeConstSpan(&(*motions)[0], 1);
+    absl::StatusOr<std::vector<ExportFile>> expected =
+        RenderExportFiles(first, ExportFormat::kSmplx, y_context);
+    ASSERT_TRUE(expected.ok()) << expected.status();
+    absl::StatusOr<ExportFile> bundle =
+        BundleExportFiles(*expected, ArchiveFileStem(first, y_context));
+    ASSERT_TRUE(bundle.ok());
+    EXPECT_TRUE(y->body == bundle->bytes) << "up=y differs";
+  }
   // Refusals: a format, an index, BVH without rotations.
   struct Case {
     std::string path, body;
@@ -469,6 +488,11 @@ TEST_F(HttpTest, ExportsAreTheFilesOfTheExporters) {
       {"/v1/motions:export?format=json&index=-1", body, 400, "index"},
       {"/v1/motions:export?format=bvh", "{\"classId\":55,\"count\":1}", 412,
        "BVH needs the joint rotations"},
+      {"/v1/motions:export?format=smplx", "{\"classId\":55,\"count\":1}", 412,
+       "SMPL-X needs the joint rotations"},
+      {"/v1/motions:export?format=smplx&up=x", body, 400, "is not an up axis"},
+      {"/v1/motions:export?format=json&up=y", body, 400,
+       "only format=smplx has an up axis"},
   };
   for (const Case& c : refusals) {
     httplib::Result res = Post(c.body, c.path);
@@ -478,7 +502,7 @@ TEST_F(HttpTest, ExportsAreTheFilesOfTheExporters) {
   }
   EXPECT_EQ(Metric("mugl_requests_total",
                    {"protocol=\"http\"", "method=\"Export\"", "code=\"OK\""}),
-            12);  // two per format
+            15);  // two per format, and SMPL-X's up=y
 }
 
 // A raw HTTP/1.1 connection to the server: for readers that misbehave.

@@ -55,11 +55,13 @@ TEST(ExportFormatTest, ParsesNamesAndRefusesOthers) {
   absl::StatusOr<ExportFormat> bad = ParseExportFormat("fbx");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(bad.status().message().find("json, npy, bvh, html, gltf or glb"),
-            std::string::npos);
+  EXPECT_NE(
+      bad.status().message().find("json, npy, bvh, html, gltf, glb or smplx"),
+      std::string::npos);
   for (ExportFormat f :
        {ExportFormat::kJson, ExportFormat::kNpy, ExportFormat::kBvh,
-        ExportFormat::kHtml, ExportFormat::kGltf, ExportFormat::kGlb}) {
+        ExportFormat::kHtml, ExportFormat::kGltf, ExportFormat::kGlb,
+        ExportFormat::kSmplx}) {
     EXPECT_EQ(*ParseExportFormat(ExportFormatName(f)), f);
   }
   EXPECT_EQ(ExportFileExtension(ExportFormat::kNpy), ".npz");
