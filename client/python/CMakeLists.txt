@@ -30,6 +30,7 @@ set(sources
   model_info.py        # ModelInfo, Action
   models.py            # ModelList, ModelStatus, ModelVersionStatus
   motion.py            # Motion: numpy arrays + metadata
+  smplx.py             # SMPL-X parameters (mugl.smplx.v1) per person
   torch.py             # MotionStream, collate_motions (needs PyTorch)
   wire.py              # packed float arrays straight from the wire bytes
 )

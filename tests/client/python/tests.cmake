@@ -9,6 +9,7 @@ set(MUGL_PYTHON_TESTS
   test_client         # Client: every method, errors, retries, reproducibility
   test_aio_admin      # AsyncClient and AdminClient
   test_export         # Motion.to_json / to_npz equal mugl-client's files
+  test_smplx          # to_smplx / write_smplx: layout, FK, the C++ export
   test_torch_stream   # MotionStream and collate_motions under a DataLoader
   test_models         # list_models, model= / model_version=, NOT_FOUND
 )

@@ -3,9 +3,10 @@
 Client / AsyncClient (generation, the models and versions a server
 serves: list_models(), model= / model_version= on every model call),
 AdminClient (checkpoint swaps), Motion
-(numpy arrays), typed errors, and the JSON/NPZ writers of mugl-client's
-layouts. `mugl_client.torch` (needs PyTorch) has MotionStream, a DataLoader
-dataset of synthetic motions. See docs/python.md.
+(numpy arrays), typed errors, and the JSON/NPZ/SMPL-X writers of
+mugl-client's layouts. `mugl_client.torch` (needs PyTorch) has
+MotionStream, a DataLoader dataset of synthetic motions. See
+docs/python.md.
 """
 from ._version import __version__
 from .admin import AdminClient
@@ -21,11 +22,12 @@ from .export import write_json, write_npz
 from .model_info import Action, ModelInfo
 from .models import ModelList, ModelStatus, ModelVersionStatus
 from .motion import Motion
+from .smplx import write_smplx
 
 __all__ = [
     "__version__", "Client", "AsyncClient", "AdminClient", "Motion",
     "ModelInfo", "Action", "ModelList", "ModelStatus", "ModelVersionStatus",
-    "write_json", "write_npz", "MuglError",
+    "write_json", "write_npz", "write_smplx", "MuglError",
     "CancelledError", "DeadlineExceededError", "FailedPreconditionError",
     "InternalError", "InvalidArgumentError", "MalformedMotionError",
     "NotFoundError", "PermissionDeniedError", "ResourceExhaustedError",

@@ -115,3 +115,13 @@ class Motion:
         mugl.npz.v1); see export.write_npz for several motions in one."""
         from . import export
         return export.write_npz([self], path, info)
+
+    def to_smplx(self, info: "ModelInfo", up: str = "z") -> list:
+        """The motion's SMPL-X parameters (docs/formats.md, "SMPL-X";
+        schema mugl.smplx.v1): one dict of numpy arrays per person, the
+        arrays of `mugl-client generate --format smplx`'s files. `up` is
+        "z" (AMASS, the default) or "y" (SMPL-X's own). Needs rotations;
+        `info` gives the rest pose the parameters are relative to.
+        mugl_client.write_smplx writes them."""
+        from . import smplx
+        return smplx.smplx_arrays(self, info, up)
