@@ -17,7 +17,11 @@
 //   5. the json download button of motion 1 saves a file (Chromium's
 //      download folder, set over CDP) that parses as a mugl.motion.v1
 //      document of that motion, its joints float for float those of the
-//      streamed motion;
+//      streamed motion; the bvh and "glTF (.glb)" buttons, which need
+//      rotations the generate request did not ask for, save a zip of the
+//      two BVH files and a GLB; "SMPL-X (.npz)" with "y up" picked asks for
+//      ?format=smplx&up=y with rotations and saves a zip of two .npz files
+//      (reported and passed over while the server has no SMPL-X export);
 //   6. the model and version picker (the server serves model "mugl" at
 //      versions 1 and 2, labels stable -> 1 and canary -> 2, and model
 //      "mugl-copy"; playground_test.sh): it offers each model and each
@@ -199,6 +203,7 @@ async function run() {
   const listed = await page.$$eval('#motions li', (l) => l.map((e) => ({
     index: e.dataset.index, text: e.firstChild.textContent,
     formats: Array.from(e.querySelectorAll('button.download')).map((b) => b.dataset.format),
+    labels: Array.from(e.querySelectorAll('button.download')).map((b) => b.textContent),
   })));
   const errorAfterGenerate = await page.$eval('#error', (e) => e.textContent);
   check(errorAfterGenerate === '', `Generate showed an error: ${errorAfterGenerate}`);
@@ -206,9 +211,15 @@ async function run() {
   listed.forEach((m, i) => {
     check(m.index === String(i), `list item ${i} is motion ${m.index}`);
     check(m.text.includes('hugging'), `list item ${i} reads "${m.text}"`);
-    check(['json', 'npz', 'bvh', 'html'].every((f) => m.formats.includes(f)),
+    check(['json', 'npz', 'bvh', 'html', 'smplx', 'glb'].every((f) => m.formats.includes(f)),
           `list item ${i} offers ${m.formats}`);
+    check(m.labels.includes('SMPL-X (.npz)') && m.labels.includes('glTF (.glb)'),
+          `list item ${i} reads ${m.labels}`);
   });
+  const upOptions = await page.$$eval('#smplx-up option', (o) => o.map((e) => e.value));
+  const upChosen = await page.$eval('#smplx-up', (e) => e.value);
+  check(JSON.stringify(upOptions) === JSON.stringify(['z', 'y']) && upChosen === 'z',
+        `the SMPL-X up axis offers ${JSON.stringify(upOptions)}, "${upChosen}" chosen`);
   const sizes = await page.evaluate(() => window.__listSizes.filter((n) => n > 0));
   const details = await page.$eval('#details', (e) => e.textContent);
   check(/seed 42\b/.test(details) && /motion 0\b/.test(details) &&
@@ -275,6 +286,59 @@ async function run() {
      ` ${doc.num_frames} frames, ${doc.num_people} people, joints equal to the` +
      ` streamed motion's`);
   check(pageErrors.length === 0, `page errors: ${pageErrors}`);
+
+  // 5b. The downloads that need rotations: bvh, glb and SMPL-X (y up).
+  await page.select('#smplx-up', 'y');
+  const exportUrls = [];
+  const onExport = (r) => {
+    if (r.url().includes('v1/motions:export')) {
+      exportUrls.push({ url: r.url(), body: JSON.parse(r.postData()) });
+    }
+  };
+  page.on('request', onExport);
+  const saved = [];
+  for (const [format, want] of [['bvh', /^hugging_seed42_0001\.zip$/],
+                                ['glb', /^hugging_seed42_0001\.glb$/],
+                                ['smplx', /^hugging_seed42_0001\.zip$/]]) {
+    const dir = path.join(downloads, format);
+    fs.mkdirSync(dir, { recursive: true });
+    await cdp.send('Browser.setDownloadBehavior', { behavior: 'allow', downloadPath: dir });
+    await page.click(`#motions li:nth-child(2) button.download[data-format="${format}"]`);
+    let got;
+    try {
+      got = await waitForDownload(page, dir, STEP_TIMEOUT_MS);
+    } catch (e) {
+      const shown = await page.$eval('#error', (el) => el.textContent);
+      if (format === 'smplx' && /HTTP 400 INVALID_ARGUMENT: format:/.test(shown)) {
+        saved.push(`smplx not offered by this server ("${shown}")`);
+        continue;
+      }
+      throw e;
+    }
+    const bytes = fs.readFileSync(got);
+    const magic = bytes.subarray(0, 4).toString('latin1');
+    check(want.test(path.basename(got)), `the ${format} download is ${path.basename(got)}`);
+    check(magic === (format === 'glb' ? 'glTF' : 'PK\x03\x04'),
+          `the ${format} download starts with ${JSON.stringify(magic)}`);
+    if (format !== 'glb') {
+      const text = bytes.toString('latin1');
+      const ext = format === 'bvh' ? 'bvh' : 'npz';
+      check(text.includes(`hugging_seed42_0001_p1.${ext}`) &&
+            text.includes(`hugging_seed42_0001_p2.${ext}`),
+            `the ${format} zip does not name both people's files`);
+    }
+    saved.push(`${format}: ${path.basename(got)} (${bytes.length} bytes)`);
+  }
+  page.off('request', onExport);
+  check(exportUrls.length === 3, `${exportUrls.length} export requests seen, not 3`);
+  check(exportUrls.every((e) => e.body.includeRotations === true),
+        'an export that needs rotations was asked without includeRotations');
+  const smplxUrl = exportUrls[2].url;
+  check(/[?&]format=smplx(&|$)/.test(smplxUrl) && /[?&]up=y(&|$)/.test(smplxUrl) &&
+        /[?&]index=1(&|$)/.test(smplxUrl), `the SMPL-X download asked for ${smplxUrl}`);
+  await page.select('#smplx-up', 'z');
+  ok(`downloads with rotations: ${saved.join('; ')}; SMPL-X asked for ` +
+     `${smplxUrl.slice(smplxUrl.indexOf('v1/'))}`);
 
   // 6. The model and version picker.
   const modelOptions = await page.$$eval('#model option', (o) => o.map((e) => e.value));

@@ -49,5 +49,31 @@ TEST(PlaygroundPageTest, ReferencesNoOtherHost) {
   }
 }
 
+// The download choices of every listed motion: the exporters' formats, with
+// SMPL-X (its up axis picked in the panel, z by default) and GLB among them
+// (the browser test, tests/integration/browser, clicks them).
+TEST(PlaygroundPageTest, OffersEveryDownloadFormat) {
+  const absl::string_view page = PlaygroundPage();
+  for (const char* entry :
+       {"{ format: 'json', label: 'json' }", "{ format: 'npz', label: 'npz' }",
+        "{ format: 'bvh', label: 'bvh', rotations: true }",
+        "{ format: 'html', label: 'html' }",
+        "{ format: 'smplx', label: 'SMPL-X (.npz)', rotations: true",
+        "{ format: 'glb', label: 'glTF (.glb)', rotations: true }",
+        "url += '&up=' + encodeURIComponent(els.smplxUp.value);"}) {
+    EXPECT_TRUE(absl::StrContains(page, entry)) << "no " << entry;
+  }
+  const size_t select = page.find("<select id=\"smplx-up\">");
+  ASSERT_NE(select, absl::string_view::npos);
+  const absl::string_view options =
+      page.substr(select, page.find("</select>", select) - select);
+  const size_t z = options.find("<option value=\"z\">");
+  const size_t y = options.find("<option value=\"y\">");
+  EXPECT_NE(z, absl::string_view::npos);
+  EXPECT_NE(y, absl::string_view::npos);
+  EXPECT_LT(z, y) << "z up (the first option) is the default";
+  EXPECT_FALSE(absl::StrContains(options, "selected"));
+}
+
 }  // namespace
 }  // namespace mugl::server
