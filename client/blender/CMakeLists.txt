@@ -7,11 +7,12 @@ set(sources
   __init__.py     # bl_info, register(): the settings, operators, panel, menu
   http_api.py     # the HTTP/JSON API over urllib, errors as ApiError
   jobs.py         # a blocking call on a worker thread, polled from the UI
-  importer.py     # Import MUGL file: glTF/GLB and BVH with Blender's importers
+  importer.py     # Import MUGL file: glTF/GLB and BVH with Blender's importers, .npz
   operators.py    # Refresh classes, Generate, Import MUGL file
   panel.py        # the MUGL panel in the 3-D view's sidebar
   properties.py   # scene.mugl and the class-name search
   rig.py          # motions -> keyframed armatures, y-up -> z-up
+  smplx_import.py # Import SMPL-X: .npz parameters -> a keyframed armature
 )
 set(MUGL_BLENDER_ZIP ${CMAKE_CURRENT_BINARY_DIR}/mugl_blender.zip CACHE INTERNAL
     "The add-on's zip (tests/client/blender)")

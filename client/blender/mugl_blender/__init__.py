@@ -1,8 +1,9 @@
 """MUGL motions in Blender: generate on a mugl-server over its HTTP/JSON API,
-or import its glTF/GLB/BVH files, as keyframed armatures.
+or import its glTF/GLB/BVH and SMPL-X (.npz) files, as keyframed armatures.
 
 Standard library only (urllib, json, threading), so it runs in Blender's
-own Python, which has no grpcio. docs/blender.md says how to install and
+own Python, which has no grpcio; the SMPL-X import reads .npz files with the
+numpy Blender bundles. docs/blender.md says how to install and
 use it. Blender registers it on the main thread.
 """
 
@@ -11,7 +12,7 @@ bl_info = {
     "author": "mugl-serve",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
-    "location": "View3D > Sidebar > MUGL; File > Import > MUGL motion",
+    "location": "View3D > Sidebar > MUGL; File > Import > MUGL motion, SMPL-X motion",
     "description": "Generate two-person motions on a mugl-server, import its files",
     "category": "Animation",
 }

@@ -1,7 +1,8 @@
 """Import MUGL file: glTF/GLB through Blender's glTF importer, BVH through
 its BVH importer, each followed by the fixes that make the result play as
 the Generate operator's armatures do (motion frame t at scene frame 1 + t,
-the scene at the motion's fps, every person's action active).
+the scene at the motion's fps, every person's action active); SMPL-X .npz
+files through smplx_import.py.
 
 Main thread only (it runs bpy.ops and edits bpy.data).
 """
@@ -13,7 +14,7 @@ import struct
 
 import bpy
 
-from . import rig
+from . import rig, smplx_import
 
 
 class ImportFailed(Exception):
@@ -171,11 +172,23 @@ def import_bvh(context, path):
     return imported
 
 
-def import_file(context, path):
-    """Imports one .gltf, .glb or .bvh file; returns the new objects."""
+def import_smplx(context, path, notes=None):
+    """An SMPL-X .npz (mugl.smplx.v1 or AMASS) as a keyed armature; `notes`
+    gets what the import left out or assumed."""
+    try:
+        return smplx_import.import_smplx(context, path, notes)
+    except smplx_import.SmplxImportFailed as error:
+        raise ImportFailed(str(error)) from None
+
+
+def import_file(context, path, notes=None):
+    """Imports one .gltf, .glb, .bvh or SMPL-X .npz file; returns the new
+    objects (`notes`, a list, gets the SMPL-X import's remarks)."""
     extension = os.path.splitext(path)[1].lower()
     if extension in (".gltf", ".glb"):
         return import_gltf(context, path)
     if extension == ".bvh":
         return import_bvh(context, path)
-    raise ImportFailed(f"{path}: not a .gltf, .glb or .bvh file")
+    if extension == ".npz":
+        return import_smplx(context, path, notes)
+    raise ImportFailed(f"{path}: not a .gltf, .glb, .bvh or .npz file")

@@ -1,4 +1,5 @@
-"""The add-on's operators: Refresh classes, Generate, Import MUGL file.
+"""The add-on's operators: Refresh classes, Generate, Import MUGL file,
+Import SMPL-X.
 
 Generate and Refresh run their HTTP calls on a worker thread (jobs.py): from
 the UI (invoke) as modal operators polling it on a window timer, so Blender
@@ -122,28 +123,54 @@ class MUGL_OT_generate(_BackgroundOperator, bpy.types.Operator):
         return {"FINISHED"}
 
 
-class MUGL_OT_import_file(bpy.types.Operator, ImportHelper):
-    """Import a MUGL glTF/GLB or BVH file (mugl-client, mugl-sample or the HTTP export)"""
-    bl_idname = "mugl.import_file"
-    bl_label = "Import MUGL file"
-    bl_options = {"REGISTER", "UNDO"}
-
-    filter_glob: bpy.props.StringProperty(default="*.gltf;*.glb;*.bvh",
-                                          options={"HIDDEN"})
+class _ImportOperator:
+    """execute(): the import of self.filepath, its remarks as reports."""
 
     def execute(self, context):
+        notes = []
         try:
-            objects = importer.import_file(context, self.filepath)
+            objects = importer.import_file(context, self.filepath, notes)
         except importer.ImportFailed as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
+        for note in notes:
+            self.report({"WARNING"} if "built-in" in note else {"INFO"}, note)
         self.report({"INFO"}, f"imported {len(objects)} objects from {self.filepath}")
         return {"FINISHED"}
 
 
+class MUGL_OT_import_file(_ImportOperator, bpy.types.Operator, ImportHelper):
+    """Import a MUGL glTF/GLB, BVH or SMPL-X file (mugl-client, mugl-sample or the HTTP export)"""
+    bl_idname = "mugl.import_file"
+    bl_label = "Import MUGL file"
+    bl_options = {"REGISTER", "UNDO"}
+
+    filter_glob: bpy.props.StringProperty(default="*.gltf;*.glb;*.bvh;*.npz",
+                                          options={"HIDDEN"})
+
+
+class MUGL_OT_import_smplx(_ImportOperator, bpy.types.Operator, ImportHelper):
+    """Import SMPL-X parameters (.npz: --format smplx files, AMASS) onto a MUGL armature"""
+    bl_idname = "mugl.import_smplx"
+    bl_label = "Import SMPL-X (.npz)"
+    bl_options = {"REGISTER", "UNDO"}
+
+    filename_ext = ".npz"
+    filter_glob: bpy.props.StringProperty(default="*.npz", options={"HIDDEN"})
+
+    def execute(self, context):
+        if not self.filepath.lower().endswith(".npz"):
+            self.report({"ERROR"}, f"{self.filepath}: not an .npz file")
+            return {"CANCELLED"}
+        return _ImportOperator.execute(self, context)
+
+
 def menu_import(self, context):
     self.layout.operator(MUGL_OT_import_file.bl_idname,
-                         text="MUGL motion (.gltf/.glb/.bvh)")
+                         text="MUGL motion (.gltf/.glb/.bvh/.npz)")
+    self.layout.operator(MUGL_OT_import_smplx.bl_idname,
+                         text="SMPL-X motion (.npz, MUGL or AMASS)")
 
 
-CLASSES = (MUGL_OT_refresh_classes, MUGL_OT_generate, MUGL_OT_import_file)
+CLASSES = (MUGL_OT_refresh_classes, MUGL_OT_generate, MUGL_OT_import_file,
+           MUGL_OT_import_smplx)

@@ -33,3 +33,4 @@ class MUGL_PT_panel(bpy.types.Panel):
         layout.operator("mugl.generate", icon="ARMATURE_DATA")
         layout.separator()
         layout.operator("mugl.import_file", icon="IMPORT")
+        layout.operator("mugl.import_smplx", icon="IMPORT")

@@ -27,6 +27,45 @@ PERSON_BONE_THEMES = ("THEME01", "THEME04")  # red, blue
 GAP_BETWEEN_MOTIONS_M = 1.0
 FIRST_FRAME = 1  # motion frame t is scene frame FIRST_FRAME + t
 
+# The model's skeleton for files that do not carry one (plain AMASS SMPL-X
+# files, smplx_import.py): the first 24 SMPL-X joints, their parents, and
+# MUGL's rest pose as published (skeleton.npy, metres, SMPL-X's frame: y up,
+# facing +z), which GET /v1/model also serves as restPose.
+MUGL_JOINT_NAMES = (
+    "pelvis", "left_hip", "right_hip", "spine1", "left_knee", "right_knee",
+    "spine2", "left_ankle", "right_ankle", "spine3", "left_foot", "right_foot",
+    "neck", "left_collar", "right_collar", "head", "left_shoulder",
+    "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist",
+    "jaw", "left_eye")
+MUGL_PARENTS = (-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16,
+                17, 18, 19, 15, 15)
+MUGL_REST_POSE = (
+    (0.0043520, -0.3389465, 0.0189982),
+    (0.0762996, -0.4349189, -0.0054816),
+    (-0.0728658, -0.4439012, -0.0014278),
+    (0.0004243, -0.2260199, -0.0150135),
+    (0.1258450, -0.7914620, -0.0197014),
+    (-0.1121740, -0.7872297, -0.0234998),
+    (0.0133010, -0.1085448, -0.0222463),
+    (0.0765692, -1.1797630, -0.0579775),
+    (-0.0940660, -1.1815386, -0.0489650),
+    (-0.0003998, -0.0607562, 0.0223758),
+    (0.1264401, -1.2321916, 0.0537750),
+    (-0.1343536, -1.2346357, 0.0634358),
+    (-0.0143461, 0.1071119, -0.0257099),
+    (0.0466689, 0.0252785, 0.0085233),
+    (-0.0512544, 0.0250475, 0.0017045),
+    (0.0111353, 0.2531173, -0.0042268),
+    (0.1611914, 0.0856840, -0.0118966),
+    (-0.1481535, 0.0803675, -0.0184871),
+    (0.4052041, 0.0128721, -0.0604800),
+    (-0.4085430, 0.0472945, -0.0466157),
+    (0.6396669, 0.0417784, -0.0648058),
+    (-0.6416379, 0.0447309, -0.0638542),
+    (-0.0045861, 0.2530186, -0.0097241),
+    (0.0312976, 0.2958139, 0.0637968),
+)
+
 
 def to_blender(point):
     """A y-up point -> Blender's z-up coordinates."""
@@ -89,6 +128,16 @@ def _bone_tails(heads, parents):
             tail = head + direction * 0.5
         tails.append(tail)
     return tails
+
+
+def build_person(context, collection, name, rest, parents, names, person):
+    """An armature in the rest pose `rest` (Blender coordinates), with its
+    body mesh, in person `person`'s colour. Returns the armature object."""
+    armature_object, tails = _build_armature(
+        context, collection, name, rest, parents, names, person)
+    armature_object["mugl_person"] = person
+    _add_body_mesh(collection, armature_object, rest, tails, names, person)
+    return armature_object
 
 
 def _person_material(person):
@@ -181,23 +230,26 @@ def _keyframe(action, data_path, index, group, values, first_frame):
     curve.update()
 
 
-def _animate(armature_object, motion_name, person, joints, rotations,
-             rest_root, parents, names, first_frame):
-    """Keys every frame: each bone's rotation, the root's translation."""
+def key_pose(armature_object, names, parents, frames, bone_rotation,
+             root_position, rest_root, first_frame):
+    """Keys frames 0..frames-1: each bone's rotation, the root's location.
+
+    bone_rotation(t, j) is bone j's rotation at frame t in the armature's
+    space, relative to its parent's (the root's to the armature): a 3x3
+    Matrix acting on the rest offsets as they stand in the armature.
+    root_position(t) is where the root bone's head goes (armature space);
+    rest_root its rest head.
+    """
     bones = armature_object.data.bones
     bases = [bones[name].matrix_local.to_3x3() for name in names]
     action = bpy.data.actions.new(armature_object.name)
     armature_object.animation_data_create().action = action
-    frames = len(joints)
     for j, name in enumerate(names):
         basis = bases[j]
         quaternions = []
         previous = None
         for t in range(frames):
-            local = rotations[t][person][j].to_matrix()
-            local = local @ FLIP if parents[j] < 0 else FLIP @ local @ FLIP
-            in_blender = Y_UP_TO_BLENDER @ local @ Y_UP_TO_BLENDER.transposed()
-            q = (basis.transposed() @ in_blender @ basis).to_quaternion()
+            q = (basis.transposed() @ bone_rotation(t, j) @ basis).to_quaternion()
             if previous is not None and previous.dot(q) < 0.0:
                 q.negate()  # the short way between keys
             quaternions.append(q)
@@ -207,13 +259,30 @@ def _animate(armature_object, motion_name, person, joints, rotations,
             _keyframe(action, path, index, name, [q[index] for q in quaternions],
                       first_frame)
         if parents[j] < 0:
-            # The root's head goes to the y-up root joint: rest_root + d.
-            offsets = [basis.transposed() @ (to_blender(joints[t][person][j]) - rest_root)
+            # The root's head goes to root_position(t) = rest_root + d.
+            offsets = [basis.transposed() @ (root_position(t) - rest_root)
                        for t in range(frames)]
             path = f'pose.bones["{name}"].location'
             for index in range(3):
                 _keyframe(action, path, index, name, [d[index] for d in offsets],
                           first_frame)
+    return action
+
+
+def _animate(armature_object, motion_name, person, joints, rotations,
+             rest_root, parents, names, first_frame):
+    """Keys every frame of a generated motion (y-up, rotations relative to
+    the y-up frame): each bone's rotation, the root's translation."""
+    root = parents.index(-1)
+
+    def bone_rotation(t, j):
+        local = rotations[t][person][j].to_matrix()
+        local = local @ FLIP if parents[j] < 0 else FLIP @ local @ FLIP
+        return Y_UP_TO_BLENDER @ local @ Y_UP_TO_BLENDER.transposed()
+
+    key_pose(armature_object, names, parents, len(joints), bone_rotation,
+             lambda t: to_blender(joints[t][person][root]), rest_root,
+             first_frame)
 
 
 def build_motions(context, motions, model):

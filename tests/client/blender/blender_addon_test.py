@@ -4,13 +4,19 @@ Run by blender_addon_test.sh as
   blender -b --factory-startup --python blender_addon_test.py -- \
       --mode generate|gltf --addon-zip ZIP --address 127.0.0.1:PORT \
       --down-address 127.0.0.1:PORT2 [--gltf-dir DIR]... [--screenshot PNG]
+  blender -b --factory-startup --python blender_addon_test.py -- \
+      --mode smplx --addon-zip ZIP --smplx-dir DIR
 It installs and enables the add-on from its zip, runs its Generate operator,
 and checks every bone head's world position on every frame against the
 server's JSON export of the same request (1e-4 m); checks the errors an
 unknown class and a server that is down report; with --screenshot renders one frame. In gltf
 mode it imports the glTF/GLB files of each --gltf-dir (Import MUGL file;
 each beside the JSON export of the same request) and checks them the same
-way. Exits 0 when all passed, 1 otherwise.
+way. In smplx mode (no server) it imports every .npz under --smplx-dir
+(make_smplx_files.py) with Import SMPL-X and checks every bone head on
+every frame against the file's <name>.expected.json (1e-4 m) and against
+forward kinematics of the file's own parameters, with the scene's fps and
+frame range. Exits 0 when all passed, 1 otherwise.
 """
 
 import argparse
@@ -41,9 +47,11 @@ def check(condition, message):
 def arguments():
     parser = argparse.ArgumentParser()
     parser.add_argument("--addon-zip", required=True)
-    parser.add_argument("--address", required=True)
-    parser.add_argument("--down-address", required=True)
-    parser.add_argument("--mode", choices=("generate", "gltf"), default="generate")
+    parser.add_argument("--address")
+    parser.add_argument("--down-address")
+    parser.add_argument("--mode", choices=("generate", "gltf", "smplx"),
+                        default="generate")
+    parser.add_argument("--smplx-dir")
     parser.add_argument("--gltf-dir", action="append", default=[])
     parser.add_argument("--screenshot")
     return parser.parse_args(sys.argv[sys.argv.index("--") + 1:])
@@ -205,6 +213,112 @@ def test_gltf(args):
             check(error <= TOLERANCE_M, f"{path} {armature.name}: error {error:.3e} m")
 
 
+def smplx_fk(path):
+    """(T, 24, 3) in Blender's world: smplx's forward kinematics of the
+    file's parameters (Rodrigues; root [R_0 | J_0], joint j = parent
+    [R_j | J_j - J_parent], + trans) on its mugl_rest_joints or the
+    add-on's built-in rest pose, the right eye and hands left out; y-up
+    files turned z up."""
+    import numpy as np
+    from mugl_blender import rig
+    with np.load(path) as z:
+        poses = np.asarray(z["poses"], dtype=np.float64)
+        trans = np.asarray(z["trans"], dtype=np.float64)
+        rest = (np.asarray(z["mugl_rest_joints"], dtype=np.float64)
+                if "mugl_rest_joints" in z.files else np.array(rig.MUGL_REST_POSE))
+        up = (json.loads(str(z["mugl_metadata"]))["up"]
+              if "mugl_metadata" in z.files else "z")
+    used = 22 if poses.shape[1] == 156 else 24
+    aa = np.zeros((len(poses), 24, 3))
+    aa[:, :used] = poses[:, :3 * used].reshape(len(poses), used, 3)
+    angle = np.linalg.norm(aa, axis=-1, keepdims=True)
+    x, y, z_ = np.moveaxis(aa / np.where(angle > 0, angle, 1), -1, 0)
+    zero = np.zeros_like(x)
+    k = np.stack([zero, -z_, y, z_, zero, -x, -y, x, zero], -1).reshape(
+        aa.shape[:-1] + (3, 3))
+    local = (np.eye(3) + np.sin(angle)[..., None] * k +
+             (1 - np.cos(angle))[..., None] * (k @ k))
+    parents = rig.MUGL_PARENTS
+    world_r = np.empty_like(local)
+    joints = np.empty(aa.shape)
+    for j, parent in enumerate(parents):
+        if parent < 0:
+            world_r[:, j], joints[:, j] = local[:, j], rest[j]
+        else:
+            world_r[:, j] = world_r[:, parent] @ local[:, j]
+            joints[:, j] = joints[:, parent] + np.einsum(
+                "tab,b->ta", world_r[:, parent], rest[j] - rest[parent])
+    joints += trans[:, None, :]
+    if up == "y":
+        joints = joints @ np.array(Y_UP_TO_BLENDER).T
+    return joints
+
+
+def max_smplx_error(armature, joints):
+    """Largest |bone head - joints[t][j]| (world) over every frame, bone."""
+    from mugl_blender import rig
+    scene = bpy.context.scene
+    worst = 0.0
+    for t in range(len(joints)):
+        scene.frame_set(1 + t)
+        evaluated = armature.evaluated_get(bpy.context.evaluated_depsgraph_get())
+        for j, name in enumerate(rig.MUGL_JOINT_NAMES):
+            got = evaluated.matrix_world @ evaluated.pose.bones[name].head
+            worst = max(worst, (got - Vector(joints[t][j])).length)
+    return worst
+
+
+def test_smplx(args):
+    import glob
+    import os
+    paths = sorted(glob.glob(os.path.join(args.smplx_dir, "**", "*.npz"),
+                             recursive=True))
+    check(len(paths) >= 5, f"{len(paths)} SMPL-X files in {args.smplx_dir}")
+    for path in paths:
+        name = os.path.relpath(path, args.smplx_dir)
+        with open(path[:-len(".npz")] + ".expected.json") as stream:
+            expected = json.load(stream)
+        clear_scene()
+        before = set(bpy.data.objects)
+        result = bpy.ops.mugl.import_smplx(filepath=path)
+        check(result == {"FINISHED"}, f"import {name}: {result}")
+        armatures = [o for o in bpy.data.objects
+                     if o not in before and o.type == "ARMATURE"]
+        if not check(len(armatures) == 1, f"{name}: {len(armatures)} armatures"):
+            continue
+        armature = armatures[0]
+        frames = len(expected["joints"])
+        scene = bpy.context.scene
+        check(abs(scene.render.fps / scene.render.fps_base - expected["fps"]) < 1e-6,
+              f"{name}: scene fps {scene.render.fps}/{scene.render.fps_base}, "
+              f"want {expected['fps']}")
+        check(scene.frame_start == 1 and scene.frame_end == frames,
+              f"{name}: frames {scene.frame_start}..{scene.frame_end}, want 1..{frames}")
+        check(len(armature.data.bones) == 24, f"{name}: {len(armature.data.bones)} bones")
+        check(armature["mugl_rest_pose"] == expected["rest"],
+              f"{name}: rest pose {armature['mugl_rest_pose']}, want {expected['rest']}")
+        error = max_smplx_error(armature, expected["joints"])
+        fk_error = max_smplx_error(armature, smplx_fk(path))
+        print(f"blender_addon_test: SMPL-X {name} -> {armature.name} ({frames} frames, "
+              f"{expected['fps']:g} fps, rest {expected['rest']}): max bone head "
+              f"error {error:.2e} m against the motion, {fk_error:.2e} m against "
+              "the file's forward kinematics")
+        check(error <= TOLERANCE_M, f"{name}: error {error:.3e} m")
+        check(fk_error <= TOLERANCE_M, f"{name}: FK error {fk_error:.3e} m")
+    # Import MUGL file takes them too; a file that is no .npz is an ERROR.
+    clear_scene()
+    check(bpy.ops.mugl.import_file(filepath=paths[0]) == {"FINISHED"},
+          "Import MUGL file on an SMPL-X .npz")
+    bogus = os.path.join(args.smplx_dir, "not-an-npz.npz")
+    with open(bogus, "wb") as stream:
+        stream.write(b"not a zip")
+    try:
+        bpy.ops.mugl.import_smplx(filepath=bogus)
+        check(False, "a corrupt .npz imported without an ERROR report")
+    except RuntimeError as error:
+        check("is not an .npz file" in str(error), f"corrupt .npz: {error}")
+
+
 def clear_scene():
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
@@ -297,6 +411,9 @@ def main():
     bpy.ops.preferences.addon_install(filepath=args.addon_zip, overwrite=True)
     bpy.ops.preferences.addon_enable(module="mugl_blender")
     check(hasattr(bpy.context.scene, "mugl"), "the add-on is not enabled")
+    if args.mode == "smplx":
+        test_smplx(args)
+        return
     settings = bpy.context.scene.mugl
     settings.server_address = args.address
     bpy.ops.mugl.refresh_classes()

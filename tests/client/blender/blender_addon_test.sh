@@ -14,14 +14,22 @@
 #   tests/client/blender/blender_addon_test.sh BUILD_DIR gltf
 #       Import MUGL file on the server's glTF and GLB exports (one and two
 #       people, native and upsampled) against the JSON export within 1e-4 m.
+#   tests/client/blender/blender_addon_test.sh BUILD_DIR smplx
+#       Import SMPL-X on the files make_smplx_files.py writes with the build
+#       tree's mugl_client (synthetic motions, z and y up, one and two
+#       people; AMASS- and SMPL-H-style files without a rest pose) against
+#       the motions' joints and the files' own forward kinematics within
+#       1e-4 m. Needs no server; when the server binary and the weights are
+#       there it also imports the server's HTTP SMPL-X export (passed over
+#       while the server has none).
 #
 # Environment (optional): MUGL_SERVER, MUGL_CHECKPOINT (default
 # weights/mugl-official-199.mugl, else imported from ../shared/mugl-official
 # with MUGL_IMPORT; see tests/common/test_checkpoint.bash), BLENDER (default
 # blender on PATH), MUGL_KEEP_TMP=1.
 # Exit: 0 passed; 77 skipped (blender, the zip, the server binary or the
-# weights missing, or the server without glTF export; the reason is
-# printed); 1 failed. Binds only 127.0.0.1; every wait is bounded; it stops
+# weights missing (smplx: the Python package), or the server without glTF
+# export; the reason is printed); 1 failed. Binds only 127.0.0.1; every wait is bounded; it stops
 # only the server it started, by PID.
 set -uo pipefail
 
@@ -43,6 +51,44 @@ if [ -z "$blender" ] || [ ! -x "$blender" ]; then
 fi
 command -v curl >/dev/null || skip "curl is not installed"
 [ -f "$addon_zip" ] || skip "$addon_zip is not built (target mugl_blender_zip)"
+
+run_blender() {  # run_blender ARG...: the add-on's test in headless Blender
+  # The add-on is installed into a scripts folder of this run only.
+  export BLENDER_USER_SCRIPTS=$tmp/blender-scripts BLENDER_USER_CONFIG=$tmp/blender-config
+  timeout -k 5 240 "$blender" -b --factory-startup --python-exit-code 1 \
+    --python "$here/blender_addon_test.py" -- --addon-zip "$addon_zip" "$@" \
+    >"$tmp/blender.log" 2>&1
+  status=$?
+  grep -E "blender_addon_test|Error|Traceback|^  File" "$tmp/blender.log"
+  [ $status = 0 ] || die "the Blender test failed (exit $status; log $tmp/blender.log)"
+  grep -q "blender_addon_test: passed" "$tmp/blender.log" || die "no pass line from Blender"
+  say "passed"
+}
+
+if [ "$mode" = smplx ]; then
+  package=$build/client/python/src
+  [ -f "$package/mugl_client/smplx.py" ] ||
+    skip "$package/mugl_client is not built (target mugl_python)"
+  tmp=$(mktemp -d /tmp/mugl-blender-test.XXXXXX)
+  # shellcheck source=tests/common/http_test_server.bash
+  source "$repo/tests/common/http_test_server.bash"
+  # shellcheck source=tests/common/test_checkpoint.bash
+  source "$repo/tests/common/test_checkpoint.bash"
+  address=()
+  checkpoint=""
+  if [ -x "$server_bin" ] && test_checkpoint_resolve "$import_bin" "$tmp"; then
+    http_test_server_start "$server_bin" "$checkpoint"
+    address=(--address "127.0.0.1:$http_port")
+  else
+    say "no server binary or weights: only the files mugl_client writes are imported"
+  fi
+  PYTHONPATH=$package MUGL_SHARED_DIR=${MUGL_SHARED_DIR:-} /usr/bin/python3 \
+    "$here/make_smplx_files.py" --out "$tmp/smplx" "${address[@]}" ||
+    die "make_smplx_files.py failed"
+  run_blender --mode smplx --smplx-dir "$tmp/smplx"
+  exit 0
+fi
+
 [ -x "$server_bin" ] || skip "$server_bin is not built"
 
 tmp=$(mktemp -d /tmp/mugl-blender-test.XXXXXX)
@@ -97,14 +143,5 @@ case "$mode" in
   *) die "unknown mode $mode (generate or gltf)" ;;
 esac
 
-# The add-on is installed into a scripts folder of this run only.
-export BLENDER_USER_SCRIPTS=$tmp/blender-scripts BLENDER_USER_CONFIG=$tmp/blender-config
-timeout -k 5 240 "$blender" -b --factory-startup --python-exit-code 1 \
-  --python "$here/blender_addon_test.py" -- --mode "$mode" \
-  --addon-zip "$addon_zip" --address "127.0.0.1:$http_port" \
-  --down-address "127.0.0.1:$down_port" "${extra[@]}" >"$tmp/blender.log" 2>&1
-status=$?
-grep -E "blender_addon_test|Error|Traceback|^  File" "$tmp/blender.log"
-[ $status = 0 ] || die "the Blender test failed (exit $status; log $tmp/blender.log)"
-grep -q "blender_addon_test: passed" "$tmp/blender.log" || die "no pass line from Blender"
-say "passed"
+run_blender --mode "$mode" --address "127.0.0.1:$http_port" \
+  --down-address "127.0.0.1:$down_port" "${extra[@]}"
