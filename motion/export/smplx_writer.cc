@@ -214,10 +214,12 @@ absl::StatusOr<std::string> MotionToSmplxNpz(const Motion& motion,
   meta["upsampled"] = motion.upsampled;
   meta["up"] = context.smplx_up == SmplxUpAxis::kZ ? "z" : "y";
   meta["origin"] =
-      "person 1's root joint (pelvis) in the first frame; " +
-      std::string(context.smplx_up == SmplxUpAxis::kZ
-                      ? "z up, the y-up frame turned +90 degrees about x"
-                      : "y up, x right, z towards the original camera");
+      context.smplx_up == SmplxUpAxis::kZ
+          ? "z up, metres (AMASS): the y-up frame turned +90 degrees about "
+            "x, (x, y, z) -> (x, -z, y); origin at person 1's root joint in "
+            "frame 0"
+          : "y up, metres (SMPL-X): x right, y up, z towards the camera; "
+            "origin at person 1's root joint in frame 0";
   if (params.has_camera_centre) {
     meta["camera_centre"] = {params.camera_centre[0], params.camera_centre[1],
                              params.camera_centre[2]};
@@ -226,9 +228,20 @@ absl::StatusOr<std::string> MotionToSmplxNpz(const Motion& motion,
   }
   meta["units"] = "metres, radians (axis-angle)";
   meta["joint_names"] = context.joint_names;
-  meta["identity_joints"] =
-      "right_eye and the 30 hand joints: the model has no rotation for them; "
-      "their poses entries are zero (the identity)";
+  // SMPL-X's joints 24..54, which the model has no rotation for.
+  MotionJson identity = MotionJson::array({"right_eye"});
+  for (const char* side : {"left", "right"}) {
+    for (const char* finger : {"index", "middle", "pinky", "ring", "thumb"}) {
+      for (int k = 1; k <= 3; ++k) {
+        identity.push_back(absl::StrCat(side, "_", finger, k));
+      }
+    }
+  }
+  meta["identity_joints"] = std::move(identity);
+  meta["identity_note"] =
+      "the model has no rotation for these joints: their poses entries are "
+      "zero (the identity; flat hands with the smplx package's "
+      "flat_hand_mean=True)";
   const BodyShape* body = context.body.get();
   meta["betas_fitted"] = body != nullptr;
   if (body != nullptr) {

@@ -36,6 +36,7 @@ SMPLX_KEYS = {  # key: (dtype, shape with T for the frames)
     "gender": ("<U7", ()),
     "surface_model_type": ("<U5", ()),
     "mocap_frame_rate": ("<f8", ()),
+    "mocap_framerate": ("<f8", ()),  # the SMPL+H-era spelling, same value
     "mocap_time_length": ("<f8", ()),
     "mugl_rest_joints": ("<f8", (24, 3)),
     "mugl_metadata": (None, ()),  # '<U<length>'

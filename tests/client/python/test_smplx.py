@@ -229,7 +229,8 @@ def assert_same_files(ours, theirs, tolerance, where=""):
 CONTRACT_METADATA_KEYS = (
     "schema", "model_version", "class_id", "class_name", "seed", "index",
     "person", "num_people", "num_frames", "fps", "upsampled", "up",
-    "joint_names", "betas_fitted", "body_model")
+    "joint_names", "betas_fitted", "body_model", "origin", "camera_centre",
+    "units", "identity_joints", "identity_note")
 
 
 def assert_same_metadata(ours, theirs, where):

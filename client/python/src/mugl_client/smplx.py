@@ -39,6 +39,9 @@ HAND_JOINT_NAMES = tuple(
     for finger in ("index", "middle", "pinky", "ring", "thumb")
     for k in (1, 2, 3))
 IDENTITY_JOINTS = ("right_eye",) + HAND_JOINT_NAMES
+IDENTITY_NOTE = ("the model has no rotation for these joints: their poses "
+                 "entries are zero (the identity; flat hands with the smplx "
+                 "package's flat_hand_mean=True)")
 ORIGIN_TEXT = {
     "z": "z up, metres (AMASS): the y-up frame turned +90 degrees about x, "
          "(x, y, z) -> (x, -z, y); origin at person 1's root joint in frame 0",
@@ -152,11 +155,22 @@ def smplx_metadata(motion: Motion, info: ModelInfo, person: int,
         "upsampled": bool(motion.upsampled),
         "up": up,
         "origin": ORIGIN_TEXT[up],
+        "camera_centre": _camera_centre(motion),
+        "units": "metres, radians (axis-angle)",
         "joint_names": list(info.joint_names),
         "identity_joints": list(IDENTITY_JOINTS),
+        "identity_note": IDENTITY_NOTE,
         "betas_fitted": False,
         "body_model": None,
     }
+
+
+def _camera_centre(motion: Motion):
+    """Person 1's root joint in frame 0 in the camera frame (so that camera
+    = F yup + centre), or None for a y-up motion, which has lost it."""
+    if motion.frame != "camera" or motion.num_frames == 0:
+        return None
+    return [float(v) for v in motion.joints[0, 0, 0].astype(np.float64)]
 
 
 def smplx_arrays(motion: Motion, info: ModelInfo, up: str = "z") -> list:
@@ -192,6 +206,7 @@ def smplx_arrays(motion: Motion, info: ModelInfo, up: str = "z") -> list:
             "gender": np.array("neutral", dtype="<U7"),
             "surface_model_type": np.array("smplx", dtype="<U5"),
             "mocap_frame_rate": np.array(motion.fps, dtype="<f8"),
+            "mocap_framerate": np.array(motion.fps, dtype="<f8"),
             "mocap_time_length": np.array(frames / motion.fps, dtype="<f8"),
             "mugl_rest_joints": rest.astype("<f8"),
             "mugl_metadata": np.array(meta),
