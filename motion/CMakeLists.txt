@@ -35,6 +35,10 @@ target_link_libraries(mugl_motion PRIVATE ZLIB::ZLIB)
 set_source_files_properties(kinematics.cc rotation.cc PROPERTIES
   COMPILE_OPTIONS "-ffp-contract=off")
 
+# body/: mugl_body, the SMPL-X body model and the fitted body shape; it builds
+# on mugl_motion alone, and mugl_export uses it.
+add_subdirectory(body)
+
 # export/: mugl_export, the file exporters (JSON, NPY, BVH, HTML, glTF) shared by
-# mugl-client, mugl-sample and the server; it builds on mugl_motion alone.
+# mugl-client, mugl-sample and the server; it builds on mugl_motion and mugl_body.
 add_subdirectory(export)

@@ -43,6 +43,19 @@ mugl_add_test(motion/rotation_test mugl_motion)
 mugl_add_test(motion/upsample_test mugl_motion)
 mugl_add_test(motion/zip_archive_test mugl_motion)
 
+# motion/body/: the SMPL-X body model and the fitted body shape, on a
+# synthetic model (the official files may not be shipped) that other tests
+# link too.
+add_library(mugl_body_test_support STATIC
+            ${CMAKE_CURRENT_SOURCE_DIR}/motion/body/synthetic_body_model.cc)
+target_include_directories(mugl_body_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+mugl_target_warnings(mugl_body_test_support)
+find_package(ZLIB REQUIRED)
+target_link_libraries(mugl_body_test_support PUBLIC mugl_motion
+                      PRIVATE ZLIB::ZLIB)
+mugl_add_test(motion/body/body_model_test mugl_body mugl_body_test_support)
+mugl_add_test(motion/body/body_shape_test mugl_body mugl_body_test_support)
+
 # motion/export/: the exporters.
 # Generators over a random checkpoint and the published weights, compiled
 # once for all exporter tests (the exporters themselves build on mugl_motion

@@ -26,17 +26,17 @@ namespace mugl {
 inline constexpr int kSmplxNumJoints = 55;
 
 struct SmplxBodyModel {
-  std::string source;              // the path (or name) it was read from
-  int num_vertices = 0;            // V
-  int num_shape_dirs = 0;          // S (shape and expression columns)
-  int num_pose_dirs = 0;           // 486 for SMPL-X (54 joints x 9)
-  std::vector<double> v_template;  // V * 3
-  std::vector<double> shapedirs;   // V * 3 * S, as stored (v, xyz, s)
-  std::vector<double> posedirs;    // V * 3 * P, (v, xyz, p)
-  std::vector<double> j_regressor; // 55 * V
-  std::vector<double> weights;     // V * 55
-  std::vector<int> parents;        // 55: parents[0] == -1, parents[j] < j
-  std::vector<int32_t> faces;      // F * 3, each in [0, V)
+  std::string source;               // the path (or name) it was read from
+  int num_vertices = 0;             // V
+  int num_shape_dirs = 0;           // S (shape and expression columns)
+  int num_pose_dirs = 0;            // 486 for SMPL-X (54 joints x 9)
+  std::vector<double> v_template;   // V * 3
+  std::vector<double> shapedirs;    // V * 3 * S, as stored (v, xyz, s)
+  std::vector<double> posedirs;     // V * 3 * P, (v, xyz, p)
+  std::vector<double> j_regressor;  // 55 * V
+  std::vector<double> weights;      // V * 55
+  std::vector<int> parents;         // 55: parents[0] == -1, parents[j] < j
+  std::vector<int32_t> faces;       // F * 3, each in [0, V)
 };
 
 // Parses the .npz bytes of an SMPL-X model. InvalidArgument naming `source`

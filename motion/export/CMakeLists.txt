@@ -1,5 +1,6 @@
 # mugl_export: writes generated motions as JSON, .npz, BVH, self-contained
-# HTML viewers and glTF 2.0 (.gltf, .glb). Builds on mugl_motion alone: no gRPC, no LibTorch.
+# HTML viewers and glTF 2.0 (.gltf, .glb). Builds on mugl_motion and mugl_body
+# (the user's SMPL-X body): no gRPC, no LibTorch.
 add_library(mugl_export STATIC
   bone_mesh.cc       # the tapered-box body the glTF export skins
   bvh_writer.cc      # BVH, one file per person
@@ -22,6 +23,6 @@ add_library(mugl_export STATIC
 )
 target_include_directories(mugl_export PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_export)
-target_link_libraries(mugl_export PUBLIC mugl_motion
+target_link_libraries(mugl_export PUBLIC mugl_motion mugl_body
   absl::status absl::statusor absl::strings absl::str_format absl::span
   nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)

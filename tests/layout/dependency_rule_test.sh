@@ -5,7 +5,8 @@
 #   motion/  includes nothing of model/, train/, server/, client/, LibTorch
 #            (<torch/...>, <ATen/...>, <c10/...>), gRPC, protobuf or HDF5;
 #            its subfolders too, so the exporters (motion/export/) use
-#            neither LibTorch nor gRPC;
+#            neither LibTorch nor gRPC; and motion/body/ (the SMPL-X body
+#            model, which motion/export/ uses) nothing of motion/export/;
 #   model/   nothing of train/, server/, client/, gRPC or HDF5;
 #   train/   nothing of server/ or client/;
 #   client/  nothing of model/, train/, server/ or LibTorch (motion/ and the
@@ -30,6 +31,7 @@ check_includes() {
   # against the text between the include's quotes or brackets)
   local rules=(
     'motion|^(model|train|server|client)/|^(torch|ATen|c10)/|^grpc|^google/protobuf/|^mugl/v1/|^hdf5|^H5'
+    'motion/body|^motion/export/'
     'model|^(train|server|client)/|^grpc|^google/protobuf/|^mugl/v1/|^hdf5|^H5'
     'train|^(server|client)/'
     'client|^(model|train|server)/|^(torch|ATen|c10)/'
@@ -89,9 +91,11 @@ self_test() {
   local tree
   tree=$(mktemp -d)
   trap 'rm -rf "$tree"' RETURN
-  mkdir -p "$tree"/{motion/export,model,train,server/{core,grpc,http,batching,models},client/cli}
+  mkdir -p "$tree"/{motion/export,motion/body,model,train,server/{core,grpc,http,batching,models},client/cli}
   printf '#include "motion/rotation.h"\n#include <vector>\n' > "$tree/motion/ok.h"
   printf '#include "motion/ok.h"\n#include <nlohmann/json.hpp>\n' > "$tree/motion/export/ok.cc"
+  printf '#include "motion/ok.h"\n' > "$tree/motion/body/ok.h"
+  printf '#include "motion/body/ok.h"\n' > "$tree/motion/export/body_ok.cc"
   printf '#include "motion/ok.h"\n#include <torch/torch.h>\n' > "$tree/model/ok.cc"
   printf '#include "model/ok.h"\n' > "$tree/train/ok.cc"
   printf '#include "model/generator.h"\n' > "$tree/server/ok.cc"
@@ -109,6 +113,7 @@ self_test() {
   printf '  #  include "train/trainer.h"\n' > "$tree/server/bad.cc"
   printf '#include "server/ops/log.h"\n' > "$tree/model/bad.cc"
   printf '#include "motion/ok.h"\n#include <grpcpp/grpcpp.h>\n' > "$tree/motion/export/bad.cc"
+  printf '#include "motion/export/gltf_writer.h"\n' > "$tree/motion/body/bad.cc"
   printf '#include "server/http/http_server.h"\n' > "$tree/server/grpc/bad.cc"
   printf '#include "server/grpc/generate_reactor.h"\n' > "$tree/server/http/bad.cc"
   printf '#include <grpcpp/grpcpp.h>\n' > "$tree/server/core/bad.cc"
@@ -125,6 +130,7 @@ self_test() {
               "server/bad.cc:1: includes <train/trainer.h>" \
               "model/bad.cc:1: includes <server/ops/log.h>" \
               "motion/export/bad.cc:2: includes <grpcpp/grpcpp.h>" \
+              "motion/body/bad.cc:1: includes <motion/export/gltf_writer.h>" \
               "server/grpc/bad.cc:1: includes <server/http/http_server.h>" \
               "server/http/bad.cc:1: includes <server/grpc/generate_reactor.h>" \
               "server/core/bad.cc:1: includes <grpcpp/grpcpp.h>" \
