@@ -9,6 +9,8 @@
 //   mugl-sample --checkpoint C --dataset data.h5 --per-class 50 --seed 1
 //       --held-out-fraction 0.2     # writes data.train.h5, data.heldout.h5
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,7 +19,9 @@
 #include "absl/strings/str_split.h"
 #include "model/checkpoint.h"
 #include "model/generator.h"
+#include "motion/body/body_model.h"
 #include "motion/class_lookup.h"
+#include "motion/export/export_body.h"
 #include "motion/export/export_context.h"
 #include "motion/export/export_format.h"
 #include "motion/export/exporter.h"
@@ -78,7 +82,7 @@ int WriteDatasetFiles(const mugl::Generator& generator,
 int main(int argc, char** argv) {
   CLI::App app{
       "Generates MUGL motions from a checkpoint, without a server, and writes "
-      "them as JSON, NPY, BVH, HTML or glTF files."};
+      "them as JSON, NPY, BVH, HTML, glTF or SMPL-X files."};
   std::string checkpoint_path, class_text, latents_path, format_name = "json",
                                                          out_dir = ".";
   std::string frame_name = "camera", path_name = "fast";
@@ -111,13 +115,30 @@ int main(int argc, char** argv) {
                "4x temporal upsampling (rotations slerped, bones exact)");
   app.add_flag(
       "--no-rotations", no_rotations,
-      "Leave the joint rotations out (not with --format bvh, gltf or glb)");
+      "Leave the joint rotations out (not with --format bvh, gltf, glb or "
+      "smplx)");
   app.add_option("--latents", latents_path,
                  "Decode these latents instead of sampling: float32 .npy of "
                  "shape (n, 352)");
   app.add_option("--format,-f", format_name,
-                 "json, npy, bvh, html, gltf or glb")
+                 "json, npy, bvh, html, gltf, glb or smplx (SMPL-X "
+                 "parameters, one .npz per person)")
       ->capture_default_str();
+  std::string smplx_up = "z", body_model_path;
+  int num_betas = mugl::kDefaultFittedBetas;
+  app.add_option("--smplx-up", smplx_up,
+                 "With --format smplx: z (AMASS's z-up world) or y (SMPL-X's "
+                 "own y-up)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"z", "y"}));
+  app.add_option("--body-model", body_model_path,
+                 "Your SMPL-X model file (e.g. SMPLX_NEUTRAL.npz): with "
+                 "--format smplx its fitted betas, with gltf/glb its skinned "
+                 "mesh");
+  app.add_option("--num-betas", num_betas,
+                 "With --body-model: shape coefficients fitted")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 300));
   app.add_option("--out,-o", out_dir, "Output folder")->capture_default_str();
   app.add_option("--threads", threads, "Threads (0 = one per core)")
       ->capture_default_str();
@@ -151,6 +172,20 @@ int main(int argc, char** argv) {
   absl::StatusOr<mugl::ExportFormat> format =
       mugl::ParseExportFormat(format_name);
   if (!format.ok()) return Fail("--format", format.status());
+  std::optional<mugl::SmplxBodyModel> body_model;
+  if (!body_model_path.empty()) {
+    if (*format != mugl::ExportFormat::kSmplx &&
+        *format != mugl::ExportFormat::kGltf &&
+        *format != mugl::ExportFormat::kGlb) {
+      return Fail("--body-model",
+                  absl::InvalidArgumentError(
+                      "only --format smplx, gltf and glb use a body model"));
+    }
+    absl::StatusOr<mugl::SmplxBodyModel> model =
+        mugl::ReadSmplxBodyModel(body_model_path);
+    if (!model.ok()) return Fail("--body-model", model.status());
+    body_model = *std::move(model);
+  }
 
   absl::StatusOr<mugl::Checkpoint> checkpoint =
       mugl::ReadCheckpoint(checkpoint_path);
@@ -217,6 +252,16 @@ int main(int argc, char** argv) {
   absl::StatusOr<mugl::ExportContext> context =
       mugl::ExportContextFromManifest(manifest);
   if (!context.ok()) return Fail("checkpoint manifest", context.status());
+  context->smplx_up =
+      smplx_up == "y" ? mugl::SmplxUpAxis::kY : mugl::SmplxUpAxis::kZ;
+  if (body_model.has_value()) {
+    absl::StatusOr<std::shared_ptr<const mugl::BodyShape>> body =
+        mugl::FitBodyForExport(*body_model, context->skeleton, num_betas);
+    if (!body.ok()) return Fail("--body-model", body.status());
+    context->body = *std::move(body);
+    std::cerr << "mugl-sample: " << mugl::DescribeBodyFit(*context->body)
+              << "\n";
+  }
   auto written = mugl::ExportMotions(*motions, *format, out_dir, *context);
   if (!written.ok()) return Fail("writing", written.status());
   for (const std::string& path : *written) std::cout << path << "\n";

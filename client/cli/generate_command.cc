@@ -21,7 +21,9 @@
 #include "client/cli/model_selector.h"
 #include "client/cli/motion_conversion.h"
 #include "client/cli/progress_bar.h"
+#include "motion/body/body_model.h"
 #include "motion/class_lookup.h"
+#include "motion/export/export_body.h"
 #include "motion/export/export_context.h"
 #include "motion/export/export_format.h"
 #include "motion/export/exporter.h"
@@ -103,7 +105,36 @@ absl::StatusOr<ExportFormat> ValidateOptions(const GenerateOptions& options) {
   if (options.class_text.empty()) {
     return UsageFailure("--class: give a class id or name");
   }
+  if (*format == ExportFormat::kSmplx && options.no_rotations) {
+    return UsageFailure(
+        "--no-rotations: SMPL-X parameters are rotations; leave it out with "
+        "--format smplx");
+  }
+  if (options.smplx_up != "z" && options.smplx_up != "y") {
+    return UsageFailure("--smplx-up: choose z (AMASS) or y (SMPL-X's own)");
+  }
+  if (!options.body_model.empty() && *format != ExportFormat::kSmplx &&
+      *format != ExportFormat::kGltf && *format != ExportFormat::kGlb) {
+    return UsageFailure(
+        "--body-model: only --format smplx, gltf and glb use a body model");
+  }
+  if (options.num_betas < 1 || options.num_betas > 300) {
+    return UsageFailure("--num-betas: give 1 to 300");
+  }
   return *format;
+}
+
+// 1b. The user's body model, read before any call so a bad file costs no
+// generation (fitted to the server's skeleton once it is known).
+absl::StatusOr<std::optional<SmplxBodyModel>> ReadBodyModelOption(
+    const GenerateOptions& options) {
+  if (options.body_model.empty()) return std::nullopt;
+  absl::StatusOr<SmplxBodyModel> model = ReadSmplxBodyModel(options.body_model);
+  if (!model.ok()) {
+    return UsageFailure(
+        absl::StrCat("--body-model: ", model.status().message()));
+  }
+  return std::optional<SmplxBodyModel>(*std::move(model));
 }
 
 // 2. The channel to the generation service (it connects on the first call).
@@ -334,6 +365,8 @@ absl::StatusOr<std::vector<std::string>> GenerateFiles(
     const ClientOptions& client, const GenerateOptions& options,
     std::ostream& err) {
   MUGL_ASSIGN_OR_RETURN(const ExportFormat format, ValidateOptions(options));
+  MUGL_ASSIGN_OR_RETURN(const std::optional<SmplxBodyModel> body_model,
+                        ReadBodyModelOption(options));
   MUGL_ASSIGN_OR_RETURN(const GenerateSession session,
                         Connect(client, options));
   MUGL_ASSIGN_OR_RETURN(v1::ModelInfo info,
@@ -342,8 +375,20 @@ absl::StatusOr<std::vector<std::string>> GenerateFiles(
   MUGL_ASSIGN_OR_RETURN(const StreamedMotions streamed,
                         StreamMotions(session, resolved, options.progress));
   MUGL_ASSIGN_OR_RETURN(
-      const ExportContext context,
+      ExportContext context,
       ExportContextOfMotions(session, std::move(info), streamed));
+  context.smplx_up =
+      options.smplx_up == "y" ? SmplxUpAxis::kY : SmplxUpAxis::kZ;
+  if (body_model.has_value()) {
+    absl::StatusOr<std::shared_ptr<const BodyShape>> body =
+        FitBodyForExport(*body_model, context.skeleton, options.num_betas);
+    if (!body.ok()) {
+      return UsageFailure(
+          absl::StrCat("--body-model: ", body.status().message()));
+    }
+    context.body = *std::move(body);
+    err << kMessagePrefix << DescribeBodyFit(*context.body) << "\n";
+  }
   if (options.seed == 0) {
     const uint64_t seed = streamed.motions.front().seed;
     err << kMessagePrefix << "the server picked seed " << seed

@@ -36,7 +36,12 @@ struct GenerateOptions {
   // Rotations are requested unless this is set (as mugl-sample); BVH needs
   // them.
   bool no_rotations = false;
-  std::string format = "json";  // json | npy | bvh | html | gltf | glb
+  std::string format = "json";  // json | npy | bvh | html | gltf | glb | smplx
+  std::string smplx_up = "z";   // z (AMASS) | y (SMPL-X's own), --format smplx
+  // The user's SMPL-X model file (--body-model), for smplx, gltf and glb:
+  // betas fitted to the model's skeleton, bodies skinned in glTF.
+  std::string body_model;
+  int num_betas = 10;  // betas fitted with --body-model
   std::string out_dir = ".";
   bool progress = true;  // a progress bar when stderr is a terminal
   ModelSelector model;   // --model, --model-version

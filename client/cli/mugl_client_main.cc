@@ -98,11 +98,27 @@ int main(int argc, char** argv) {
                          "bvh, gltf or glb)");
   generate_cmd
       ->add_option("--format,-f", generate.format,
-                   "json, npy, bvh, html, gltf or glb")
+                   "json, npy, bvh, html, gltf, glb or smplx (SMPL-X "
+                   "parameters, one .npz per person)")
       ->capture_default_str()
-      ->check(
-          CLI::IsMember({"json", "npy", "npz", "bvh", "html", "gltf", "glb"},
-                        CLI::ignore_case));
+      ->check(CLI::IsMember(
+          {"json", "npy", "npz", "bvh", "html", "gltf", "glb", "smplx"},
+          CLI::ignore_case));
+  generate_cmd
+      ->add_option("--smplx-up", generate.smplx_up,
+                   "With --format smplx: z (AMASS's z-up world) or y "
+                   "(SMPL-X's own y-up)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"z", "y"}));
+  generate_cmd->add_option(
+      "--body-model", generate.body_model,
+      "Your SMPL-X model file (e.g. SMPLX_NEUTRAL.npz): with --format smplx "
+      "its fitted betas, with gltf/glb its skinned mesh");
+  generate_cmd
+      ->add_option("--num-betas", generate.num_betas,
+                   "With --body-model: shape coefficients fitted")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 300));
   generate_cmd
       ->add_option("--out,-o", generate.out_dir,
                    "Output folder (created if missing)")

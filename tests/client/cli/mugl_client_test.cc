@@ -12,8 +12,12 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "motion/file_io.h"
+#include "motion/npy.h"
+#include "motion/npz_reader.h"
 #include "server/server.h"
 #include "tests/client/cli/client_test_support.h"
+#include "tests/motion/body/synthetic_body_model.h"
 
 namespace mugl::testing {
 namespace {
@@ -139,6 +143,99 @@ TEST_F(MuglClientTest, BvhMatchesSampleWithOneFilePerPerson) {
                           "bvh", 4);
   ExpectSameFilesAsSample(
       {"--class", "class_001", "--count", "2", "--seed", "5"}, "bvh", 2);
+}
+
+TEST_F(MuglClientTest, SmplxMatchesSampleWithOneFilePerPerson) {
+  // Class 19 has two people: two files per motion; both up axes, both frames.
+  ExpectSameFilesAsSample(
+      {"--class", "class_019", "--count", "2", "--seed", "5", "--upsample"},
+      "smplx", 4);
+  ExpectSameFilesAsSample({"--class", "class_001", "--count", "2", "--seed",
+                           "5", "--frame", "y-up", "--smplx-up", "y"},
+                          "smplx", 2);
+}
+
+TEST_F(MuglClientTest, SmplxRefusesNoRotationsAndBodyModelElsewhere) {
+  CommandResult result =
+      Client({"generate", "--class", "1", "--format", "smplx", "--no-rotations",
+              "--out", *dir_ + "/smplx-none"});
+  EXPECT_EQ(result.exit_code, 2) << result.err;
+  EXPECT_NE(result.err.find("SMPL-X parameters are rotations"),
+            std::string::npos)
+      << result.err;
+  result =
+      Client({"generate", "--class", "1", "--format", "json", "--body-model",
+              "/nonexistent.npz", "--out", *dir_ + "/smplx-none"});
+  EXPECT_EQ(result.exit_code, 2) << result.err;
+  EXPECT_NE(result.err.find("only --format smplx, gltf and glb"),
+            std::string::npos)
+      << result.err;
+  result =
+      Client({"generate", "--class", "1", "--format", "smplx", "--body-model",
+              *dir_ + "/missing.npz", "--out", *dir_ + "/smplx-none"});
+  EXPECT_EQ(result.exit_code, 2) << result.err;
+  EXPECT_NE(result.err.find("missing.npz"), std::string::npos) << result.err;
+  EXPECT_TRUE(ListFiles(*dir_ + "/smplx-none").empty());
+}
+
+// With the user's body model: the same files from both programs, fitted betas
+// in them (the synthetic model stands in for SMPLX_NEUTRAL.npz), the fit
+// reported on stderr.
+TEST_F(MuglClientTest, SmplxWithBodyModelMatchesSample) {
+  const std::string model = *dir_ + "/SMPLX_SYNTHETIC.npz";
+  ASSERT_TRUE(
+      WriteFileAtomically(model, testing::SyntheticSmplxModelNpz(3)).ok());
+  ExpectSameFilesAsSample({"--class", "class_019", "--count", "1", "--seed",
+                           "5", "--body-model", model, "--num-betas", "8"},
+                          "smplx", 2);
+  const std::string out = *dir_ + "/smplx-body";
+  CommandResult result =
+      Client({"generate", "--class", "class_001", "--seed", "5", "--format",
+              "smplx", "--body-model", model, "--out", out});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.err.find("10 betas fitted to the checkpoint's rest joints"),
+            std::string::npos)
+      << result.err;
+  const std::vector<std::string> names = ListFiles(out);
+  ASSERT_EQ(names.size(), 1u);
+  absl::StatusOr<absl::flat_hash_map<std::string, NpyArray>> npz =
+      ReadNpz(out + "/" + names[0]);
+  ASSERT_TRUE(npz.ok()) << npz.status();
+  EXPECT_EQ(npz->at("betas").shape, (std::vector<int64_t>{10}));
+  absl::StatusOr<std::string> meta =
+      NpyUnicodeScalarAsUtf8(npz->at("mugl_metadata"));
+  ASSERT_TRUE(meta.ok());
+  const nlohmann::json parsed = nlohmann::json::parse(*meta);
+  EXPECT_EQ(parsed["betas_fitted"], true);
+  EXPECT_TRUE(parsed["fit_rms_m"].is_number());
+}
+
+TEST_F(MuglClientTest, BadBodyModelIsRefusedBeforeAnyCall) {
+  const std::string model = *dir_ + "/SMPLX_BROKEN.npz";
+  std::vector<std::pair<std::string, std::string>> arrays =
+      testing::SyntheticSmplxArrays(3);
+  for (auto& [name, bytes] : arrays) {
+    if (name == "shapedirs") {
+      const float one = 1;
+      bytes = SerializeNpy("<f4", {1}, &one, sizeof(one));
+    }
+  }
+  ASSERT_TRUE(
+      WriteFileAtomically(model, testing::SyntheticNpz(arrays, false)).ok());
+  const std::string out = *dir_ + "/smplx-broken";
+  CommandResult result = Client({"generate", "--class", "class_001", "--format",
+                                 "glb", "--body-model", model, "--out", out});
+  EXPECT_EQ(result.exit_code, 2) << result.err;
+  EXPECT_NE(result.err.find("SMPLX_BROKEN.npz"), std::string::npos)
+      << result.err;
+  EXPECT_NE(result.err.find("shapedirs"), std::string::npos) << result.err;
+  EXPECT_TRUE(ListFiles(out).empty());
+  CommandResult sample = RunCommand(
+      {BuiltTool("tools/mugl-sample"), "--checkpoint", *checkpoint_, "--class",
+       "class_001", "--format", "smplx", "--body-model", model, "--out", out});
+  EXPECT_NE(sample.exit_code, 0);
+  EXPECT_NE(sample.err.find("shapedirs"), std::string::npos) << sample.err;
+  EXPECT_TRUE(ListFiles(out).empty());
 }
 
 TEST_F(MuglClientTest, HtmlMatchesSample) {
