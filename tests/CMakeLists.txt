@@ -29,6 +29,7 @@ function(mugl_add_test path)
 endfunction()
 
 # motion/: value types and formats, no LibTorch.
+mugl_add_test(motion/body/shape_joints_test mugl_motion)
 mugl_add_test(motion/class_lookup_test mugl_motion)
 mugl_add_test(motion/file_io_test mugl_motion)
 mugl_add_test(motion/frame_test mugl_motion)
@@ -105,6 +106,7 @@ mugl_add_test(train/train_forward_test mugl_train)
 mugl_add_test(train/train_schedule_test mugl_train)
 mugl_add_test(train/trainer_test mugl_train)
 mugl_add_test(train/repository_publish_test mugl_train)
+mugl_add_test(train/smplx_manifest_test mugl_train)
 add_dependencies(repository_publish_test mugl-train)
 
 # fuzz/: every kept crash input replayed through its parser.

@@ -12,6 +12,9 @@ add_library(mugl_train STATIC
   loss.cc               # the training loss
   mmd.cc                # maximum mean discrepancy
   repository_publish.cc # a trained checkpoint as a model repository version
+  smplx_dataset.cc      # SMPL-X motion files -> training data (mugl-dataset)
+  smplx_manifest.cc     # mugl-dataset's manifest of samples
+  smplx_motion_file.cc  # one AMASS-style SMPL-X motion file, read and checked
   svg_plot.cc           # small hand-written SVG charts
   train_adam.cc         # Adam with L2 weight decay, as torch.optim.Adam
   train_forward.cc      # the training forward pass
