@@ -14,6 +14,10 @@ target_link_libraries(mugl-train PRIVATE mugl_train CLI11::CLI11)
 add_executable(mugl-eval mugl_eval_main.cc)
 target_link_libraries(mugl-eval PRIVATE mugl_train CLI11::CLI11)
 
-foreach(tool mugl-import mugl-sample mugl-train mugl-eval)
+# SMPL-X motion files (AMASS) -> training data (docs/training.md).
+add_executable(mugl-dataset mugl_dataset_main.cc)
+target_link_libraries(mugl-dataset PRIVATE mugl_train CLI11::CLI11)
+
+foreach(tool mugl-import mugl-sample mugl-train mugl-eval mugl-dataset)
   mugl_target_warnings(${tool})
 endforeach()

@@ -49,10 +49,13 @@ namespace mugl {
 // median frame-0 root joint of data distilled from the published weights
 // (docs/training.md explains the measurement), for one-person and
 // two-person classes apart, since the model puts them differently.
-inline constexpr std::array<double, 3> kDefaultPlaceOnePerson = {0.0, 0.0,
-                                                                 0.0};
-inline constexpr std::array<double, 3> kDefaultPlaceTwoPerson = {0.0, 0.0,
-                                                                 0.0};
+// Measured on 2,400 samples (20 per class, seed 1, camera 0): one-person
+// classes sit at the origin (trajectory ~ 0, so the root joint is at the
+// rest pose's J_0); two-person classes about 2.9 m in front of the camera.
+inline constexpr std::array<double, 3> kDefaultPlaceOnePerson = {
+    0.005, -0.339, 0.026};
+inline constexpr std::array<double, 3> kDefaultPlaceTwoPerson = {
+    0.098, -0.493, 2.884};
 
 struct SmplxDatasetOptions {
   // The up axis of files whose mugl_metadata does not state one.
