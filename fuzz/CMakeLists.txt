@@ -22,6 +22,7 @@ mugl_fuzzer(manifest_fuzzer mugl_motion)
 mugl_fuzzer(request_fuzzer mugl_server)
 mugl_fuzzer(json_request_fuzzer mugl_server)
 mugl_fuzzer(dataset_fuzzer mugl_train)
+mugl_fuzzer(smplx_dataset_fuzzer mugl_train)
 
 # Reads the six datasets of an HDF5 file with libhdf5 alone: the reproducer
 # of the libhdf5 bugs in hdf5-known/ (docs/sanitizers.md, "Fuzzing").

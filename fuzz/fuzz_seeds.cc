@@ -85,7 +85,8 @@ int main(int argc, char** argv) {
   const std::string dir = argv[1];
   for (const char* sub : {"checkpoint_fuzzer", "manifest_fuzzer", "npy_fuzzer",
                           "torch_file_fuzzer", "dataset_fuzzer",
-                          "request_fuzzer", "json_request_fuzzer"}) {
+                          "request_fuzzer", "json_request_fuzzer",
+                          "smplx_dataset_fuzzer"}) {
     mkdir((dir + "/" + sub).c_str(), 0755);
   }
   mugl::Checkpoint small;
@@ -145,6 +146,31 @@ int main(int argc, char** argv) {
   request.set_include_rotations(true);
   Write(dir + "/request_fuzzer/by_name_all_options",
         request.SerializeAsString());
+
+  // mugl-dataset: a manifest and a small SMPL-X motion file with our keys.
+  Write(dir + "/smplx_dataset_fuzzer/manifest.tsv",
+        "# class\tperson1\tperson2\tstart\tend\n"
+        "hugging\ta_p1.npz\ta_p2.npz\n3\tb.npz\t-\t0.5\t2\n");
+  {
+    std::vector<double> poses(2 * 165, 0.01), trans(2 * 3, 0.5),
+        betas(10, 0.0), rest(24 * 3, 0.1);
+    const double fps = 30.0;
+    auto f8 = [](const std::vector<int64_t>& shape, const std::vector<double>& v) {
+      return mugl::SerializeNpy("<f8", shape, v.data(), v.size() * 8);
+    };
+    absl::StatusOr<std::string> npz = mugl::SerializeNpz(
+        {{"poses", f8({2, 165}, poses)},
+         {"trans", f8({2, 3}, trans)},
+         {"betas", f8({10}, betas)},
+         {"mocap_frame_rate", f8({}, {fps})},
+         {"mugl_rest_joints", f8({24, 3}, rest)},
+         {"mugl_metadata",
+          mugl::SerializeNpyUnicodeScalar(
+              "{\"schema\": \"mugl.smplx.v1\", \"up\": \"z\", \"fps\": 30, "
+              "\"num_frames\": 2, \"person\": 1, "
+              "\"camera_centre\": [0.1, -0.3, 2.8]}")}});
+    if (npz.ok()) Write(dir + "/smplx_dataset_fuzzer/motion.npz", *npz);
+  }
 
   Write(dir + "/json_request_fuzzer/by_id",
         "{\"classId\":3,\"count\":2,\"seed\":\"7\"}");

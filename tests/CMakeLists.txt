@@ -110,6 +110,10 @@ mugl_add_test(train/train_schedule_test mugl_train)
 mugl_add_test(train/trainer_test mugl_train)
 mugl_add_test(train/repository_publish_test mugl_train)
 mugl_add_test(train/smplx_manifest_test mugl_train)
+mugl_add_test(train/smplx_motion_file_test mugl_train)
+mugl_add_test(train/smplx_dataset_test mugl_train)
+mugl_add_test(train/smplx_round_trip_test mugl_train)
+add_dependencies(smplx_round_trip_test mugl-dataset)
 add_dependencies(repository_publish_test mugl-train)
 
 # fuzz/: every kept crash input replayed through its parser.

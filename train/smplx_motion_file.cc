@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <string>
+#include <vector>
 #include <exception>
 
 #include "absl/container/flat_hash_map.h"
@@ -73,51 +75,22 @@ class FileChecker {
   const Arrays& arrays_;
 };
 
-// A numpy string scalar ("<U" UTF-32 or "|S" bytes) as UTF-8, trailing NULs
-// dropped.
+// A numpy string scalar as UTF-8: "<U<n>" (numpy's str, NpyUnicodeScalarAsUtf8)
+// or "|S<n>" bytes, trailing NULs dropped.
 absl::StatusOr<std::string> StringScalar(const NpyArray& array) {
-  if (!array.shape.empty() &&
-      !(array.shape.size() == 1 && array.shape[0] == 1)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("shape ", ShapeText(array.shape), " is not a scalar"));
-  }
   const std::string& d = array.dtype;
-  std::string out;
-  if (d.size() >= 2 && (d[1] == 'S' || d[1] == 'a')) {
-    out.assign(array.data.begin(), array.data.end());
-  } else if (d.size() >= 2 && d[1] == 'U' && d[0] != '>') {
-    if (array.data.size() % 4 != 0) {
-      return absl::InvalidArgumentError("truncated UTF-32 text");
+  if (d.size() >= 2 && d[1] == 'U') return NpyUnicodeScalarAsUtf8(array);
+  if (d.size() >= 2 && d[1] == 'S') {
+    if (!array.shape.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("shape ", ShapeText(array.shape), " is not a scalar"));
     }
-    for (size_t i = 0; i < array.data.size(); i += 4) {
-      uint32_t c = 0;
-      std::memcpy(&c, array.data.data() + i, 4);
-      if (c == 0) continue;
-      if (c > 0x10FFFF || (c >= 0xD800 && c <= 0xDFFF)) {
-        return absl::InvalidArgumentError("text holds an invalid code point");
-      }
-      if (c < 0x80) {
-        out.push_back(static_cast<char>(c));
-      } else if (c < 0x800) {
-        out.push_back(static_cast<char>(0xC0 | (c >> 6)));
-        out.push_back(static_cast<char>(0x80 | (c & 0x3F)));
-      } else if (c < 0x10000) {
-        out.push_back(static_cast<char>(0xE0 | (c >> 12)));
-        out.push_back(static_cast<char>(0x80 | ((c >> 6) & 0x3F)));
-        out.push_back(static_cast<char>(0x80 | (c & 0x3F)));
-      } else {
-        out.push_back(static_cast<char>(0xF0 | (c >> 18)));
-        out.push_back(static_cast<char>(0x80 | ((c >> 12) & 0x3F)));
-        out.push_back(static_cast<char>(0x80 | ((c >> 6) & 0x3F)));
-        out.push_back(static_cast<char>(0x80 | (c & 0x3F)));
-      }
-    }
-  } else {
-    return absl::InvalidArgumentError(
-        absl::StrCat("dtype ", d, " is not a string"));
+    std::string out(array.data.begin(), array.data.end());
+    while (!out.empty() && out.back() == '\0') out.pop_back();
+    return out;
   }
-  while (!out.empty() && out.back() == '\0') out.pop_back();
-  return out;
+  return absl::InvalidArgumentError(
+      absl::StrCat("dtype ", d, " is not a string"));
 }
 
 bool TooDeep(absl::string_view text) {

@@ -23,6 +23,8 @@
 #include "server/core/request_validation.h"
 #include "server/models/loaded_model.h"
 #include "train/dataset.h"
+#include "train/smplx_manifest.h"
+#include "train/smplx_motion_file.h"
 
 namespace mugl {
 namespace {
@@ -67,6 +69,17 @@ TEST(FuzzRegressionTest, Checkpoints) {
   for (const std::string& path : Inputs("checkpoint_fuzzer")) {
     SCOPED_TRACE(path);
     (void)ParseCheckpoint(Slurp(path));
+  }
+}
+
+// As fuzz/smplx_dataset_fuzzer.cc: mugl-dataset's manifest and motion-file
+// parsers.
+TEST(FuzzRegressionTest, SmplxManifestsAndMotionFiles) {
+  for (const std::string& path : Inputs("smplx_dataset_fuzzer")) {
+    SCOPED_TRACE(path);
+    const std::string bytes = Slurp(path);
+    (void)ParseSmplxManifest(bytes, path, "");
+    (void)ParseSmplxMotionFile(bytes, path);
   }
 }
 
