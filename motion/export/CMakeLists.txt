@@ -1,9 +1,11 @@
 # mugl_export: writes generated motions as JSON, .npz, BVH, self-contained
-# HTML viewers and glTF 2.0 (.gltf, .glb). Builds on mugl_motion alone: no gRPC, no LibTorch.
+# HTML viewers and glTF 2.0 (.gltf, .glb). Builds on mugl_motion and mugl_body
+# (the user's SMPL-X body): no gRPC, no LibTorch.
 add_library(mugl_export STATIC
   bone_mesh.cc       # the tapered-box body the glTF export skins
   bvh_writer.cc      # BVH, one file per person
   euler.cc           # rotation matrices -> Euler angles for BVH
+  export_body.cc     # the user's SMPL-X body fitted for the exporters
   export_bundle.cc   # one file, or several as one zip
   export_context.cc  # what the writers need beside the motion
   export_files.cc    # the exported files in memory: names, bytes, types
@@ -18,10 +20,11 @@ add_library(mugl_export STATIC
   json_writer.cc     # the JSON layout (docs/formats.md)
   motion_check.cc    # checks of a motion before it is written
   npz_writer.cc      # the .npz layout
+  smplx_writer.cc    # SMPL-X body parameters, AMASS's .npz layout
   yup_motion.cc      # a motion in the y-up, centred frame
 )
 target_include_directories(mugl_export PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_export)
-target_link_libraries(mugl_export PUBLIC mugl_motion
+target_link_libraries(mugl_export PUBLIC mugl_motion mugl_body
   absl::status absl::statusor absl::strings absl::str_format absl::span
   nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
