@@ -5,7 +5,6 @@
 # programs that link only this (mugl-client, mugl-loadgen) never load
 # LibTorch; tests/layout/dependency_rule_test.sh checks that.
 add_library(mugl_motion STATIC
-  body/shape_joints.cc  # J(betas) of an SMPL-X body model
   class_lookup.cc   # classes by id or case-insensitive name
   file_io.cc        # whole-file reads, atomic file writes
   frame.cc          # camera <-> y-up person-centred frames

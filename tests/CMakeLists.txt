@@ -29,7 +29,6 @@ function(mugl_add_test path)
 endfunction()
 
 # motion/: value types and formats, no LibTorch.
-mugl_add_test(motion/body/shape_joints_test mugl_motion)
 mugl_add_test(motion/class_lookup_test mugl_motion)
 mugl_add_test(motion/file_io_test mugl_motion)
 mugl_add_test(motion/frame_test mugl_motion)
@@ -56,6 +55,7 @@ target_link_libraries(mugl_body_test_support PUBLIC mugl_motion
                       PRIVATE ZLIB::ZLIB)
 mugl_add_test(motion/body/body_model_test mugl_body mugl_body_test_support)
 mugl_add_test(motion/body/body_shape_test mugl_body mugl_body_test_support)
+mugl_add_test(motion/body/shape_joints_test mugl_body)
 
 # motion/export/: the exporters.
 # Generators over a random checkpoint and the published weights, compiled
@@ -126,7 +126,10 @@ mugl_add_test(train/repository_publish_test mugl_train)
 mugl_add_test(train/smplx_manifest_test mugl_train)
 mugl_add_test(train/smplx_motion_file_test mugl_train)
 mugl_add_test(train/smplx_dataset_test mugl_train)
-mugl_add_test(train/smplx_round_trip_test mugl_train)
+# The round trip writes its SMPL-X files with the exporter (and a synthetic
+# body model), then converts them with the library and the tool.
+mugl_add_test(train/smplx_round_trip_test mugl_train mugl_export
+              mugl_body_test_support)
 add_dependencies(smplx_round_trip_test mugl-dataset)
 add_dependencies(repository_publish_test mugl-train)
 

@@ -107,10 +107,8 @@ int main(int argc, char** argv) {
   if (!checkpoint.ok()) return Fail(checkpoint_path, checkpoint.status());
   std::optional<mugl::SmplxBodyModel> body_model;
   if (!body_model_path.empty()) {
-    // TEMPORARY until motion/body/body_model.cc lands on main: the reader
-    // is declared but not yet implemented.
-    absl::StatusOr<mugl::SmplxBodyModel> read = absl::UnimplementedError(
-        "the SMPL-X body-model reader is not in this build yet");
+    absl::StatusOr<mugl::SmplxBodyModel> read =
+        mugl::ReadSmplxBodyModel(body_model_path);
     if (!read.ok()) return Fail("--body-model", read.status());
     body_model = std::move(*read);
   }

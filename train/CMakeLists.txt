@@ -28,6 +28,6 @@ add_library(mugl_train STATIC
 target_include_directories(mugl_train PUBLIC ${PROJECT_SOURCE_DIR}
                            ${HDF5_INCLUDE_DIRS})
 mugl_target_warnings(mugl_train)
-target_link_libraries(mugl_train PUBLIC mugl_model ${HDF5_C_LIBRARIES}
+target_link_libraries(mugl_train PUBLIC mugl_model mugl_body ${HDF5_C_LIBRARIES}
   absl::status absl::statusor absl::strings absl::str_format absl::span
   nlohmann_json::nlohmann_json)

@@ -204,7 +204,8 @@ absl::StatusOr<SmplxMotionFile> ParseSmplxMotionFile(absl::string_view bytes,
                                                      absl::string_view source) {
   NpzReadOptions options;
   options.only = {"poses",          "trans",          "betas",
-                  "mocap_frame_rate", "mocframerate", "mocap_time_length",
+                  "mocap_frame_rate", "mocap_framerate", "mocframerate",
+                  "mocap_time_length",
                   "mugl_rest_joints", "mugl_metadata", "surface_model_type"};
   options.max_total_bytes = int64_t{2} << 30;
   MUGL_ASSIGN_OR_RETURN(Arrays arrays, ParseNpz(bytes, source, options));
@@ -213,15 +214,18 @@ absl::StatusOr<SmplxMotionFile> ParseSmplxMotionFile(absl::string_view bytes,
   file.source = std::string(source);
 
   // Frame rate.
-  const char* rate_key = "mocap_frame_rate";
-  const NpyArray* rate = check.Find(rate_key);
-  if (rate == nullptr) {
-    rate_key = "mocframerate";
-    rate = check.Find(rate_key);
+  const char* rate_key = nullptr;
+  const NpyArray* rate = nullptr;
+  for (const char* key : {"mocap_frame_rate", "mocap_framerate", "mocframerate"}) {
+    if ((rate = check.Find(key)) != nullptr) {
+      rate_key = key;
+      break;
+    }
   }
   if (rate == nullptr) {
     return check.Fail("mocap_frame_rate",
-                      "missing (nor is there 'mocframerate')");
+                      "missing (nor is there 'mocap_framerate' or "
+                      "'mocframerate')");
   }
   {
     MUGL_ASSIGN_OR_RETURN(std::vector<double> v,

@@ -10,7 +10,8 @@
 // left_eye = joint 23 (69:72); for SMPL and SMPL-H files
 // (surface_model_type "smpl"/"smplh", or P = 156) and for P = 66, jaw and
 // eye are the identity. trans (T, 3); betas (n,) or (1, n); the frame rate
-// mocap_frame_rate, or mocframerate as some AMASS releases call it;
+// mocap_frame_rate, or mocap_framerate / mocframerate as other AMASS
+// releases call it (the first present, in that order);
 // optional mugl_rest_joints (24, 3), mugl_metadata (JSON text:
 // schema "mugl.smplx.v1", up "z"/"y", fps, num_frames, person,
 // camera_centre [x, y, z]) and mocap_time_length (seconds). Other keys

@@ -6,6 +6,7 @@
 add_library(mugl_body STATIC
   body_model.cc  # SMPLX_<GENDER>.npz read and checked
   body_shape.cc  # betas fitted to a skeleton, folded weights, skinning
+  shape_joints.cc  # J(betas) for given betas (mugl-dataset)
 )
 target_include_directories(mugl_body PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_body)

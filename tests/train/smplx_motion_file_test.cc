@@ -79,8 +79,10 @@ TEST(SmplxMotionFileTest, ReadsTheFirst24JointsOfAnAmassFile) {
   EXPECT_EQ(file->person, 0);
 
   // mocframerate (some AMASS releases) is accepted.
-  Keys old = AmassKeys(3, 165, 60.0, "mocframerate");
-  EXPECT_EQ(Parse(old)->fps, 60.0);
+  for (const char* key : {"mocframerate", "mocap_framerate"}) {
+    Keys old = AmassKeys(3, 165, 60.0, key);
+    EXPECT_EQ(Parse(old)->fps, 60.0) << key;
+  }
 }
 
 TEST(SmplxMotionFileTest, BodyOnlyAndSmplhFilesHaveNoJawOrEyes) {

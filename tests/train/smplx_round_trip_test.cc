@@ -1,9 +1,11 @@
 // THE ROUND TRIP: motions distilled from a checkpoint (mugl-sample
-// --dataset's data), the same motions written as SMPL-X files (native 7.5
-// fps and upsampled 30 fps), converted back by mugl-dataset's engine and by
-// the tool itself: rotations (as matrices), roots, masks, lengths and the
-// length curve match the distilled file; and a short training run on the
-// converted data makes a checkpoint the generator loads and serves.
+// --dataset's data), the same motions written as SMPL-X files by the
+// exporter (--format smplx: z-up and y-up, native 7.5 fps and upsampled 30
+// fps, with and without a fitted body, and stripped to AMASS's keys),
+// converted back by mugl-dataset's engine and by the tool itself: rotations
+// (as matrices), roots, masks, lengths and the length curve match the
+// distilled file; and a short training run on the converted data makes a
+// checkpoint the generator loads and serves.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -12,6 +14,7 @@
 #include <array>
 #include <cstdio>
 #include <memory>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -20,7 +23,16 @@
 #include "model/random_checkpoint.h"
 #include "motion/file_io.h"
 #include "motion/rotation.h"
-#include "tests/train/smplx_test_files.h"
+#include "motion/body/body_model.h"
+#include "motion/body/body_shape.h"
+#include "motion/body/shape_joints.h"
+#include "motion/export/export_context.h"
+#include "motion/export/export_files.h"
+#include "motion/export/export_format.h"
+#include "motion/export/smplx_writer.h"
+#include "motion/npy.h"
+#include "motion/npz_reader.h"
+#include "tests/motion/body/synthetic_body_model.h"
 #include "train/dataset.h"
 #include "train/dataset_distill.h"
 #include "train/smplx_dataset.h"
@@ -84,49 +96,47 @@ std::vector<Motion> Motions(bool upsample) {
   return all;
 }
 
-// Writes each motion's SMPL-X files into `dir` with the export contract's
-// math (smplx_test_files.h) and returns the manifest text.
+ExportContext Context(SmplxUpAxis up = SmplxUpAxis::kZ,
+                      std::shared_ptr<const BodyShape> body = nullptr) {
+  ExportContext context = *ExportContextFromManifest(Teacher().manifest());
+  context.smplx_up = up;
+  context.body = std::move(body);
+  return context;
+}
+
+// An AMASS-like copy of one of our files: only the AMASS keys (no
+// mugl_rest_joints, no mugl_metadata, so no up axis and no camera centre).
+std::string Foreign(const std::string& npz) {
+  absl::StatusOr<absl::flat_hash_map<std::string, NpyArray>> arrays =
+      ParseNpz(npz, "ours");
+  EXPECT_TRUE(arrays.ok()) << arrays.status();
+  std::vector<std::pair<std::string, std::string>> keys;
+  for (const char* name : {"poses", "trans", "betas", "mocap_frame_rate"}) {
+    const NpyArray& a = arrays->at(name);
+    keys.push_back({name, SerializeNpy(a.dtype, a.shape, a.data.data(),
+                                       a.data.size())});
+  }
+  return *SerializeNpz(keys);
+}
+
+// Writes each motion's SMPL-X files into `dir` with the exporter
+// (RenderExportFiles, --format smplx) and returns the manifest text.
 std::string WriteSmplxFiles(const std::vector<Motion>& motions,
-                            const std::string& dir) {
-  const Manifest& manifest = Teacher().manifest();
+                            const std::string& dir,
+                            const ExportContext& context,
+                            bool foreign = false) {
+  absl::StatusOr<std::vector<ExportFile>> files =
+      RenderExportFiles(motions, ExportFormat::kSmplx, context);
+  EXPECT_TRUE(files.ok()) << files.status();
+  for (const ExportFile& file : *files) {
+    EXPECT_TRUE(WriteFileAtomically(dir + "/" + file.name,
+                                    foreign ? Foreign(file.bytes) : file.bytes)
+                    .ok());
+  }
   std::string lines;
   for (const Motion& m : motions) {
-    const int people = m.num_people;
-    const std::string stem = "class" + std::to_string(m.class_id) + "_" +
-                             std::to_string(m.index);
-    std::array<double, 3> centre{};
-    for (int a = 0; a < 3; ++a) {
-      centre[a] = manifest.rest_pose[a] + m.trajectory[a];  // person 1, frame 0
-    }
-    std::string line = manifest.class_names[m.class_id];
-    for (int p = 0; p < people; ++p) {
-      smplx_test::CameraPerson person;
-      person.frames = m.num_frames;
-      person.rest.assign(manifest.rest_pose.begin(), manifest.rest_pose.end());
-      for (int t = 0; t < m.num_frames; ++t) {
-        for (int j = 0; j < 24; ++j) {
-          float r9[9];
-          QuaternionToRotmat(
-              m.rotations.data() + ((static_cast<size_t>(t) * people + p) * 24 + j) * 4,
-              r9);
-          smplx_test::Mat3 r;
-          for (int i = 0; i < 9; ++i) r[i] = r9[i];
-          person.rotations.push_back(r);
-        }
-        const float* tr = m.trajectory.data() + (static_cast<size_t>(t) * people + p) * 3;
-        person.root.push_back({manifest.rest_pose[0] + tr[0],
-                               manifest.rest_pose[1] + tr[1],
-                               manifest.rest_pose[2] + tr[2]});
-      }
-      smplx_test::FileOptions o;
-      o.fps = m.fps;
-      o.person = p + 1;
-      o.camera_centre = centre;
-      const std::string name =
-          people == 1 ? stem + ".npz" : stem + "_p" + std::to_string(p + 1) + ".npz";
-      EXPECT_TRUE(
-          WriteFileAtomically(dir + "/" + name, smplx_test::SmplxFileBytes(person, o))
-              .ok());
+    std::string line = Teacher().manifest().class_names[m.class_id];
+    for (const std::string& name : SmplxFileNames(m, context)) {
       line += "\t" + name;
     }
     lines += line + "\n";
@@ -134,8 +144,34 @@ std::string WriteSmplxFiles(const std::vector<Motion>& motions,
   return lines;
 }
 
+// A synthetic SMPL-X model and the body fitted to the teacher's skeleton.
+const SmplxBodyModel& BodyModel() {
+  static const SmplxBodyModel* m = new SmplxBodyModel(*ParseSmplxBodyModel(
+      testing::SyntheticSmplxModelNpz(4), "synthetic.npz"));
+  return *m;
+}
+
+std::shared_ptr<const BodyShape> FittedBody() {
+  static const std::shared_ptr<const BodyShape> body = [] {
+    Skeleton skeleton = Context().skeleton;
+    return std::make_shared<const BodyShape>(
+        *FitBodyShape(BodyModel(), skeleton, 10));
+  }();
+  return body;
+}
+
 // The converted data against the distilled data, sample by sample.
-void ExpectMatchesDistilled(const MotionDataset& got, double tol) {
+// With `rest` (the files' rest joints when they are not the checkpoint's)
+// the roots are compared as root joints (root + J_0), and mean_pose against
+// `rest`; with `relative`, root joints relative to person 1's first frame
+// (files placed by --place-at, not by their camera centre).
+struct Compare {
+  const std::vector<double>* rest = nullptr;
+  bool relative = false;
+};
+
+void ExpectMatchesDistilled(const MotionDataset& got, double tol,
+                            Compare how = {}) {
   const MotionDataset& want = Distilled();
   ASSERT_EQ(got.size, want.size);
   const Manifest& manifest = Teacher().manifest();
@@ -164,15 +200,23 @@ void ExpectMatchesDistilled(const MotionDataset& got, double tol) {
         }
         for (int k = 0; k < 3; ++k) {
           const size_t at = (s * 64 + t) * 6 + p * 3 + k;
-          worst_root = std::max(
-              worst_root, static_cast<double>(std::abs(got.root[at] - want.root[at])));
+          const size_t first = s * 64 * 6 + k;  // person 1, frame 0
+          double g = got.root[at] + got.mean_pose[s * 144 + p * 72 + k];
+          double w = want.root[at] + want.mean_pose[s * 144 + p * 72 + k];
+          if (how.relative) {
+            g -= got.root[first] + got.mean_pose[s * 144 + k];
+            w -= want.root[first] + want.mean_pose[s * 144 + k];
+          }
+          worst_root = std::max(worst_root, std::abs(g - w));
         }
       }
     }
     for (int p = 0; p < people; ++p) {
       for (int i = 0; i < 72; ++i) {
         EXPECT_FLOAT_EQ(got.mean_pose[s * 144 + p * 72 + i],
-                        want.mean_pose[s * 144 + p * 72 + i]);
+                        how.rest != nullptr
+                            ? static_cast<float>((*how.rest)[i])
+                            : want.mean_pose[s * 144 + p * 72 + i]);
       }
     }
   }
@@ -182,24 +226,29 @@ void ExpectMatchesDistilled(const MotionDataset& got, double tol) {
               worst_rot, worst_root);
 }
 
-absl::StatusOr<SmplxDatasetParts> Convert(const std::string& dir) {
+absl::StatusOr<SmplxDatasetParts> Convert(
+    const std::string& dir, const SmplxBodyModel* body_model = nullptr) {
   absl::StatusOr<std::vector<SmplxManifestEntry>> entries =
       ReadSmplxManifest(dir + "/motions.tsv");
   if (!entries.ok()) return entries.status();
   return BuildSmplxDataset(*entries, "motions.tsv",
                            SmplxTargetFromManifest(Teacher().manifest()),
-                           nullptr, SmplxDatasetOptions{});
+                           body_model, SmplxDatasetOptions{});
 }
 
 TEST(SmplxRoundTripTest, NativeFilesConvertBackToTheDistilledData) {
-  const std::string dir = Dir("native");
-  const std::vector<Motion> motions = Motions(false);
-  ASSERT_EQ(motions.size(), static_cast<size_t>(Distilled().size));
-  ASSERT_TRUE(WriteFileAtomically(dir + "/motions.tsv",
-                                  WriteSmplxFiles(motions, dir)).ok());
-  absl::StatusOr<SmplxDatasetParts> parts = Convert(dir);
-  ASSERT_TRUE(parts.ok()) << parts.status();
-  ExpectMatchesDistilled(parts->train, 2e-5);
+  for (SmplxUpAxis up : {SmplxUpAxis::kZ, SmplxUpAxis::kY}) {
+    SCOPED_TRACE(up == SmplxUpAxis::kZ ? "z up" : "y up");
+    const std::string dir = Dir(up == SmplxUpAxis::kZ ? "native-z" : "native-y");
+    const std::vector<Motion> motions = Motions(false);
+    ASSERT_EQ(motions.size(), static_cast<size_t>(Distilled().size));
+    ASSERT_TRUE(WriteFileAtomically(dir + "/motions.tsv",
+                                    WriteSmplxFiles(motions, dir, Context(up)))
+                    .ok());
+    absl::StatusOr<SmplxDatasetParts> parts = Convert(dir);
+    ASSERT_TRUE(parts.ok()) << parts.status();
+    ExpectMatchesDistilled(parts->train, 2e-5);
+  }
 }
 
 TEST(SmplxRoundTripTest, UpsampledFilesResampleBackToTheNativeFrames) {
@@ -207,10 +256,59 @@ TEST(SmplxRoundTripTest, UpsampledFilesResampleBackToTheNativeFrames) {
   const std::vector<Motion> motions = Motions(true);
   ASSERT_EQ(motions[0].fps, 30.0f);
   ASSERT_TRUE(WriteFileAtomically(dir + "/motions.tsv",
-                                  WriteSmplxFiles(motions, dir)).ok());
+                                  WriteSmplxFiles(motions, dir, Context()))
+                  .ok());
   absl::StatusOr<SmplxDatasetParts> parts = Convert(dir);
   ASSERT_TRUE(parts.ok()) << parts.status();
   ExpectMatchesDistilled(parts->train, 2e-5);
+}
+
+TEST(SmplxRoundTripTest, FilesOfAFittedBodyKeepTheMotionsRootJoints) {
+  // Our files with a body: its rest joints, the pelvis where the motion's is.
+  const std::string dir = Dir("body");
+  ASSERT_TRUE(WriteFileAtomically(
+                  dir + "/motions.tsv",
+                  WriteSmplxFiles(Motions(false), dir, Context(SmplxUpAxis::kZ,
+                                                               FittedBody())))
+                  .ok());
+  absl::StatusOr<SmplxDatasetParts> parts = Convert(dir);
+  ASSERT_TRUE(parts.ok()) << parts.status();
+  Compare how;
+  how.rest = &FittedBody()->rest_joints;
+  ExpectMatchesDistilled(parts->train, 2e-5, how);
+
+  // J(betas) of mugl-dataset is the fit's own rest joints.
+  absl::StatusOr<std::vector<double>> j =
+      SmplxShapeJoints(BodyModel(), FittedBody()->betas);
+  ASSERT_TRUE(j.ok()) << j.status();
+  for (int i = 0; i < 72; ++i) {
+    EXPECT_NEAR((*j)[i], FittedBody()->rest_joints[i], 1e-12);
+  }
+
+  // The same files as AMASS has them (no rest joints, no metadata): the
+  // rest joints come from the body model and the betas; placed by the
+  // default, so the roots match relative to person 1's first frame.
+  const std::string amass = Dir("amass");
+  ASSERT_TRUE(WriteFileAtomically(
+                  amass + "/motions.tsv",
+                  WriteSmplxFiles(Motions(false), amass,
+                                  Context(SmplxUpAxis::kZ, FittedBody()), true))
+                  .ok());
+  EXPECT_THAT(Convert(amass).status().message(),
+              HasSubstr("key 'mugl_rest_joints': missing, and without "
+                        "--body-model"));
+  absl::StatusOr<SmplxDatasetParts> foreign = Convert(amass, &BodyModel());
+  ASSERT_TRUE(foreign.ok()) << foreign.status();
+  how.relative = true;
+  ExpectMatchesDistilled(foreign->train, 2e-5, how);
+  for (int64_t s = 0; s < foreign->train.size; ++s) {
+    const bool two = Teacher().manifest().class_num_people[foreign->train.labels[s]] == 2;
+    const std::array<double, 3>& place =
+        two ? kDefaultPlaceTwoPerson : kDefaultPlaceOnePerson;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(foreign->train.root[s * 64 * 6 + k] + (*j)[k], place[k], 1e-5);
+    }
+  }
 }
 
 int RunShell(const std::string& command, std::string* output) {
@@ -234,7 +332,7 @@ TEST(SmplxRoundTripTest, TheToolConvertsAndTheDataTrainsAndServes) {
   const std::string dir = Dir("tool");
   const std::string checkpoint = dir + "/teacher.mugl";
   ASSERT_TRUE(WriteCheckpoint(checkpoint, TeacherCheckpoint()).ok());
-  const std::string manifest = WriteSmplxFiles(Motions(false), dir);
+  const std::string manifest = WriteSmplxFiles(Motions(false), dir, Context());
   ASSERT_TRUE(WriteFileAtomically(dir + "/motions.tsv", manifest).ok());
   const std::string tool = std::string(MUGL_BINARY_DIR) + "/tools/mugl-dataset";
   std::string output;
@@ -249,8 +347,14 @@ TEST(SmplxRoundTripTest, TheToolConvertsAndTheDataTrainsAndServes) {
   ExpectMatchesDistilled(*data, 2e-5);
 
   // A bad line: a clear error naming it, and nothing written.
+  // Line 13: a one-person file (line 1's) for a two-person class.
+  const std::string one_person_file =
+      manifest.substr(0, manifest.find('\n')).substr(manifest.find('\t') + 1);
+  ASSERT_EQ(one_person_file.find('\t'), std::string::npos);
   ASSERT_TRUE(WriteFileAtomically(dir + "/bad.tsv",
-                                  manifest + "class_019\tclass0_0.npz\n").ok());
+                                  manifest + "class_019\t" + one_person_file +
+                                      "\n")
+                  .ok());
   output.clear();
   EXPECT_EQ(RunShell(tool + " --manifest " + dir + "/bad.tsv --checkpoint " +
                          checkpoint + " --out " + dir + "/bad.h5 --held-out-fraction 0.25",
