@@ -17,6 +17,8 @@ endfunction()
 
 mugl_fuzzer(torch_file_fuzzer mugl_model)
 mugl_fuzzer(npy_fuzzer mugl_motion)
+mugl_fuzzer(npz_fuzzer mugl_motion)
+mugl_fuzzer(body_model_fuzzer mugl_body)
 mugl_fuzzer(checkpoint_fuzzer mugl_model)
 mugl_fuzzer(manifest_fuzzer mugl_motion)
 mugl_fuzzer(request_fuzzer mugl_server)
@@ -32,4 +34,6 @@ target_link_libraries(hdf5_read_all PRIVATE ${HDF5_C_LIBRARIES})
 
 # Writes small valid inputs of every format as seed corpora (scripts/fuzz).
 add_executable(fuzz_seeds fuzz_seeds.cc)
-target_link_libraries(fuzz_seeds PRIVATE mugl_train mugl_proto)
+# The body-model seeds come from the tests' synthetic SMPL-X model.
+target_link_libraries(fuzz_seeds PRIVATE mugl_train mugl_proto
+                      mugl_body_test_support)

@@ -1,5 +1,6 @@
 // Writes small valid inputs for each fuzzer into <dir>/<fuzzer>/: a native
-// checkpoint with a few tensors, a manifest, .npy files, a two-sample HDF5
+// checkpoint with a few tensors, a manifest, .npy files, small synthetic
+// SMPL-X body models (.npz, stored and deflated), a two-sample HDF5
 // training file as our writer makes it and the same compressed in chunks
 // with h5py's boolean type for y, GenerateRequest messages. scripts/fuzz
 // adds the published release's real files when they are present.
@@ -16,6 +17,7 @@
 #include "model/random_checkpoint.h"
 #include "motion/npy.h"
 #include "mugl/v1/motion.pb.h"
+#include "tests/motion/body/synthetic_body_model.h"
 #include "train/dataset.h"
 
 namespace {
@@ -83,9 +85,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string dir = argv[1];
-  for (const char* sub : {"checkpoint_fuzzer", "manifest_fuzzer", "npy_fuzzer",
-                          "torch_file_fuzzer", "dataset_fuzzer",
-                          "request_fuzzer", "json_request_fuzzer"}) {
+  for (const char* sub :
+       {"checkpoint_fuzzer", "manifest_fuzzer", "npy_fuzzer", "npz_fuzzer",
+        "body_model_fuzzer", "torch_file_fuzzer", "dataset_fuzzer",
+        "request_fuzzer", "json_request_fuzzer"}) {
     mkdir((dir + "/" + sub).c_str(), 0755);
   }
   mugl::Checkpoint small;
@@ -103,6 +106,22 @@ int main(int argc, char** argv) {
   const int64_t longs[3] = {1, -2, 3};
   Write(dir + "/npy_fuzzer/longs.npy",
         mugl::SerializeNpy("<i8", {3}, longs, sizeof(longs)));
+  Write(dir + "/npy_fuzzer/text.npy",
+        mugl::SerializeNpyUnicodeScalar("neutral"));
+  // Small SMPL-X models (55 vertices, float32), stored and deflated, which
+  // also seed the .npz reader.
+  mugl::testing::SyntheticModelOptions body;
+  body.num_vertices = 55;
+  body.num_faces = 20;
+  body.num_shape_dirs = 2;
+  body.float32 = true;
+  for (bool deflate : {false, true}) {
+    body.deflate = deflate;
+    const std::string name = deflate ? "deflated.npz" : "stored.npz";
+    const std::string model = mugl::testing::SyntheticSmplxModelNpz(1, body);
+    Write(dir + "/body_model_fuzzer/" + name, model);
+    Write(dir + "/npz_fuzzer/" + name, model);
+  }
 
   mugl::MotionDataset dataset;
   dataset.Resize(2);
