@@ -237,11 +237,16 @@ absl::StatusOr<BodyShape> FitBodyShape(const SmplxBodyModel& model,
       shape.dropped_weight_max =
           std::max(shape.dropped_weight_max, dropped / total);
     }
-    for (int i = 0; i < used; ++i) {
+    // The largest takes what the others leave, so the floats sum to 1 as
+    // closely as floats can (glTF validators check it).
+    double rest = 0;
+    for (int i = used; i-- > 0;) {
+      const float w = i > 0 ? static_cast<float>(folded[order[i]] / kept)
+                            : static_cast<float>(1.0 - rest);
+      rest += w;
       shape.skin_joints[v * kMaxSkinInfluences + i] =
           static_cast<uint8_t>(order[i]);
-      shape.skin_weights[v * kMaxSkinInfluences + i] =
-          static_cast<float>(folded[order[i]] / kept);
+      shape.skin_weights[v * kMaxSkinInfluences + i] = w;
     }
     shape.max_influences_used = std::max(shape.max_influences_used, used);
   }

@@ -2,6 +2,7 @@
 # HTML viewers and glTF 2.0 (.gltf, .glb). Builds on mugl_motion and mugl_body
 # (the user's SMPL-X body): no gRPC, no LibTorch.
 add_library(mugl_export STATIC
+  body_mesh.cc       # the user's SMPL-X body as the glTF export skins it
   bone_mesh.cc       # the tapered-box body the glTF export skins
   bvh_writer.cc      # BVH, one file per person
   euler.cc           # rotation matrices -> Euler angles for BVH

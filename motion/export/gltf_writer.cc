@@ -16,6 +16,8 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
+#include "motion/body/body_shape.h"
+#include "motion/export/body_mesh.h"
 #include "motion/export/bone_mesh.h"
 #include "motion/export/export_context.h"
 #include "motion/export/file_stem.h"
@@ -75,6 +77,18 @@ class BufferWriter {
     accessor.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
     accessor.type = TINYGLTF_TYPE_VEC4;
     accessor.count = values.size() / 4;
+    return AddAccessor(std::move(accessor));
+  }
+
+  // Triangle indices, unsigned int.
+  int AddIndices(const std::vector<uint32_t>& values) {
+    tinygltf::Accessor accessor;
+    accessor.bufferView =
+        AddView(values.data(), values.size() * sizeof(uint32_t),
+                TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    accessor.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    accessor.type = TINYGLTF_TYPE_SCALAR;
+    accessor.count = values.size();
     return AddAccessor(std::move(accessor));
   }
 
@@ -153,6 +167,16 @@ Value MotionExtras(const Motion& motion, const ExportContext& context) {
   extras["frame"] =
       Value(std::string(CoordinateFrameName(CoordinateFrame::kYUpCentered)));
   extras["units"] = Value(std::string("metres"));
+  if (context.body != nullptr) {
+    // The body model's file name (not its folder) and the fit's residual.
+    const std::string& source = context.body->model_source;
+    const size_t slash = source.find_last_of('/');
+    extras["body_model"] =
+        Value(slash == std::string::npos ? source : source.substr(slash + 1));
+    extras["num_betas"] = Value(static_cast<int>(context.body->betas.size()));
+    extras["fit_rms_m"] = Value(context.body->fit_rms_m);
+    extras["fit_max_m"] = Value(context.body->fit_max_m);
+  }
   return Value(std::move(extras));
 }
 
@@ -182,11 +206,56 @@ std::vector<float> RotationTrack(const Motion& yup, int joints, int person,
   return out;
 }
 
+// The mesh primitive's attributes and indices: the tapered boxes, or the
+// user's body when there is one.
+void AddMeshData(const BoneMesh* boxes, const BodyMesh* body,
+                 BufferWriter* buffer, tinygltf::Primitive* primitive) {
+  const std::vector<float>& positions =
+      body != nullptr ? body->positions : boxes->positions;
+  const std::vector<float>& normals =
+      body != nullptr ? body->normals : boxes->normals;
+  primitive->attributes["POSITION"] = buffer->AddFloats(
+      positions, TINYGLTF_TYPE_VEC3, 3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
+  primitive->attributes["NORMAL"] = buffer->AddFloats(
+      normals, TINYGLTF_TYPE_VEC3, 3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
+  if (body == nullptr) {
+    primitive->attributes["JOINTS_0"] = buffer->AddJoints(boxes->joints);
+    primitive->attributes["WEIGHTS_0"] =
+        buffer->AddFloats(boxes->weights, TINYGLTF_TYPE_VEC4, 4,
+                          TINYGLTF_TARGET_ARRAY_BUFFER, false);
+    primitive->indices = buffer->AddIndices(boxes->indices);
+    return;
+  }
+  const size_t per_set = static_cast<size_t>(body->num_vertices()) * 4;
+  for (int set = 0; set < body->num_sets; ++set) {
+    const std::vector<uint8_t> joints(
+        body->joints.begin() + set * per_set,
+        body->joints.begin() + (set + 1) * per_set);
+    const std::vector<float> weights(
+        body->weights.begin() + set * per_set,
+        body->weights.begin() + (set + 1) * per_set);
+    primitive->attributes[absl::StrCat("JOINTS_", set)] =
+        buffer->AddJoints(joints);
+    primitive->attributes[absl::StrCat("WEIGHTS_", set)] = buffer->AddFloats(
+        weights, TINYGLTF_TYPE_VEC4, 4, TINYGLTF_TARGET_ARRAY_BUFFER, false);
+  }
+  if (body->num_vertices() <= 0xffff) {
+    const std::vector<uint16_t> indices(body->indices.begin(),
+                                        body->indices.end());
+    primitive->indices = buffer->AddIndices(indices);
+  } else {
+    primitive->indices = buffer->AddIndices(body->indices);
+  }
+}
+
 // Adds person `person`'s nodes, skin, mesh, material and animation channels.
+// `yup_skeleton` gives the motion's root positions; `yup_bind` (the same, or
+// the user's body's rest joints flipped alike) the joints' rest translations
+// and the bind pose; the mesh is `boxes` or, if not null, `body`.
 void AddPerson(const Motion& yup, const Skeleton& yup_skeleton,
-               const ExportContext& context, const BoneMesh& body,
-               int time_accessor, int person, BufferWriter* buffer,
-               tinygltf::Model* model) {
+               const Skeleton& yup_bind, const ExportContext& context,
+               const BoneMesh* boxes, const BodyMesh* body, int time_accessor,
+               int person, BufferWriter* buffer, tinygltf::Model* model) {
   const int joints = yup_skeleton.num_joints();
   const std::string name = absl::StrCat("person_", person + 1);
   const int group = static_cast<int>(model->nodes.size());
@@ -204,7 +273,7 @@ void AddPerson(const Motion& yup, const Skeleton& yup_skeleton,
   for (int j = 0; j < joints; ++j) {
     tinygltf::Node node;
     node.name = context.joint_names[j];
-    const float* offset = yup_skeleton.offsets.data() + j * 3;
+    const float* offset = yup_bind.offsets.data() + j * 3;
     node.translation = {offset[0], offset[1], offset[2]};
     node.children = children[j];
     model->nodes.push_back(std::move(node));
@@ -217,7 +286,7 @@ void AddPerson(const Motion& yup, const Skeleton& yup_skeleton,
   for (int j = 0; j < joints; ++j) {
     float* m = inverse_bind.data() + j * 16;
     m[0] = m[5] = m[10] = m[15] = 1.0f;
-    for (int k = 0; k < 3; ++k) m[12 + k] = -yup_skeleton.rest_pose[j * 3 + k];
+    for (int k = 0; k < 3; ++k) m[12 + k] = -yup_bind.rest_pose[j * 3 + k];
   }
   tinygltf::Skin skin;
   skin.name = name;
@@ -232,15 +301,7 @@ void AddPerson(const Motion& yup, const Skeleton& yup_skeleton,
   tinygltf::Primitive primitive;
   primitive.mode = TINYGLTF_MODE_TRIANGLES;
   primitive.material = static_cast<int>(model->materials.size()) - 1;
-  primitive.attributes["POSITION"] =
-      buffer->AddFloats(body.positions, TINYGLTF_TYPE_VEC3, 3,
-                        TINYGLTF_TARGET_ARRAY_BUFFER, true);
-  primitive.attributes["NORMAL"] = buffer->AddFloats(
-      body.normals, TINYGLTF_TYPE_VEC3, 3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
-  primitive.attributes["JOINTS_0"] = buffer->AddJoints(body.joints);
-  primitive.attributes["WEIGHTS_0"] = buffer->AddFloats(
-      body.weights, TINYGLTF_TYPE_VEC4, 4, TINYGLTF_TARGET_ARRAY_BUFFER, false);
-  primitive.indices = buffer->AddIndices(body.indices);
+  AddMeshData(boxes, body, buffer, &primitive);
   tinygltf::Mesh mesh;
   mesh.name = name + "_body";
   mesh.primitives.push_back(std::move(primitive));
@@ -318,10 +379,35 @@ absl::StatusOr<tinygltf::Model> BuildModel(const Motion& motion,
   }
   const int time_accessor =
       buffer.AddFloats(times, TINYGLTF_TYPE_SCALAR, 1, 0, true);
-  const BoneMesh body = MakeBoneMesh(yup_skeleton);
+  // With the user's body: its rest joints, treated as the checkpoint's rest
+  // pose is (camera-frame convention, flipped to y-up), for the bind pose,
+  // and its mesh; the root joint still follows the motion's root.
+  Skeleton yup_bind = yup_skeleton;
+  BoneMesh boxes;
+  BodyMesh body_mesh;
+  if (context.body != nullptr) {
+    const std::vector<double>& rest = context.body->rest_joints;
+    if (yup_skeleton.num_joints() != kMuglNumJoints ||
+        rest.size() != size_t{kMuglNumJoints} * 3 ||
+        context.body->skin_joints.size() !=
+            context.body->rest_vertices.size() / 3 * kMaxSkinInfluences) {
+      return absl::InvalidArgumentError(
+          "glTF export: the body shape does not fit the skeleton");
+    }
+    MUGL_ASSIGN_OR_RETURN(
+        const Skeleton body_skeleton,
+        MakeSkeleton(std::vector<float>(rest.begin(), rest.end()),
+                     context.skeleton.parents));
+    yup_bind = FlipSkeletonYUp(body_skeleton);
+    body_mesh = MakeBodyMesh(*context.body);
+  } else {
+    boxes = MakeBoneMesh(yup_skeleton);
+  }
   for (int p = 0; p < yup.num_people; ++p) {
-    AddPerson(yup, yup_skeleton, context, body, time_accessor, p, &buffer,
-              &model);
+    AddPerson(yup, yup_skeleton, yup_bind, context,
+              context.body != nullptr ? nullptr : &boxes,
+              context.body != nullptr ? &body_mesh : nullptr, time_accessor, p,
+              &buffer, &model);
   }
   return model;
 }

@@ -21,6 +21,17 @@
 // glTF's x, y, z, w order), so that the joint nodes' world positions are the
 // motion's y-up joints. The scene's extras carry the motion's metadata.
 //
+// With ExportContext::body (the user's SMPL-X body fitted to the skeleton),
+// each person's body node carries that body's skinned mesh instead of the
+// boxes (MakeBodyMesh: the shaped rest vertices flipped to y-up, its faces,
+// smooth normals, JOINTS_0/WEIGHTS_0 and, past four influences,
+// JOINTS_1/WEIGHTS_1), and the joints' rest translations and inverse bind
+// matrices come from the body's rest joints, flipped as the checkpoint's rest
+// pose is; the root joint's animated translation is still the motion's root
+// joint, so the body's pelvis is where the motion's is (smplx's transl =
+// motion root - body rest root). The extras name the body model file and the
+// fit's residual.
+//
 // Used by RenderExportFiles (export_files.h). Pure; thread-safe.
 #ifndef MUGL_MOTION_EXPORT_GLTF_WRITER_H_
 #define MUGL_MOTION_EXPORT_GLTF_WRITER_H_

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -25,6 +26,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
+#include "motion/body/body_model.h"
+#include "motion/body/body_shape.h"
 #include "motion/export/export_context.h"
 #include "motion/export/export_files.h"
 #include "motion/export/export_format.h"
@@ -33,7 +36,10 @@
 #include "motion/export/json_writer.h"
 #include "motion/kinematics.h"
 #include "motion/motion.h"
+#include "motion/npy.h"
+#include "motion/rotation.h"
 #include "tests/common/shared_data.h"
+#include "tests/motion/body/synthetic_body_model.h"
 #include "tests/motion/export/fk_reference.h"
 #include "tests/motion/export/node_runner.h"
 #include "tests/motion/export/test_motions.h"
@@ -505,6 +511,370 @@ TEST(GltfWriterTest, ExportFilesNamesAndMediaTypes) {
   }
 }
 
+// --- with the user's SMPL-X body (a synthetic model) ----------------------
+
+// `context` with a synthetic body fitted to its skeleton; `max8` makes some
+// vertices weigh on more than four joints (JOINTS_1/WEIGHTS_1).
+struct BodyFixture {
+  SmplxBodyModel model;
+  ExportContext context;
+};
+
+BodyFixture WithBody(const ExportContext& context, bool max8,
+                     int num_vertices = 300) {
+  BodyFixture f;
+  testing::SyntheticModelOptions options;
+  options.num_vertices = num_vertices;
+  options.num_faces = 2 * num_vertices;
+  std::vector<std::pair<std::string, std::string>> arrays =
+      testing::SyntheticSmplxArrays(31, options);
+  if (max8) {
+    for (auto& [name, npy] : arrays) {
+      if (name != "weights") continue;
+      std::vector<double> w = *NpyAsDoubles(*ParseNpy(npy));
+      for (int v = 0; v < num_vertices; v += 7) {  // 7 body joints + a finger
+        std::fill(w.begin() + v * 55, w.begin() + v * 55 + 55, 0.0);
+        for (int j : {0, 3, 6, 9, 12, 15, 20, 30}) w[v * 55 + j] = 0.125;
+      }
+      npy = SerializeNpy("<f8", {num_vertices, 55}, w.data(), w.size() * 8);
+    }
+  }
+  absl::StatusOr<SmplxBodyModel> model = ParseSmplxBodyModel(
+      testing::SyntheticNpz(arrays, false), "/models/SMPLX_NEUTRAL.npz");
+  EXPECT_TRUE(model.ok()) << model.status();
+  f.model = *model;
+  absl::StatusOr<BodyShape> shape = FitBodyShape(f.model, context.skeleton, 10);
+  EXPECT_TRUE(shape.ok()) << shape.status();
+  f.context = context;
+  f.context.body = std::make_shared<const BodyShape>(*std::move(shape));
+  return f;
+}
+
+using Mat4 = std::array<double, 16>;  // column-major, as glTF
+
+Mat4 Mat4Mul(const Mat4& a, const Mat4& b) {
+  Mat4 out{};
+  for (int c = 0; c < 4; ++c) {
+    for (int r = 0; r < 4; ++r) {
+      for (int k = 0; k < 4; ++k) out[c * 4 + r] += a[k * 4 + r] * b[c * 4 + k];
+    }
+  }
+  return out;
+}
+
+// Every node's world matrix at keyframe `frame`, from the file alone.
+std::vector<Mat4> NodeWorldMatrices(const tinygltf::Model& model, int frame) {
+  const size_t n = model.nodes.size();
+  std::vector<Vec3> translation(n, Vec3{0, 0, 0});
+  std::vector<std::array<double, 4>> rotation(n, {0, 0, 0, 1});  // x y z w
+  for (size_t i = 0; i < n; ++i) {
+    const tinygltf::Node& node = model.nodes[i];
+    if (!node.translation.empty()) {
+      translation[i] = {node.translation[0], node.translation[1],
+                        node.translation[2]};
+    }
+    if (!node.rotation.empty()) {
+      rotation[i] = {node.rotation[0], node.rotation[1], node.rotation[2],
+                     node.rotation[3]};
+    }
+  }
+  for (const tinygltf::AnimationChannel& channel :
+       model.animations.at(0).channels) {
+    const std::vector<float> out =
+        Floats(model, model.animations[0].samplers.at(channel.sampler).output);
+    const int node = channel.target_node;
+    if (channel.target_path == "translation") {
+      translation[node] = {out[frame * 3], out[frame * 3 + 1],
+                           out[frame * 3 + 2]};
+    } else {
+      rotation[node] = {out[frame * 4], out[frame * 4 + 1], out[frame * 4 + 2],
+                        out[frame * 4 + 3]};
+    }
+  }
+  std::vector<Mat4> world(n);
+  auto local = [&](size_t i) {
+    const auto& q = rotation[i];
+    const Mat3 r = QuatToMat(q[3], q[0], q[1], q[2]);
+    Mat4 m{};
+    for (int row = 0; row < 3; ++row) {
+      for (int col = 0; col < 3; ++col) m[col * 4 + row] = r[row * 3 + col];
+      m[12 + row] = translation[i][row];
+    }
+    m[15] = 1;
+    return m;
+  };
+  auto visit = [&](auto&& self, int node, const Mat4& parent) -> void {
+    world[node] = Mat4Mul(parent, local(node));
+    for (int child : model.nodes[node].children) self(self, child, world[node]);
+  };
+  const Mat4 identity = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  for (int root : model.scenes.at(0).nodes) visit(visit, root, identity);
+  return world;
+}
+
+// Person `p`'s skinned vertices at keyframe `frame` as a glTF viewer computes
+// them: sum over JOINTS_n/WEIGHTS_n of w * world(joint) * inverseBind * v.
+std::vector<double> FileSkinnedVertices(const tinygltf::Model& model, int p,
+                                        int frame) {
+  const std::vector<Mat4> world = NodeWorldMatrices(model, frame);
+  const tinygltf::Node& mesh_node =
+      model.nodes.at(model.scenes[0].nodes.at(2 * p + 1));
+  const tinygltf::Skin& skin = model.skins.at(mesh_node.skin);
+  const std::vector<float> ibm = Floats(model, skin.inverseBindMatrices);
+  std::vector<Mat4> joint_matrix(skin.joints.size());
+  for (size_t j = 0; j < skin.joints.size(); ++j) {
+    Mat4 inverse;
+    std::copy(ibm.begin() + j * 16, ibm.begin() + j * 16 + 16, inverse.begin());
+    joint_matrix[j] = Mat4Mul(world[skin.joints[j]], inverse);
+  }
+  const tinygltf::Primitive& primitive =
+      model.meshes.at(mesh_node.mesh).primitives.at(0);
+  const std::vector<float> positions =
+      Floats(model, primitive.attributes.at("POSITION"));
+  const size_t nv = positions.size() / 3;
+  std::vector<double> out(nv * 3, 0.0);
+  for (int set = 0; set < 2; ++set) {
+    const auto j_it = primitive.attributes.find(absl::StrCat("JOINTS_", set));
+    if (j_it == primitive.attributes.end()) break;
+    const std::vector<uint8_t> joints = Integers<uint8_t>(model, j_it->second);
+    const std::vector<float> weights =
+        Floats(model, primitive.attributes.at(absl::StrCat("WEIGHTS_", set)));
+    for (size_t v = 0; v < nv; ++v) {
+      for (int i = 0; i < 4; ++i) {
+        const double w = weights[v * 4 + i];
+        const Mat4& m = joint_matrix.at(joints[v * 4 + i]);
+        for (int r = 0; r < 3; ++r) {
+          out[v * 3 + r] +=
+              w * (m[r] * positions[v * 3] + m[4 + r] * positions[v * 3 + 1] +
+                   m[8 + r] * positions[v * 3 + 2] + m[12 + r]);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+// The motion's local rotations of person p at frame t as row-major matrices
+// in the camera frame (a y-up motion's are conjugated back by F).
+std::vector<float> CameraRotmats(const Motion& m, int t, int p) {
+  std::vector<float> r(kMuglNumJoints * 9);
+  for (int j = 0; j < kMuglNumJoints; ++j) {
+    const float* q =
+        m.rotations.data() +
+        ((static_cast<size_t>(t) * m.num_people + p) * kMuglNumJoints + j) * 4;
+    QuaternionToRotmat(q, r.data() + j * 9);
+    if (m.frame == CoordinateFrame::kYUpCentered) {
+      for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b) {
+          if ((a == 0) != (b == 0)) r[j * 9 + a * 3 + b] *= -1;
+        }
+      }
+    }
+  }
+  return r;
+}
+
+// The motion's root joint of person p at frame t in the camera frame (for a
+// y-up motion, F times its y-up root: the same up to the centring, which
+// the caller's F undoes).
+Vec3 CameraRoot(const Motion& m, const ExportContext& context, int t, int p) {
+  const float* tr =
+      m.trajectory.data() + (static_cast<size_t>(t) * m.num_people + p) * 3;
+  Vec3 root;
+  for (int k = 0; k < 3; ++k) {
+    const float rest = context.skeleton.rest_pose[k];
+    root[k] = m.frame == CoordinateFrame::kYUpCentered
+                  ? (k == 0 ? 1 : -1) * ((k == 0 ? 1 : -1) * rest + tr[k])
+                  : rest + tr[k];
+  }
+  return root;
+}
+
+// A plain 55-joint LBS of the model's shaped mesh (the hands and right eye
+// unrotated), independent of SkinBodyShape: camera-frame vertices.
+std::vector<double> Skin55(const SmplxBodyModel& model, const BodyShape& shape,
+                           const std::vector<float>& rotmats,
+                           const Vec3& root) {
+  const int nv = model.num_vertices;
+  std::vector<double> j(55 * 3, 0.0);
+  for (int r = 0; r < 55; ++r) {
+    for (int v = 0; v < nv; ++v) {
+      for (int k = 0; k < 3; ++k) {
+        j[r * 3 + k] +=
+            model.j_regressor[r * nv + v] * shape.rest_vertices[v * 3 + k];
+      }
+    }
+  }
+  std::vector<Mat3> g(55);
+  std::vector<Vec3> at(55);
+  for (int a = 0; a < 55; ++a) {
+    Mat3 r = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    if (a < 24)
+      std::copy(rotmats.begin() + a * 9, rotmats.begin() + a * 9 + 9,
+                r.begin());
+    const int parent = model.parents[a];
+    Vec3 offset;
+    for (int k = 0; k < 3; ++k) {
+      offset[k] = j[a * 3 + k] - (parent < 0 ? 0 : j[parent * 3 + k]);
+    }
+    if (parent < 0) {
+      g[a] = r;
+      at[a] = offset;
+    } else {
+      g[a] = MatMul(g[parent], r);
+      const Vec3 moved = MatVec(g[parent], offset);
+      for (int k = 0; k < 3; ++k) at[a][k] = at[parent][k] + moved[k];
+    }
+  }
+  // smplx's transl puts the root joint at `root`.
+  Vec3 transl;
+  for (int k = 0; k < 3; ++k) transl[k] = root[k] - j[k];
+  std::vector<double> out(nv * 3, 0.0);
+  for (int v = 0; v < nv; ++v) {
+    for (int a = 0; a < 55; ++a) {
+      const double w = model.weights[v * 55 + a];
+      if (w == 0) continue;
+      const Vec3 d = {shape.rest_vertices[v * 3] - j[a * 3],
+                      shape.rest_vertices[v * 3 + 1] - j[a * 3 + 1],
+                      shape.rest_vertices[v * 3 + 2] - j[a * 3 + 2]};
+      const Vec3 moved = MatVec(g[a], d);
+      for (int k = 0; k < 3; ++k) out[v * 3 + k] += w * (moved[k] + at[a][k]);
+    }
+    for (int k = 0; k < 3; ++k) out[v * 3 + k] += transl[k];
+  }
+  return out;
+}
+
+TEST(GltfBodyTest, FileSkinningIsTheBodysSkinning) {
+  const Fixture& f = RandomFixture();
+  for (bool max8 : {false, true}) {
+    const BodyFixture b = WithBody(f.context, max8);
+    const BodyShape& shape = *b.context.body;
+    ASSERT_EQ(shape.max_influences_used > 4, max8);
+    for (const Motion* m : {&f.two_people, &f.one_person}) {
+      for (bool binary : {false, true}) {
+        SCOPED_TRACE(absl::StrCat("max8 ", max8, ", people ", m->num_people,
+                                  ", binary ", binary));
+        absl::StatusOr<std::string> bytes =
+            binary ? MotionToGlb(*m, b.context) : MotionToGltf(*m, b.context);
+        ASSERT_TRUE(bytes.ok()) << bytes.status();
+        const tinygltf::Model model = Load(*bytes, binary);
+        ASSERT_EQ(model.skins.size(), static_cast<size_t>(m->num_people));
+        const tinygltf::Primitive& primitive =
+            model.meshes.at(0).primitives.at(0);
+        EXPECT_EQ(primitive.attributes.count("JOINTS_1"), max8 ? 1u : 0u);
+        EXPECT_EQ(model.accessors.at(primitive.indices).count,
+                  shape.faces.size());
+        // The centring of a camera-frame motion: person 1's root, frame 0.
+        Vec3 centre = {0, 0, 0};
+        if (m->frame == CoordinateFrame::kCamera) {
+          centre = {m->joints[0], m->joints[1], m->joints[2]};
+        }
+        double worst = 0, worst55 = 0;
+        for (int t = 0; t < m->num_frames; ++t) {
+          for (int p = 0; p < m->num_people; ++p) {
+            const std::vector<double> file = FileSkinnedVertices(model, p, t);
+            const std::vector<float> rotmats = CameraRotmats(*m, t, p);
+            const Vec3 root = CameraRoot(*m, f.context, t, p);
+            const float translation[3] = {
+                static_cast<float>(root[0] - shape.rest_joints[0]),
+                static_cast<float>(root[1] - shape.rest_joints[1]),
+                static_cast<float>(root[2] - shape.rest_joints[2])};
+            std::vector<float> cam;
+            SkinBodyShape(shape, rotmats.data(), translation, &cam);
+            const std::vector<double> cam55 =
+                Skin55(b.model, shape, rotmats, root);
+            ASSERT_EQ(file.size(), cam.size());
+            for (size_t i = 0; i < file.size(); ++i) {
+              // y-up: F (v - centre).
+              const double sign = i % 3 == 0 ? 1 : -1;
+              worst = std::max(
+                  worst, std::abs(file[i] - sign * (cam[i] - centre[i % 3])));
+              worst55 = std::max(
+                  worst55,
+                  std::abs(file[i] - sign * (cam55[i] - centre[i % 3])));
+            }
+          }
+        }
+        EXPECT_LT(worst, kFkTolerance);
+        // Beyond 8 influences nothing is dropped here, so the 55-joint
+        // skinning agrees too.
+        EXPECT_LT(worst55, kFkTolerance);
+      }
+    }
+  }
+}
+
+TEST(GltfBodyTest, BindPoseIsTheBodysRestJointsAndExtrasNameIt) {
+  const Fixture& f = RandomFixture();
+  const BodyFixture b = WithBody(f.context, false);
+  const BodyShape& shape = *b.context.body;
+  absl::StatusOr<std::string> text = MotionToGltf(f.two_people, b.context);
+  ASSERT_TRUE(text.ok()) << text.status();
+  const tinygltf::Model model = Load(*text, false);
+  for (int p = 0; p < 2; ++p) {
+    const tinygltf::Skin& skin = model.skins.at(p);
+    const std::vector<float> ibm = Floats(model, skin.inverseBindMatrices);
+    for (int j = 0; j < kMuglNumJoints; ++j) {
+      for (int k = 0; k < 3; ++k) {
+        const double sign = k == 0 ? 1 : -1;
+        EXPECT_NEAR(ibm[j * 16 + 12 + k], -sign * shape.rest_joints[j * 3 + k],
+                    1e-6);
+        const int parent = kMuglParents[j];
+        const double offset =
+            shape.rest_joints[j * 3 + k] -
+            (parent < 0 ? 0 : shape.rest_joints[parent * 3 + k]);
+        EXPECT_NEAR(model.nodes[skin.joints[j]].translation[k], sign * offset,
+                    1e-6);
+      }
+    }
+    // The mesh: the shaped rest vertices, flipped; the same node names.
+    const tinygltf::Node& mesh_node =
+        model.nodes.at(model.scenes[0].nodes[2 * p + 1]);
+    EXPECT_EQ(mesh_node.name, absl::StrCat("person_", p + 1, "_body"));
+    const std::vector<float> positions = Floats(
+        model,
+        model.meshes[mesh_node.mesh].primitives[0].attributes.at("POSITION"));
+    ASSERT_EQ(positions.size(), shape.rest_vertices.size());
+    for (size_t i = 0; i < positions.size(); ++i) {
+      EXPECT_EQ(positions[i], (i % 3 == 0 ? 1 : -1) * shape.rest_vertices[i]);
+    }
+    const std::vector<float> normals = Floats(
+        model,
+        model.meshes[mesh_node.mesh].primitives[0].attributes.at("NORMAL"));
+    for (size_t v = 0; v < normals.size() / 3; ++v) {
+      EXPECT_NEAR(
+          std::hypot(normals[v * 3], normals[v * 3 + 1], normals[v * 3 + 2]),
+          1.0, 1e-6);
+    }
+  }
+  const tinygltf::Value& extras = model.scenes[0].extras;
+  EXPECT_EQ(extras.Get("body_model").Get<std::string>(), "SMPLX_NEUTRAL.npz");
+  EXPECT_EQ(extras.Get("num_betas").GetNumberAsInt(), 10);
+  EXPECT_NEAR(extras.Get("fit_rms_m").GetNumberAsDouble(), shape.fit_rms_m,
+              1e-12);
+  EXPECT_NEAR(extras.Get("fit_max_m").GetNumberAsDouble(), shape.fit_max_m,
+              1e-12);
+  // Everything else as without a body.
+  const tinygltf::Model plain =
+      Load(*MotionToGltf(f.two_people, f.context), false);
+  EXPECT_EQ(plain.nodes.size(), model.nodes.size());
+  for (size_t i = 0; i < plain.nodes.size(); ++i) {
+    EXPECT_EQ(plain.nodes[i].name, model.nodes[i].name);
+  }
+  EXPECT_EQ(plain.animations[0].channels.size(),
+            model.animations[0].channels.size());
+  EXPECT_FALSE(plain.scenes[0].extras.Has("body_model"));
+  // The root joint still follows the motion's root: its translation track is
+  // the same as without a body.
+  const auto root_track = [](const tinygltf::Model& m) {
+    return Floats(m, m.animations[0]
+                         .samplers.at(m.animations[0].channels[0].sampler)
+                         .output);
+  };
+  EXPECT_EQ(root_track(plain), root_track(model));
+}
+
 // --- the Khronos glTF-Validator and three.js under node ---------------------
 
 int ClassNamed(const Generator& generator, const std::string& name) {
@@ -625,6 +995,17 @@ TEST(GltfValidatorTest, RandomCheckpoint) {
                        testing::ClassWithPeople(generator, 2));
   motions.push_back(RandomFixture().two_people);  // camera frame
   ExpectValid(motions, testing::ContextOf(generator));
+}
+
+TEST(GltfValidatorTest, WithABody) {
+  MUGL_SKIP_WITHOUT_NODE_PACKAGE("gltf-validator");
+  const Generator& generator = testing::RandomGenerator();
+  const std::vector<Motion> motions =
+      ValidatorMotions(generator, testing::ClassWithPeople(generator, 1),
+                       testing::ClassWithPeople(generator, 2));
+  for (bool max8 : {false, true}) {
+    ExpectValid(motions, WithBody(testing::ContextOf(generator), max8).context);
+  }
 }
 
 TEST(GltfValidatorTest, PublishedWeights) {
