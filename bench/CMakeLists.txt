@@ -12,7 +12,13 @@ add_executable(motion_framing_bench motion_framing_bench.cc)
 target_link_libraries(motion_framing_bench PRIVATE mugl_server
                       benchmark::benchmark)
 
-foreach(bench generator_bench train_bench motion_framing_bench)
+# export_bench: the glTF/GLB export with and without an SMPL-X body of
+# realistic size (a synthetic model, from the tests' support library).
+add_executable(export_bench export_bench.cc)
+target_link_libraries(export_bench PRIVATE mugl_model mugl_export
+                      mugl_body_test_support benchmark::benchmark)
+
+foreach(bench generator_bench train_bench motion_framing_bench export_bench)
   mugl_target_warnings(${bench})
   target_compile_definitions(${bench} PRIVATE
     MUGL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared/mugl-official")
