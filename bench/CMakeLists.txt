@@ -16,8 +16,14 @@ target_link_libraries(motion_framing_bench PRIVATE mugl_server
 add_executable(export_bench export_bench.cc)
 target_link_libraries(export_bench PRIVATE mugl_model mugl_export
                       benchmark::benchmark)
+# body_mesh_bench: the glTF/GLB export with and without an SMPL-X body of
+# realistic size (a synthetic model, from the tests' support library).
+add_executable(body_mesh_bench body_mesh_bench.cc)
+target_link_libraries(body_mesh_bench PRIVATE mugl_model mugl_export
+                      mugl_body_test_support benchmark::benchmark)
 
-foreach(bench generator_bench train_bench motion_framing_bench export_bench)
+foreach(bench generator_bench train_bench motion_framing_bench export_bench
+        body_mesh_bench)
   mugl_target_warnings(${bench})
   target_compile_definitions(${bench} PRIVATE
     MUGL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared/mugl-official")
