@@ -123,7 +123,7 @@ def test_the_same_parameters_from_either_frame(info):
     yup = synthetic_motion(info, frame="y_up_centered", seed=9)
     for up in ("z", "y"):
         for a, b in zip(camera.to_smplx(info, up), yup.to_smplx(info, up)):
-            assert_same_files(a, b, 1e-6)
+            assert_same_files(a, b, 1e-6, same_origin=False)
 
 
 def test_z_up_is_y_up_turned_about_x(info):
@@ -194,7 +194,7 @@ def test_fk_on_generated_motions(client, model_info, upsample, frame):
 
 
 # --- against the C++ export ----------------------------------------------------
-def assert_same_files(ours, theirs, tolerance, where=""):
+def assert_same_files(ours, theirs, tolerance, where="", same_origin=True):
     """Same keys, dtypes, shapes; floats within `tolerance`, except that an
     axis-angle of (almost exactly) 180 degrees may point either way;
     mugl_metadata compared as JSON on the keys of the contract."""
@@ -205,7 +205,7 @@ def assert_same_files(ours, theirs, tolerance, where=""):
         if key == "mugl_metadata":
             assert a.dtype.kind == b.dtype.kind == "U", f"{where} {key}"
             assert_same_metadata(json.loads(str(a)), json.loads(str(b)),
-                                 f"{where} {key}")
+                                 f"{where} {key}", same_origin)
             continue
         assert a.dtype == b.dtype, f"{where} {key}: {a.dtype} {b.dtype}"
         if a.dtype.kind != "f":
@@ -233,9 +233,23 @@ CONTRACT_METADATA_KEYS = (
     "units", "identity_joints", "identity_note")
 
 
-def assert_same_metadata(ours, theirs, where):
+def assert_same_metadata(ours, theirs, where, same_origin=True):
+    """The contract's keys equal; camera_centre as float32 values (C++
+    prints the shortest text of each float, Python the float's exact
+    double), and only when both motions came from the same frame (a y-up
+    motion has lost its camera centre)."""
     for key in CONTRACT_METADATA_KEYS:
         assert key in theirs, f"{where}: no {key}"
+        if key == "camera_centre":
+            if not same_origin:
+                continue
+            if ours[key] is None or theirs[key] is None:
+                assert ours[key] is None and theirs[key] is None, where
+            else:
+                np.testing.assert_array_equal(
+                    np.float32(ours[key]), np.float32(theirs[key]),
+                    err_msg=f"{where}: {key}")
+            continue
         assert ours[key] == theirs[key], f"{where}: {key}"
     assert isinstance(theirs["origin"], str), where
     assert set(theirs["identity_joints"]) == set(ours["identity_joints"]), \
