@@ -38,3 +38,7 @@ set_source_files_properties(kinematics.cc rotation.cc PROPERTIES
 # export/: mugl_export, the file exporters (JSON, NPY, BVH, HTML, glTF) shared by
 # mugl-client, mugl-sample and the server; it builds on mugl_motion alone.
 add_subdirectory(export)
+
+# timeline/: mugl_timeline, timelines of action segments (plan and
+# composition); it builds on mugl_motion alone.
+add_subdirectory(timeline)

@@ -43,6 +43,12 @@ mugl_add_test(motion/rotation_test mugl_motion)
 mugl_add_test(motion/upsample_test mugl_motion)
 mugl_add_test(motion/zip_archive_test mugl_motion)
 
+# motion/timeline/: timelines of action segments on synthetic clips.
+mugl_add_test(motion/timeline/timeline_spec_test mugl_timeline)
+mugl_add_test(motion/timeline/timeline_plan_test mugl_timeline)
+mugl_add_test(motion/timeline/timeline_blend_test mugl_timeline)
+mugl_add_test(motion/timeline/timeline_compose_test mugl_timeline)
+
 # motion/export/: the exporters.
 # Generators over a random checkpoint and the published weights, compiled
 # once for all exporter tests (the exporters themselves build on mugl_motion
