@@ -18,6 +18,7 @@ add_library(mugl_model STATIC
   pickle_reader.cc      # a safe pickle VM for torch.save files
   random_checkpoint.cc  # small random checkpoints (tests, tools)
   rotation_torch.cc     # differentiable 6-D rotations (training)
+  timeline_generator.cc # timelines in process: plan, generate, compose
   torch_file_reader.cc  # PyTorch legacy and zip torch.save state dicts
   worker_pool.cc        # the generator's threads
 )
@@ -27,7 +28,7 @@ mugl_target_warnings(mugl_model)
 # plain path's products run in; mugl_model links it for
 # openblas_set_num_threads (generator.cc). The fast path calls no BLAS: its
 # products are the project's own fixed-order MatMul (fast_matmul.cc).
-target_link_libraries(mugl_model PUBLIC mugl_motion ${TORCH_LIBRARIES}
+target_link_libraries(mugl_model PUBLIC mugl_motion mugl_timeline ${TORCH_LIBRARIES}
   absl::status absl::statusor absl::strings absl::str_format absl::span
   absl::synchronization Threads::Threads ${MUGL_OPENBLAS})
 

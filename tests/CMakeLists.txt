@@ -105,6 +105,8 @@ mugl_add_test(model/kinematics_torch_test mugl_model)
 mugl_add_test(model/mugl_net_test mugl_model)
 mugl_add_test(model/random_checkpoint_test mugl_model)
 mugl_add_test(model/rotation_torch_test mugl_model)
+# Timelines end to end: the random checkpoint, the published weights if present.
+mugl_add_test(model/timeline_generator_test mugl_export_test_support)
 mugl_add_test(model/torch_file_reader_test mugl_model)
 mugl_add_test(model/worker_pool_test mugl_model)
 
