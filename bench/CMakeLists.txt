@@ -17,7 +17,16 @@ add_executable(export_bench export_bench.cc)
 target_link_libraries(export_bench PRIVATE mugl_model mugl_export
                       benchmark::benchmark)
 
-foreach(bench generator_bench train_bench motion_framing_bench export_bench)
+# timeline_bench: timelines per second (issue 24): candidates and composition.
+add_executable(timeline_bench timeline_bench.cc)
+target_link_libraries(timeline_bench PRIVATE mugl_model benchmark::benchmark)
+# timeline_quality: seam smoothness of timelines against the model's own
+# motions, and the seam plot of docs/timelines.md (train/svg_plot.h).
+add_executable(timeline_quality timeline_quality.cc)
+target_link_libraries(timeline_quality PRIVATE mugl_model mugl_train)
+
+foreach(bench generator_bench train_bench motion_framing_bench export_bench
+        timeline_bench timeline_quality)
   mugl_target_warnings(${bench})
   target_compile_definitions(${bench} PRIVATE
     MUGL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared/mugl-official")
