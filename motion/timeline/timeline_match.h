@@ -19,8 +19,9 @@ namespace mugl {
 
 // Weight of the velocity term (velocities in metres per native frame): an
 // error in velocity moves the blended clip by about window / 3 times as much
-// as the same error in position, so (6 / 3)^2 for the default window.
-inline constexpr float kMatchVelocityWeight = 4.0f;
+// as the same error in position, so about (8 / 3)^2 for the default window
+// (8 measured a little better than 4: docs/timelines.md).
+inline constexpr float kMatchVelocityWeight = 8.0f;
 
 // The placement that puts person `person` of `clip` at frame 0 onto `end`
 // (which must be present): yaw so its heading becomes end.heading_next, and a
@@ -33,8 +34,9 @@ Placement PlacementOnto(const Motion& clip, int person, const TrackEnd& end);
 // person 2 more than `max_offset` metres (horizontally) or `max_turn`
 // radians (heading) from where its own track was going: the excess is taken
 // up by moving and turning person 2's part of the clip (about its root), so
-// the seam blend never slides or spins a person further than that.
-inline constexpr float kPartnerMaxOffset = 0.15f;
+// the seam blend never slides or spins a person further than that (5 cm and
+// 0.3 rad: docs/timelines.md, "Two people").
+inline constexpr float kPartnerMaxOffset = 0.05f;
 inline constexpr float kPartnerMaxTurn = 0.3f;
 Placement PartnerPlacement(const Motion& clip, const Placement& first,
                            const TrackEnd& partner_end, float max_offset,

@@ -40,8 +40,8 @@ TrackEnd ComputeTrackEnd(const Skeleton& skeleton, const PersonTrack& track);
 
 // Seam windows, in native frames.
 struct BlendWindows {
-  float rotation = 6;
-  float translation = 6;
+  float rotation = 8;
+  float translation = 8;
 };
 
 // Appends frames 0 .. frames-1 of person `person` of `clip` (camera frame,
