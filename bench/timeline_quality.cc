@@ -11,7 +11,10 @@
 // request. Prints p50/p95/p99 and the p95 ratios (goal <= 1).
 //
 //   build/bench/timeline_quality [--timelines 200] [--window 6]
-//       [--translation_window 6] [--svg docs/images/timeline_seams.svg]
+//       [--translation_window 6] [--region N]
+//       [--svg docs/images/timeline_seams.svg]
+// (--region: frames after a seam counted as its window; default the longer
+// blend window.)
 //
 // Published weights when ../shared/mugl-official is present (or
 // MUGL_OFFICIAL_DIR), else a random network. --svg writes the speed of a few
@@ -158,6 +161,7 @@ int Run(int argc, char** argv) {
   int timelines = 200;
   TimelineComposeOptions options;
   std::string svg;
+  int region = 0;  // frames after a seam counted as its window (0: the blend's)
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--timelines")
@@ -169,6 +173,8 @@ int Run(int argc, char** argv) {
       options.windows.translation = std::atof(argv[i + 1]);
     else if (flag == "--svg")
       svg = argv[i + 1];
+    else if (flag == "--region")
+      region = std::atoi(argv[i + 1]);
     else {
       std::fprintf(stderr, "unknown flag %s\n", flag.c_str());
       return 2;
@@ -221,8 +227,10 @@ int Run(int argc, char** argv) {
       }
       const int end =
           s.frame +
-          static_cast<int>(std::ceil(
-              std::max(options.windows.rotation, options.windows.translation)));
+          (region > 0
+               ? region
+               : static_cast<int>(std::ceil(std::max(
+                     options.windows.rotation, options.windows.translation))));
       for (int t = s.frame; t <= end && t < m.num_frames; ++t) {
         if (t >= 2) AddFrame(m, t, s.person, fps, &window);
         AddFeet(m, t, s.person, &window);
@@ -311,7 +319,13 @@ int Run(int argc, char** argv) {
     chart.title =
         "Person 1's joint speeds across seams (walking towards, "
         "shaking hands, clapping, hugging; 3 s each; seed 4)";
-    chart.x_label = "time (s), seams at 3, 6, 9 s and between chained clips";
+    chart.x_label = "time (s); person 1's seams at";
+    for (const TimelineSeam& s : blended->seams) {
+      if (s.person == 0) {
+        chart.x_label += " " + std::to_string(s.frame / fps).substr(0, 4);
+      }
+    }
+    chart.x_label += " s";
     chart.y_label = "speed (m/s)";
     absl::Status written =
         WriteFileAtomically(svg, LineChartSvg(series, chart));

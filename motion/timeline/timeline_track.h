@@ -41,7 +41,7 @@ TrackEnd ComputeTrackEnd(const Skeleton& skeleton, const PersonTrack& track);
 // Seam windows, in native frames.
 struct BlendWindows {
   float rotation = 8;
-  float translation = 8;
+  float translation = 12;
 };
 
 // Appends frames 0 .. frames-1 of person `person` of `clip` (camera frame,

@@ -123,7 +123,10 @@ void CheckTimeline(const Generator& generator, const TimelineSpec& spec) {
   ExpectBonesKept(m, generator.skeleton());
 
   // Continuity: no step of the composed motion (seams included) is larger
-  // than the largest inside the candidates it came from, plus 2 cm.
+  // than the largest inside the candidates it came from, plus 10 % and 2 cm
+  // (the blend carries the previous velocity into the next clip for a
+  // window, so a seam between a fast end and a fast start in another
+  // direction may pass either a little).
   const std::vector<CandidateRequest> plan =
       PlanTimelineCandidates(spec, generator.manifest().class_num_people);
   absl::StatusOr<std::vector<std::vector<Motion>>> candidates =
@@ -137,8 +140,10 @@ void CheckTimeline(const Generator& generator, const TimelineSpec& spec) {
     }
   }
   std::string where;
-  EXPECT_LE(MaxJointStep(m, J, true, &where), inside_root + 0.02f) << where;
-  EXPECT_LE(MaxJointStep(m, J, false, &where), inside_joint + 0.02f) << where;
+  EXPECT_LE(MaxJointStep(m, J, true, &where), 1.1f * inside_root + 0.02f)
+      << where;
+  EXPECT_LE(MaxJointStep(m, J, false, &where), 1.1f * inside_joint + 0.02f)
+      << where;
 }
 
 TEST(TimelineGeneratorTest, SameRequestSameBytes) {
