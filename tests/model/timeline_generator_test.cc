@@ -243,11 +243,64 @@ TEST(TimelineGeneratorTest, ValidationErrors) {
   EXPECT_NE(t.status().message().find("viewpoint"), std::string::npos);
 }
 
+// Person 2 during the one-person segments of a two-person timeline: present
+// (finite), apart from person 1 (the model's own person 2 of a one-person
+// class sits on person 1), moving (idle clips, not a frozen pose), and, with
+// `same_floor`, standing on person 1's floor.
+void ExpectPlausiblePartner(const Generator& generator,
+                            const TimelineSpec& spec, bool same_floor) {
+  absl::StatusOr<Timeline> t = GenerateTimeline(generator, spec);
+  ASSERT_TRUE(t.ok()) << t.status();
+  const Motion& m = t->motion;
+  ASSERT_EQ(m.num_people, 2);
+  const int J = generator.skeleton().num_joints();
+  auto joint = [&](int f, int p, int j) {
+    return &m.joints[((static_cast<size_t>(f) * 2 + p) * J + j) * 3];
+  };
+  for (float v : m.joints) ASSERT_TRUE(std::isfinite(v));
+  const std::vector<int>& people = generator.manifest().class_num_people;
+  for (size_t s = 0; s < spec.segments.size(); ++s) {
+    if (people[spec.segments[s].class_id] != 1) continue;
+    const TimelineSegmentRange& r = t->segments[s];
+    float moved = 0, floor_gap = 0;
+    for (int f = r.first_frame; f < r.first_frame + r.num_frames; ++f) {
+      const float* a = joint(f, 0, 0);
+      const float* b = joint(f, 1, 0);
+      EXPECT_GT(std::hypot(a[0] - b[0], a[2] - b[2]), 0.3f)
+          << "segment " << s << " frame " << f;
+      for (int j = 0; j < J; ++j) {
+        moved = std::max(moved,
+                         Distance(joint(f, 1, j), joint(r.first_frame, 1, j)));
+      }
+      // Camera frame: y down, the lower foot has the larger y.
+      const float foot1 = std::max(joint(f, 0, 10)[1], joint(f, 0, 11)[1]);
+      const float foot2 = std::max(joint(f, 1, 10)[1], joint(f, 1, 11)[1]);
+      floor_gap += std::fabs(foot1 - foot2) / r.num_frames;
+    }
+    EXPECT_GT(moved, 0.01f) << "segment " << s << ": person 2 frozen";
+    if (same_floor) {
+      EXPECT_LT(floor_gap, 0.1f) << "segment " << s;
+    }
+  }
+}
+
+TEST(TimelineGeneratorTest, PersonTwoIdlesThroughOnePersonSegments) {
+  TimelineSpec spec;
+  spec.seed = 13;
+  spec.segments = {{9, 4.0, 0}, {kShakingHands, 3.0, 0}, {25, 5.0, 0}};
+  ExpectPlausiblePartner(testing::RandomGenerator(), spec, false);
+}
+
 TEST(TimelineGeneratorTest, PublishedWeights) {
   MUGL_SKIP_WITHOUT_SHARED(testing::kPublishedWeightsFile);
   const Generator* generator = testing::PublishedGenerator();
   ASSERT_NE(generator, nullptr);
   for (uint64_t seed : {1, 2, 3}) CheckTimeline(*generator, MixedSpec(seed));
+  TimelineSpec partner;
+  partner.seed = 13;
+  partner.segments = {{9, 4.0, 0}, {kShakingHands, 3.0, 0}, {25, 5.0, 0}};
+  ExpectPlausiblePartner(*generator, partner, true);
+  ExpectPlausiblePartner(*generator, MixedSpec(4), true);
   // The benchmark's 60-second, 10-segment timeline, upsampled.
   TimelineSpec spec;
   spec.seed = 42;
