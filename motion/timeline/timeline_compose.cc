@@ -1,7 +1,6 @@
 #include "motion/timeline/timeline_compose.h"
 
 #include <algorithm>
-#include <climits>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -32,6 +31,9 @@ constexpr float kShortWeight = 0.02f;
 // Where person 2's first idle clip stands when the timeline opens with a
 // one-person segment: this far along the camera's x (right) of person 1.
 constexpr float kIdlePartnerOffsetX = 1.0f;
+// What ComposeTimeline accepts whatever the caller's TimelineLimits.
+constexpr int kComposeMaxSegments = 1024;
+constexpr double kComposeMaxSeconds = 3600;
 // Chained clips aim at the length this share of the unused candidates reach.
 constexpr double kChainLengthQuantile = 0.75;
 
@@ -237,8 +239,10 @@ absl::StatusOr<Timeline> ComposeTimelineWithOptions(
     const std::vector<int>& people_per_class,
     const std::vector<std::vector<Motion>>& candidates,
     const TimelineComposeOptions& options) {
+  // The caller's limits were checked before the candidates were made; these
+  // only bound the memory a direct call can ask for.
   MUGL_RETURN_IF_ERROR(ValidateTimelineSpec(
-      spec, TimelineLimits{INT_MAX, std::numeric_limits<double>::max()},
+      spec, TimelineLimits{kComposeMaxSegments, kComposeMaxSeconds},
       static_cast<int>(people_per_class.size())));
   const int J = camera_skeleton.num_joints();
   if (J < 3) {

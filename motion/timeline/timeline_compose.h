@@ -62,8 +62,10 @@ struct Timeline {
 // people_per_class)[i], exactly `count` of them, native, camera frame, with
 // rotations and joints. `camera_skeleton` is the model's (Generator::
 // skeleton()); people_per_class the manifest's class_num_people.
-// InvalidArgument if the spec is invalid (ValidateTimelineSpec with
-// unbounded limits) or the candidates do not match the plan.
+// InvalidArgument if the spec is invalid (ValidateTimelineSpec with limits
+// of 1024 segments and 3600 s, which only bound memory: the caller checks
+// its own limits before generating) or the candidates do not match the
+// plan (count, class, people, native camera frame, rotations and joints).
 absl::StatusOr<Timeline> ComposeTimeline(
     const TimelineSpec& spec, const Skeleton& camera_skeleton,
     const std::vector<int>& people_per_class,
