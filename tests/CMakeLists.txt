@@ -57,6 +57,12 @@ mugl_add_test(motion/body/body_model_test mugl_body mugl_body_test_support)
 mugl_add_test(motion/body/body_shape_test mugl_body mugl_body_test_support)
 mugl_add_test(motion/body/shape_joints_test mugl_body)
 
+# motion/timeline/: timelines of action segments on synthetic clips.
+mugl_add_test(motion/timeline/timeline_spec_test mugl_timeline)
+mugl_add_test(motion/timeline/timeline_plan_test mugl_timeline)
+mugl_add_test(motion/timeline/timeline_blend_test mugl_timeline)
+mugl_add_test(motion/timeline/timeline_compose_test mugl_timeline)
+
 # motion/export/: the exporters.
 # Generators over a random checkpoint and the published weights, compiled
 # once for all exporter tests (the exporters themselves build on mugl_motion
@@ -114,6 +120,8 @@ mugl_add_test(model/kinematics_torch_test mugl_model)
 mugl_add_test(model/mugl_net_test mugl_model)
 mugl_add_test(model/random_checkpoint_test mugl_model)
 mugl_add_test(model/rotation_torch_test mugl_model)
+# Timelines end to end: the random checkpoint, the published weights if present.
+mugl_add_test(model/timeline_generator_test mugl_export_test_support)
 mugl_add_test(model/torch_file_reader_test mugl_model)
 mugl_add_test(model/worker_pool_test mugl_model)
 
