@@ -96,6 +96,11 @@ ABSL_FLAG(std::string, tls_cert, "",
 ABSL_FLAG(std::string, tls_key, "", "PEM private key for --tls_cert");
 ABSL_FLAG(int, max_count, 256,
           "largest GenerateRequest.count accepted (INVALID_ARGUMENT above)");
+ABSL_FLAG(int, max_timeline_segments, 16,
+          "GenerateTimeline: the most segments a request may have");
+ABSL_FLAG(double, max_timeline_seconds, 120,
+          "GenerateTimeline: the longest total duration a request may ask "
+          "for, seconds (a segment of the model's own length counts as 8.5 s)");
 ABSL_FLAG(int, max_batch_size, 64, "most motions in one batched model call");
 ABSL_FLAG(int, max_batch_delay_us, 0,
           "longest a queued motion waits for its batch to fill, "
@@ -272,6 +277,10 @@ int main(int argc, char** argv) {
   options.tls_cert_path = absl::GetFlag(FLAGS_tls_cert);
   options.tls_key_path = absl::GetFlag(FLAGS_tls_key);
   options.limits.max_count = absl::GetFlag(FLAGS_max_count);
+  options.limits.max_timeline_segments =
+      absl::GetFlag(FLAGS_max_timeline_segments);
+  options.limits.max_timeline_seconds =
+      absl::GetFlag(FLAGS_max_timeline_seconds);
   options.scheduler.max_batch_size = absl::GetFlag(FLAGS_max_batch_size);
   options.scheduler.max_batch_delay =
       absl::Microseconds(absl::GetFlag(FLAGS_max_batch_delay_us));

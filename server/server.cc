@@ -99,6 +99,10 @@ void MuglServer::BuildCore() {
   serving_.scheduler = scheduler_.get();
   serving_.admission = admission_.get();
   serving_.metrics = metrics_.get();
+  // Timeline composition: a few milliseconds a timeline, off the gRPC, HTTP
+  // and delivery threads.
+  background_ = std::make_unique<TaskPool>(2);
+  serving_.background = background_.get();
   serving_.limits = options_.limits;
 }
 

@@ -22,6 +22,7 @@
 #include "absl/time/time.h"
 #include "server/batching/scheduler.h"
 #include "server/core/serving_dependencies.h"
+#include "server/core/task_pool.h"
 #include "server/models/model_registry.h"
 #include "server/models/repository_watcher.h"
 #include "server/server_options.h"
@@ -89,6 +90,8 @@ class MuglServer {
   std::unique_ptr<ModelRegistry> registry_;
   std::unique_ptr<RepositoryWatcher> watcher_;
   std::unique_ptr<BatchScheduler> scheduler_;
+  // Composes timelines; destroyed after the edges, before the scheduler.
+  std::unique_ptr<TaskPool> background_;
   std::unique_ptr<MotionService> motion_service_;
   std::unique_ptr<AdminService> admin_service_;
   std::unique_ptr<grpc::Server> server_;

@@ -22,6 +22,11 @@ absl::Status ValidateServerOptions(const ServerOptions& options) {
   check(s.max_batch_delay >= absl::ZeroDuration(),
         "max_batch_delay_us must be >= 0");
   check(options.limits.max_count >= 1, "max_count must be >= 1");
+  check(options.limits.max_timeline_segments >= 1,
+        "max_timeline_segments must be >= 1");
+  check(options.limits.max_timeline_seconds > 0 &&
+            options.limits.max_timeline_seconds <= 3600,
+        "max_timeline_seconds must be in (0, 3600]");
   check(options.max_receive_message_bytes >= 1,
         "max_receive_message_bytes must be >= 1");
   check(options.registry.latest_versions >= 1, "model_versions must be >= 1");

@@ -39,6 +39,9 @@ struct ExportContext {
   Skeleton skeleton;
   // E.g. "mugl-official-199".
   std::string model_version;
+  // When set, every file stem (file_stem.h MotionFileStem): for one motion
+  // that is not one clip of one class, e.g. a timeline ("timeline_seed7").
+  std::string file_stem;
   // The SMPL-X export's up axis.
   SmplxUpAxis smplx_up = SmplxUpAxis::kZ;
   // The user's body (--body-model FILE, fitted to `skeleton`), or null. With

@@ -48,6 +48,7 @@ std::string SanitizeFileName(absl::string_view name) {
 }
 
 std::string MotionFileStem(const Motion& motion, const ExportContext& context) {
+  if (!context.file_stem.empty()) return context.file_stem;
   return absl::StrCat(ClassStem(motion.class_id, context), "_seed", motion.seed,
                       "_", IndexText(motion.index));
 }

@@ -21,7 +21,8 @@ std::string SanitizeFileName(absl::string_view name);
 
 // "<sanitised class name>_seed<seed>_<index, at least 4 digits>"; the class
 // name is ClassNameOf(...), and "class_<id>" if it sanitises to nothing.
-// A negative index is written as "m<digits>".
+// A negative index is written as "m<digits>". ExportContext::file_stem, when
+// set (a timeline's "timeline_seed<seed>"), instead.
 std::string MotionFileStem(const Motion& motion, const ExportContext& context);
 
 // The stem of the one archive holding `motions` (npy format): the motion's

@@ -10,11 +10,15 @@ add_library(mugl_server_core STATIC
   model_selection.cc      # request selectors -> a model version
   proto_conversion.cc     # model results -> the public messages
   request_validation.cc   # GenerateRequest against model and limits
+  task_pool.cc            # background threads (timeline composition)
+  timeline_call.cc        # one GenerateTimeline call's life, both edges
+  timeline_parts.cc       # a timeline -> TimelinePart messages
+  timeline_request.cc     # a timeline request -> its spec and plan
   unary_calls.cc          # ListActions, GetModelInfo, ListModels, ready
 )
 target_include_directories(mugl_server_core PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_server_core)
 target_link_libraries(mugl_server_core PUBLIC
   mugl_server_batching mugl_server_models mugl_server_ops mugl_proto
-  mugl_motion absl::status absl::statusor absl::strings absl::time
+  mugl_motion mugl_timeline absl::status absl::statusor absl::strings absl::time
   absl::synchronization absl::random_random)

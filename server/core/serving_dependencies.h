@@ -16,11 +16,15 @@
 
 namespace mugl::server {
 
+class TaskPool;  // task_pool.h
+
 struct ServingDependencies {
   ModelRegistry* registry = nullptr;
   BatchScheduler* scheduler = nullptr;
   CallAdmission* admission = nullptr;
   ServerMetrics* metrics = nullptr;  // may be null
+  // Work too long for a gRPC, I/O or delivery thread (composing timelines).
+  TaskPool* background = nullptr;
   RequestLimits limits;
 };
 

@@ -2,6 +2,7 @@
 add_library(mugl_server_grpc STATIC
   admin_service.cc     # ModelAdmin: LoadCheckpoint, token checks
   generate_reactor.cc  # one Generate call's gRPC transport
+  timeline_reactor.cc  # one GenerateTimeline call's gRPC transport
   health_state.cc      # grpc.health.v1 serving states
   motion_service.cc    # MotionGenerator: Generate and the unary calls
   status_util.cc       # absl::Status -> grpc::Status, in one place

@@ -3,6 +3,7 @@
 #include "absl/time/clock.h"
 #include "server/core/call_record.h"
 #include "server/grpc/generate_reactor.h"
+#include "server/grpc/timeline_reactor.h"
 #include "server/grpc/status_util.h"
 
 namespace mugl::server {
@@ -10,6 +11,12 @@ namespace mugl::server {
 grpc::ServerWriteReactor<v1::Motion>* MotionService::Generate(
     grpc::CallbackServerContext* context, const v1::GenerateRequest* request) {
   return GenerateReactor::Start(deps_, context, *request);
+}
+
+grpc::ServerWriteReactor<v1::TimelinePart>* MotionService::GenerateTimeline(
+    grpc::CallbackServerContext* context,
+    const v1::GenerateTimelineRequest* request) {
+  return TimelineReactor::Start(deps_, context, *request);
 }
 
 grpc::ServerUnaryReactor* MotionService::FinishUnary(

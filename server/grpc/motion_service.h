@@ -28,6 +28,10 @@ class MotionService final : public v1::MotionGenerator::CallbackService {
   grpc::ServerWriteReactor<v1::Motion>* Generate(
       grpc::CallbackServerContext* context,
       const v1::GenerateRequest* request) override;
+  // Hands the call to a TimelineReactor (grpc/timeline_reactor.h).
+  grpc::ServerWriteReactor<v1::TimelinePart>* GenerateTimeline(
+      grpc::CallbackServerContext* context,
+      const v1::GenerateTimelineRequest* request) override;
   grpc::ServerUnaryReactor* ListActions(
       grpc::CallbackServerContext* context,
       const v1::ListActionsRequest* request,

@@ -8,6 +8,7 @@ include(playground/playground_page.cmake)
 add_library(mugl_server_http STATIC
   http_api.cc              # the routes
   http_export.cc           # POST /v1/motions:export
+  http_timeline.cc         # POST /v1/timelines:generate
   http_generate_stream.cc  # one Generate call's HTTP transport
   http_json.cc             # protobuf JSON for HTTP bodies
   http_message.cc          # requests and responses as plain values

@@ -13,6 +13,7 @@
 #include "server/http/http_generate_stream.h"
 #include "server/http/http_json.h"
 #include "server/http/http_request.h"
+#include "server/http/http_timeline.h"
 #include "server/http/playground_page.h"
 #include "server/ops/metrics.h"
 
@@ -99,6 +100,10 @@ std::vector<HttpRoute> HttpApi::Routes() {
   routes.push_back({"POST", "/v1/motions:export",
                     [deps, render](std::shared_ptr<HttpExchange> exchange) {
                       HandleExport(deps, render, std::move(exchange));
+                    }});
+  routes.push_back({"POST", "/v1/timelines:generate",
+                    [deps, render](std::shared_ptr<HttpExchange> exchange) {
+                      HandleTimeline(deps, render, std::move(exchange));
                     }});
   routes.push_back(
       {"GET", "/v1/actions",

@@ -20,14 +20,6 @@
 #include "server/ops/metrics.h"
 
 namespace mugl::server {
-namespace {
-
-// The format and motion index the query asks for; index -1: all motions.
-struct ExportQuery {
-  ExportFormat format = ExportFormat::kJson;
-  int64_t index = -1;
-  SmplxUpAxis smplx_up = SmplxUpAxis::kZ;  // ?up=z|y, for format=smplx
-};
 
 absl::StatusOr<ExportQuery> ReadExportQuery(const HttpRequest& req) {
   ExportQuery query;
@@ -64,6 +56,19 @@ absl::StatusOr<ExportQuery> ReadExportQuery(const HttpRequest& req) {
   }
   return query;
 }
+
+HttpResponse DownloadResponse(ExportFile file) {
+  HttpResponse response;
+  response.status = 200;
+  response.set_header("Content-Disposition",
+                      absl::StrCat("attachment; filename=\"", file.name, "\""));
+  response.set_header("Cache-Control", "no-store");
+  response.content_type = file.media_type;
+  response.body = std::move(file.bytes);
+  return response;
+}
+
+namespace {
 
 // The one download for the collected motions: the last one alone
 // (`only_last`) or all of them, in `format`.
@@ -128,15 +133,7 @@ class ExportCollector final
         failed = file.status().code();
         me->exchange_->Respond(HttpErrorResponse(file.status()));
       } else {
-        HttpResponse response;
-        response.status = 200;
-        response.set_header(
-            "Content-Disposition",
-            absl::StrCat("attachment; filename=\"", file->name, "\""));
-        response.set_header("Cache-Control", "no-store");
-        response.content_type = file->media_type;
-        response.body = std::move(file->bytes);
-        me->exchange_->Respond(std::move(response));
+        me->exchange_->Respond(DownloadResponse(*std::move(file)));
       }
       me->Done(failed);
     });

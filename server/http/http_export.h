@@ -14,16 +14,38 @@
 #ifndef MUGL_SERVER_HTTP_HTTP_EXPORT_H_
 #define MUGL_SERVER_HTTP_HTTP_EXPORT_H_
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 
+#include "absl/status/statusor.h"
+#include "motion/export/export_context.h"
+#include "motion/export/export_files.h"
+#include "motion/export/export_format.h"
 #include "server/core/serving_dependencies.h"
+#include "server/http/http_message.h"
 #include "server/http/http_server.h"
 
 namespace mugl::server {
 
 // Runs a task on a thread where blocking work is fine.
 using BlockingRunner = std::function<void(std::function<void()>)>;
+
+// The export format a query asks for (?format=, required), the motion
+// (?index=, -1: all) and SMPL-X's up axis (?up=z|y, for format=smplx only).
+struct ExportQuery {
+  ExportFormat format = ExportFormat::kJson;
+  int64_t index = -1;
+  SmplxUpAxis smplx_up = SmplxUpAxis::kZ;
+};
+
+// InvalidArgument naming the parameter ("format: ...", "index: ...", "up:
+// ...").
+absl::StatusOr<ExportQuery> ReadExportQuery(const HttpRequest& req);
+
+// 200 with `file` as an attachment (Content-Disposition with its name, its
+// media type, no caching).
+HttpResponse DownloadResponse(ExportFile file);
 
 void HandleExport(const ServingDependencies& deps,
                   const BlockingRunner& render_pool,

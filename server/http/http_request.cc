@@ -68,22 +68,32 @@ HttpResponse HttpErrorResponse(const absl::Status& status) {
   return res;
 }
 
-absl::StatusOr<HttpGenerateRequest> ReadGenerateRequest(
-    const HttpRequest& req, absl::Time now, HttpResponse* error_response) {
+absl::Status ReadJsonRequest(const HttpRequest& req, absl::Time now,
+                             google::protobuf::Message* message,
+                             absl::Time* deadline,
+                             HttpResponse* error_response) {
   if (absl::Status status = CheckJsonContentType(req); !status.ok()) {
     *error_response = HttpErrorResponse(status);
     error_response->status = 415;  // Unsupported Media Type, INVALID_ARGUMENT
     return status;
   }
-  HttpGenerateRequest parsed;
-  absl::StatusOr<absl::Time> deadline = DeadlineOf(req, now);
-  absl::Status status = deadline.status();
-  if (status.ok()) status = ParseJsonBody(req.body, &parsed.request);
+  absl::StatusOr<absl::Time> parsed_deadline = DeadlineOf(req, now);
+  absl::Status status = parsed_deadline.status();
+  if (status.ok()) status = ParseJsonBody(req.body, message);
   if (!status.ok()) {
     *error_response = HttpErrorResponse(status);
     return status;
   }
-  parsed.deadline = *deadline;
+  *deadline = *parsed_deadline;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<HttpGenerateRequest> ReadGenerateRequest(
+    const HttpRequest& req, absl::Time now, HttpResponse* error_response) {
+  HttpGenerateRequest parsed;
+  absl::Status status = ReadJsonRequest(req, now, &parsed.request,
+                                        &parsed.deadline, error_response);
+  if (!status.ok()) return status;
   return parsed;
 }
 

@@ -31,6 +31,13 @@ struct HttpGenerateRequest {
 absl::StatusOr<HttpGenerateRequest> ReadGenerateRequest(
     const HttpRequest& req, absl::Time now, HttpResponse* error_response);
 
+// The same for any request message: `req`'s JSON body into `message`, its
+// deadline into `*deadline`; errors as ReadGenerateRequest.
+absl::Status ReadJsonRequest(const HttpRequest& req, absl::Time now,
+                             google::protobuf::Message* message,
+                             absl::Time* deadline,
+                             HttpResponse* error_response);
+
 }  // namespace mugl::server
 
 #endif  // MUGL_SERVER_HTTP_HTTP_REQUEST_H_

@@ -21,6 +21,9 @@ mugl_add_test(integration/health_metrics_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/tls_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/published_weights_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/http_test ${MUGL_INTEGRATION_LIBS})
+# GenerateTimeline and /v1/timelines:generate: the composer's bytes, parts,
+# errors naming the segment, the queue, both edges.
+mugl_add_test(integration/timeline_test ${MUGL_INTEGRATION_LIBS})
 mugl_add_test(integration/shutdown_test ${MUGL_INTEGRATION_LIBS})
 add_dependencies(shutdown_test mugl-server)
 mugl_add_test(integration/model_repository_test ${MUGL_INTEGRATION_LIBS})
@@ -34,7 +37,7 @@ if(NOT TARGET PkgConfig::CPP_HTTPLIB)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 endif()
-foreach(test http_test tls_test model_repository_test)
+foreach(test http_test tls_test model_repository_test timeline_test)
   target_link_libraries(${test} PRIVATE PkgConfig::CPP_HTTPLIB)
 endforeach()
 

@@ -1,0 +1,96 @@
+#include "server/grpc/timeline_reactor.h"
+
+#include <chrono>
+#include <utility>
+
+#include "absl/time/clock.h"
+#include "server/core/call_record.h"
+#include "server/core/timeline_parts.h"
+#include "server/core/tsan_annotations.h"
+#include "server/grpc/status_util.h"
+
+namespace mugl::server {
+namespace {
+
+absl::Time DeadlineOf(const grpc::CallbackServerContext& context) {
+  const auto deadline = context.deadline();
+  if (deadline == std::chrono::system_clock::time_point::max()) {
+    return absl::InfiniteFuture();
+  }
+  return absl::FromChrono(deadline);
+}
+
+}  // namespace
+
+grpc::ServerWriteReactor<v1::TimelinePart>* TimelineReactor::Start(
+    const ServingDependencies& deps, grpc::CallbackServerContext* context,
+    const v1::GenerateTimelineRequest& request) {
+  auto* reactor = new TimelineReactor(deps, context);  // freed by OnDone
+  reactor->call_->Start(request, DeadlineOf(*context));
+  return reactor;
+}
+
+TimelineReactor::TimelineReactor(const ServingDependencies& deps,
+                                 grpc::CallbackServerContext* context)
+    : context_(context),
+      call_(TimelineCall::Create(deps, kGrpcProtocol, "GenerateTimeline",
+                                 this)) {}
+
+void TimelineReactor::Deliver(const TimelineCall& call,
+                              std::shared_ptr<const Timeline> timeline) {
+  parts_ = TimelineToParts(*timeline, call.job(), kTimelinePartFrames);
+  WriteNext();
+}
+
+void TimelineReactor::WriteNext() {
+  size_t index;
+  {
+    absl::MutexLock lock(&mu_);
+    index = next_++;
+  }
+  v1::TimelinePart* part = &parts_[index];
+  // gRPC is done with the part before OnWriteDone / OnDone (see
+  // generate_reactor.cc): an ordering TSan cannot see.
+  MUGL_TSAN_RELEASE(part);
+  MUGL_TSAN_IGNORE_READS_BEGIN();
+  if (index + 1 == parts_.size()) {
+    StartWriteAndFinish(part, grpc::WriteOptions(), grpc::Status::OK);
+  } else {
+    StartWrite(part);
+  }
+  MUGL_TSAN_IGNORE_READS_END();
+}
+
+void TimelineReactor::Finish(const TimelineCall&, const absl::Status& status) {
+  ServerWriteReactor<v1::TimelinePart>::Finish(ToGrpcStatus(status));
+}
+
+void TimelineReactor::OnWriteDone(bool ok) {
+  // Only writes before the last report here (the last one finishes the
+  // call); a failed one means the client is gone: gRPC cancels the call.
+  if (!ok) {
+    ServerWriteReactor<v1::TimelinePart>::Finish(
+        grpc::Status(grpc::StatusCode::CANCELLED, "the client went away"));
+    return;
+  }
+  WriteNext();
+}
+
+void TimelineReactor::OnCancel() {
+  call_->ClientCancelled(absl::Now() >= DeadlineOf(*context_)
+                             ? absl::StatusCode::kDeadlineExceeded
+                             : absl::StatusCode::kCancelled);
+}
+
+void TimelineReactor::OnDone() {
+  {
+    absl::MutexLock lock(&mu_);
+    for (v1::TimelinePart& part : parts_) MUGL_TSAN_ACQUIRE(&part);
+  }
+  call_->Done(context_->IsCancelled() ? std::optional<absl::StatusCode>(
+                                            absl::StatusCode::kCancelled)
+                                      : std::nullopt);
+  delete this;
+}
+
+}  // namespace mugl::server
