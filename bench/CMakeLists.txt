@@ -30,8 +30,12 @@ target_link_libraries(timeline_bench PRIVATE mugl_model benchmark::benchmark)
 add_executable(timeline_quality timeline_quality.cc)
 target_link_libraries(timeline_quality PRIVATE mugl_model mugl_train)
 
+# timeline_mix_bench: timelines and Generate calls through one server.
+add_executable(timeline_mix_bench timeline_mix_bench.cc)
+target_link_libraries(timeline_mix_bench PRIVATE mugl_server CLI11::CLI11)
+
 foreach(bench generator_bench train_bench motion_framing_bench export_bench
-        body_mesh_bench timeline_bench timeline_quality)
+        body_mesh_bench timeline_bench timeline_quality timeline_mix_bench)
   mugl_target_warnings(${bench})
   target_compile_definitions(${bench} PRIVATE
     MUGL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared/mugl-official")

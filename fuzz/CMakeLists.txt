@@ -23,6 +23,7 @@ mugl_fuzzer(checkpoint_fuzzer mugl_model)
 mugl_fuzzer(manifest_fuzzer mugl_motion)
 mugl_fuzzer(request_fuzzer mugl_server)
 mugl_fuzzer(json_request_fuzzer mugl_server)
+mugl_fuzzer(timeline_request_fuzzer mugl_server)
 mugl_fuzzer(dataset_fuzzer mugl_train)
 mugl_fuzzer(smplx_dataset_fuzzer mugl_train)
 

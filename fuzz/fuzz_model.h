@@ -3,7 +3,8 @@
 // quiet protobuf log (the parsers log some refusals, e.g. invalid UTF-8; the
 // refusal is what is fuzzed, the line is noise).
 //
-// Who may call it: fuzz/request_fuzzer.cc, fuzz/json_request_fuzzer.cc.
+// Who may call it: fuzz/request_fuzzer.cc, fuzz/json_request_fuzzer.cc,
+// fuzz/timeline_request_fuzzer.cc.
 // FuzzModel is built on first use (thread-safe static); the model is
 // immutable.
 #ifndef MUGL_FUZZ_FUZZ_MODEL_H_

@@ -88,7 +88,8 @@ int main(int argc, char** argv) {
   for (const char* sub :
        {"checkpoint_fuzzer", "manifest_fuzzer", "npy_fuzzer", "npz_fuzzer",
         "body_model_fuzzer", "torch_file_fuzzer", "dataset_fuzzer",
-        "request_fuzzer", "json_request_fuzzer", "smplx_dataset_fuzzer"}) {
+        "request_fuzzer", "json_request_fuzzer", "smplx_dataset_fuzzer",
+        "timeline_request_fuzzer"}) {
     mkdir((dir + "/" + sub).c_str(), 0755);
   }
   mugl::Checkpoint small;
@@ -196,5 +197,12 @@ int main(int argc, char** argv) {
         "{\"class_name\":\"Class_055\",\"count\":1,\"seed\":7,"
         "\"viewpoint\":2,\"frame\":\"COORDINATE_FRAME_Y_UP_CENTERED\","
         "\"upsample\":true,\"includeRotations\":true}");
+  Write(dir + "/timeline_request_fuzzer/three_segments",
+        "{\"segments\":[{\"classId\":55,\"seconds\":3},"
+        "{\"className\":\"class_003\"},{\"classId\":19,\"frames\":9}],"
+        "\"seed\":\"7\",\"upsample\":true,\"includeRotations\":true}");
+  Write(dir + "/timeline_request_fuzzer/one_person_y_up",
+        "{\"segments\":[{\"classId\":3,\"seconds\":1.5}],"
+        "\"frame\":\"COORDINATE_FRAME_Y_UP_CENTERED\"}");
   return 0;
 }

@@ -65,6 +65,10 @@ struct GenerationJobSpec {
   // motions count as consumed, and the scheduler forgets the job after its
   // last delivery.
   bool flow_controlled = false;
+  // Jobs with the same non-zero group share one fair share of each batch
+  // (job_queue.h TakeBatch): the candidate requests of one timeline. 0: the
+  // job is its own group.
+  uint64_t share_group = 0;
 };
 
 using JobId = uint64_t;

@@ -1,8 +1,10 @@
 #include "server/batching/job_queue.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <utility>
 
+#include "absl/container/flat_hash_map.h"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 
@@ -90,20 +92,58 @@ const QueuedJob* JobQueue::OldestTakeable() const {
 TakenBatch JobQueue::TakeBatch(absl::Time now) {
   TakenBatch taken;
   taken.expired = DropExpired(now);
+  // The batch is of the oldest takeable job's model.
   const LoadedModel* model = nullptr;
+  for (const std::shared_ptr<QueuedJob>& job : queue_) {
+    if (Takeable(*job) > 0) {
+      model = job->spec.model.get();
+      break;
+    }
+  }
+  if (model == nullptr) return taken;
+  // Share groups with takeable work of that model: a job is its own group
+  // unless it names one (a timeline's candidate requests share one).
+  const auto group_of = [](const QueuedJob& job) {
+    return job.spec.share_group != 0 ? job.spec.share_group
+                                     : (uint64_t{1} << 63) | job.id;
+  };
+  absl::flat_hash_map<uint64_t, int> group_taken;
+  for (const std::shared_ptr<QueuedJob>& job : queue_) {
+    if (job->spec.model.get() == model && Takeable(*job) > 0) {
+      group_taken.emplace(group_of(*job), 0);
+    }
+  }
+  const int groups = static_cast<int>(group_taken.size());
+  const int quota = (limits_.max_batch_size + groups - 1) / groups;
+  // Pass 1: every group up to its equal share of the batch, oldest job
+  // first; pass 2: what is left of the batch, oldest job first (a batch is
+  // never smaller for the fairness).
+  absl::flat_hash_map<JobId, int> take_of;
   int space = limits_.max_batch_size;
-  for (auto it = queue_.begin(); it != queue_.end() && space > 0;) {
+  for (int pass = 0; pass < 2 && space > 0; ++pass) {
+    for (const std::shared_ptr<QueuedJob>& job : queue_) {
+      if (space == 0) break;
+      if (job->spec.model.get() != model) continue;
+      int& taken_from_job = take_of[job->id];
+      int take = std::min(space, Takeable(*job) - taken_from_job);
+      if (pass == 0) {
+        take = std::min(take, quota - group_taken[group_of(*job)]);
+      }
+      if (take <= 0) continue;
+      taken_from_job += take;
+      group_taken[group_of(*job)] += take;
+      space -= take;
+    }
+  }
+  for (auto it = queue_.begin(); it != queue_.end();) {
     QueuedJob& job = **it;
-    const int takeable = Takeable(job);
-    if (takeable == 0 ||  // waiting for its consumer
-        (model != nullptr && job.spec.model.get() != model)) {
+    const auto found = take_of.find(job.id);
+    const int take = found == take_of.end() ? 0 : found->second;
+    if (take == 0) {
       ++it;
       continue;
     }
-    model = job.spec.model.get();
-    const int take = std::min(space, takeable);
     taken.slices.push_back(BatchSlice{*it, job.next_index, take});
-    space -= take;
     job.next_index += take;
     job.last_progress = now;
     queued_motions_ -= take;

@@ -99,8 +99,12 @@ class JobQueue {
   const QueuedJob* OldestTakeable() const;
 
   // Drops the queued jobs whose deadline is at or before `now` (see Drop),
-  // then takes up to max_batch_size takeable motions, oldest job first, of
-  // the oldest takeable job's model only. A job whose last motion is taken
+  // then takes up to max_batch_size takeable motions of the oldest takeable
+  // job's model only: first up to an equal share of the batch for each share
+  // group with takeable work (GenerationJobSpec::share_group; a job is its
+  // own group unless it names one), oldest job first, then what is left of
+  // the batch, oldest job first. So a call of many jobs (a timeline) gets
+  // one call's share while others wait, and the batch is as full as before. A job whose last motion is taken
   // leaves the queue but stays known until consumed or dropped.
   TakenBatch TakeBatch(absl::Time now);
 

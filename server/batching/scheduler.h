@@ -5,7 +5,9 @@
 // call, one MotionSpec per motion with the call's seed and the motion's
 // index, so batching never changes a motion), and hands each call its
 // motions as soon as their batch is done. Large calls are split across
-// batches; calls are served first come, first served. The jobs and their
+// batches; each batch first gives every call with work an equal share of it
+// (a timeline's candidate jobs count as one call: share_group), then fills
+// up first come, first served (JobQueue::TakeBatch). The jobs and their
 // accounting are kept by a JobQueue (job_queue.h) under the scheduler's
 // mutex.
 //

@@ -1,5 +1,6 @@
 #include "server/core/timeline_call.h"
 
+#include <atomic>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -81,6 +82,9 @@ void TimelineCall::Start(const v1::GenerateTimelineRequest& request,
     return;
   }
   job_ = *std::move(job);
+  // One share group for all the call's jobs (never 0).
+  static std::atomic<uint64_t> next_group{1};
+  const uint64_t group = next_group.fetch_add(1);
   const std::shared_ptr<TimelineCall> self = shared_from_this();
   // Hold mu_ across the Enqueues so that deliveries racing with them wait.
   absl::ReleasableMutexLock lock(&mu_);
@@ -100,6 +104,7 @@ void TimelineCall::Start(const v1::GenerateTimelineRequest& request,
     spec.deadline = deadline;
     spec.sink = std::make_shared<CandidateSink>(self, static_cast<int>(i));
     spec.flow_controlled = false;
+    spec.share_group = group;
     absl::StatusOr<JobId> id = deps_.scheduler->Enqueue(std::move(spec));
     if (!id.ok()) {
       // All or none: what was queued is dropped.

@@ -1,9 +1,10 @@
 // JobQueue on its own, with a fake clock (every call is given `now`): the
 // admission limit, FIFO batches of one model, flow-control windows,
-// deadlines, stalls, dropping jobs at each stage, and the drain on stop,
-// with the counters after each.
+// deadlines, stalls, dropping jobs at each stage, share groups, and the
+// drain on stop, with the counters after each.
 #include "server/batching/job_queue.h"
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -36,8 +37,9 @@ class JobQueueTest : public mugl::testing::TwoModelsTest {
   static std::shared_ptr<QueuedJob> NewJob(
       std::shared_ptr<const LoadedModel> model, int count,
       absl::Time now = kStart, bool flow_controlled = false,
-      absl::Time deadline = absl::InfiniteFuture()) {
+      absl::Time deadline = absl::InfiniteFuture(), uint64_t share_group = 0) {
     GenerationJobSpec spec;
+    spec.share_group = share_group;
     spec.model = std::move(model);
     spec.request.count = count;
     spec.flow_controlled = flow_controlled;
@@ -63,6 +65,47 @@ void ExpectSlice(const BatchSlice& slice, const QueuedJob& job, int first,
   EXPECT_EQ(slice.job.get(), &job);
   EXPECT_EQ(slice.first, first);
   EXPECT_EQ(slice.count, count);
+}
+
+// A call of several jobs in one share group (a timeline's candidates) gets
+// one call's share of each batch while another call waits; alone, it fills
+// the batch; jobs of no group are each their own.
+TEST_F(JobQueueTest, ShareGroupsGetEqualSharesOfABatchThenItFillsUp) {
+  JobQueue::Limits limits = Limits();  // batches of 4
+  limits.max_queued_motions = 100;
+  JobQueue queue(limits);
+  auto grouped = [&](int count) {
+    return Added(queue, NewJob(model_a(), count, kStart, false,
+                               absl::InfiniteFuture(), /*share_group=*/9));
+  };
+  std::shared_ptr<QueuedJob> t1 = grouped(6);
+  std::shared_ptr<QueuedJob> t2 = grouped(6);
+  std::shared_ptr<QueuedJob> call = Added(queue, NewJob(model_a(), 6));
+  // Two groups: 2 motions each, the group's oldest job first.
+  TakenBatch batch = queue.TakeBatch(kStart);
+  ASSERT_EQ(batch.slices.size(), 2u);
+  ExpectSlice(batch.slices[0], *t1, 0, 2);
+  ExpectSlice(batch.slices[1], *call, 0, 2);
+  batch = queue.TakeBatch(kStart);
+  ASSERT_EQ(batch.slices.size(), 2u);
+  ExpectSlice(batch.slices[0], *t1, 2, 2);
+  ExpectSlice(batch.slices[1], *call, 2, 2);
+  // t1 has 2 left: the group's share is filled from t1, then t2.
+  batch = queue.TakeBatch(kStart);
+  ASSERT_EQ(batch.slices.size(), 2u);
+  ExpectSlice(batch.slices[0], *t1, 4, 2);
+  ExpectSlice(batch.slices[1], *call, 4, 2);
+  // The other call is done: the group alone fills whole batches.
+  batch = queue.TakeBatch(kStart);
+  ASSERT_EQ(batch.slices.size(), 1u);
+  ExpectSlice(batch.slices[0], *t2, 0, 4);
+  // Less than a share left in one group: the rest goes to the other.
+  std::shared_ptr<QueuedJob> small = Added(queue, NewJob(model_a(), 1));
+  batch = queue.TakeBatch(kStart);
+  ASSERT_EQ(batch.slices.size(), 2u);
+  ExpectSlice(batch.slices[0], *t2, 4, 2);
+  ExpectSlice(batch.slices[1], *small, 0, 1);
+  EXPECT_FALSE(queue.has_queued_jobs());
 }
 
 TEST_F(JobQueueTest, AdmissionLimitIsEnforcedAtAndPastItsEdge) {
