@@ -19,7 +19,7 @@ set(MUGL_PYTHON_PACKAGE_ROOT ${CMAKE_CURRENT_BINARY_DIR}/src CACHE INTERNAL
 set(sources
   __init__.py          # the public names
   _channel.py          # plaintext or TLS channels
-  _request.py          # generate()'s arguments -> GenerateRequest
+  _request.py          # generate()'s / timeline()'s arguments -> requests
   _retry.py            # backoff of opt-in retries
   _proto/__init__.py   # the generated stubs' package
   admin.py             # AdminClient (load-checkpoint)
@@ -31,6 +31,7 @@ set(sources
   models.py            # ModelList, ModelStatus, ModelVersionStatus
   motion.py            # Motion: numpy arrays + metadata
   smplx.py             # SMPL-X parameters (mugl.smplx.v1) per person
+  timeline.py          # Timeline: the parts of GenerateTimeline assembled
   torch.py             # MotionStream, collate_motions (needs PyTorch)
   wire.py              # packed float arrays straight from the wire bytes
 )

@@ -12,6 +12,7 @@ set(MUGL_PYTHON_TESTS
   test_smplx          # to_smplx / write_smplx: layout, FK, the C++ export
   test_torch_stream   # MotionStream and collate_motions under a DataLoader
   test_models         # list_models, model= / model_version=, NOT_FOUND
+  test_timeline       # Client/AsyncClient.timeline: parts, ranges, errors
 )
 foreach(name ${MUGL_PYTHON_TESTS})
   add_test(NAME python_${name}

@@ -1,6 +1,7 @@
 """mugl_client: the Python client of mugl-serve.
 
-Client / AsyncClient (generation, the models and versions a server
+Client / AsyncClient (generation, timelines of action segments
+(Client.timeline -> Timeline), the models and versions a server
 serves: list_models(), model= / model_version= on every model call),
 AdminClient (checkpoint swaps), Motion
 (numpy arrays), typed errors, and the JSON/NPZ/SMPL-X writers of
@@ -23,9 +24,11 @@ from .model_info import Action, ModelInfo
 from .models import ModelList, ModelStatus, ModelVersionStatus
 from .motion import Motion
 from .smplx import write_smplx
+from .timeline import Timeline, TimelineSegment
 
 __all__ = [
     "__version__", "Client", "AsyncClient", "AdminClient", "Motion",
+    "Timeline", "TimelineSegment",
     "ModelInfo", "Action", "ModelList", "ModelStatus", "ModelVersionStatus",
     "write_json", "write_npz", "write_smplx", "MuglError",
     "CancelledError", "DeadlineExceededError", "FailedPreconditionError",

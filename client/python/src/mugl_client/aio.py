@@ -16,11 +16,12 @@ import grpc
 
 from . import _channel, _request, _retry
 from ._proto import motion_pb2, motion_pb2_grpc
-from .client import GENERATE_METHOD
+from .client import GENERATE_METHOD, TIMELINE_METHOD
 from .errors import RETRYABLE_CODES, error_from_rpc
 from .model_info import Action, ModelInfo
 from .models import ModelList
 from .motion import Motion
+from .timeline import Timeline, assemble_timeline
 
 
 class AsyncClient:
@@ -36,6 +37,11 @@ class AsyncClient:
         self._generate = self._channel.unary_stream(
             GENERATE_METHOD,
             request_serializer=motion_pb2.GenerateRequest.SerializeToString,
+            response_deserializer=None)
+        self._timeline = self._channel.unary_stream(
+            TIMELINE_METHOD,
+            request_serializer=(
+                motion_pb2.GenerateTimelineRequest.SerializeToString),
             response_deserializer=None)
 
     async def close(self) -> None:
@@ -106,6 +112,35 @@ class AsyncClient:
                 error = error_from_rpc(e)
                 if error.code not in RETRYABLE_CODES or attempt >= self.retries:
                     raise error from None
+            finally:
+                call.cancel()
+            await asyncio.sleep(_retry.backoff_s(attempt))
+            attempt += 1
+
+    async def timeline(self, segments, seed: int = 0, viewpoint: int = 0,
+                       frame: str = "camera", upsample: bool = False,
+                       rotations: bool = True, *, model: str | None = None,
+                       model_version=None, timeout=...) -> Timeline:
+        """As Client.timeline, awaitable."""
+        request = _request.timeline_request(segments, seed, viewpoint, frame,
+                                            upsample, rotations, model,
+                                            model_version)
+        timeout = self.timeout_s if timeout is ... else timeout
+        attempt = 0
+        while True:
+            call = self._timeline(request, timeout=timeout)
+            received = []
+            try:
+                async for data in call:
+                    received.append(data)
+                return assemble_timeline(received)
+            except grpc.RpcError as e:
+                error = error_from_rpc(e)
+                if error.code not in RETRYABLE_CODES or attempt >= self.retries:
+                    raise error from None
+                if received and request.seed == 0:
+                    request.seed = motion_pb2.TimelinePart.FromString(
+                        received[0]).motion.seed
             finally:
                 call.cancel()
             await asyncio.sleep(_retry.backoff_s(attempt))

@@ -22,8 +22,10 @@ from .errors import RETRYABLE_CODES, error_from_rpc
 from .model_info import Action, ModelInfo
 from .models import ModelList
 from .motion import Motion
+from .timeline import Timeline, assemble_timeline
 
 GENERATE_METHOD = "/mugl.v1.MotionGenerator/Generate"
+TIMELINE_METHOD = "/mugl.v1.MotionGenerator/GenerateTimeline"
 
 
 class Client:
@@ -47,6 +49,11 @@ class Client:
         self._generate = self._channel.unary_stream(
             GENERATE_METHOD,
             request_serializer=motion_pb2.GenerateRequest.SerializeToString,
+            response_deserializer=None)
+        self._timeline = self._channel.unary_stream(
+            TIMELINE_METHOD,
+            request_serializer=(
+                motion_pb2.GenerateTimelineRequest.SerializeToString),
             response_deserializer=None)
 
     # -- lifetime --
@@ -130,6 +137,48 @@ class Client:
                 error = error_from_rpc(e)
                 if error.code not in RETRYABLE_CODES or attempt >= self.retries:
                     raise error from None
+            finally:
+                call.cancel()  # no-op when the call has finished
+            time.sleep(_retry.backoff_s(attempt))
+            attempt += 1
+
+    def timeline(self, segments, seed: int = 0, viewpoint: int = 0,
+                 frame: str = "camera", upsample: bool = False,
+                 rotations: bool = True, *, model: str | None = None,
+                 model_version=None, timeout=...) -> Timeline:
+        """One continuous motion of action segments (docs/timelines.md), as
+        a Timeline: `.motion` (every frame), `.segments` (each segment's
+        class and frame range), `.fps`. `segments` is a list of items, each
+        a class id or name, a (class, seconds) pair (seconds None: the
+        clip's own length) or a dict {"class": ..., "seconds": ...} or
+        {"class": ..., "frames": ...} (output frames). The other arguments
+        as generate()'s; `timeout` is the call's deadline in seconds (the
+        default: the client's timeout_s; None: none). Calls GenerateTimeline
+        and concatenates its parts (MalformedMotionError if they do not fit
+        together). Raises the MuglError of the call's status, e.g.
+        InvalidArgumentError with the server's message naming the segment
+        ("segments[1].class_name: unknown class ..."). With retries, a
+        retryable failure sends the request again (with the seed pinned
+        once the server has picked one)."""
+        request = _request.timeline_request(segments, seed, viewpoint, frame,
+                                            upsample, rotations, model,
+                                            model_version)
+        timeout = self.timeout_s if timeout is ... else timeout
+        attempt = 0
+        while True:
+            call = self._timeline(request, timeout=timeout)
+            received = []
+            try:
+                for data in call:
+                    received.append(data)
+                return assemble_timeline(received)
+            except grpc.RpcError as e:
+                error = error_from_rpc(e)
+                if error.code not in RETRYABLE_CODES or attempt >= self.retries:
+                    raise error from None
+                if received and request.seed == 0:
+                    request.seed = motion_pb2.TimelinePart.FromString(
+                        received[0]).motion.seed
             finally:
                 call.cancel()  # no-op when the call has finished
             time.sleep(_retry.backoff_s(attempt))
