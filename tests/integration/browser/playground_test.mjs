@@ -30,9 +30,21 @@
 //      download asks for the version that made its motion;
 //   7. bad requests (count 0; an action name typed by hand that the model
 //      does not have) show the server's message in #error, and nothing is
-//      listed.
+//      listed;
+//   8. the timeline editor: three segments added (one more added, moved up
+//      and down and removed again), seconds 3, own length, 2; Generate
+//      timeline (seed 7, upsampled) shows the timeline in the view: the
+//      frame counter has the timeline's total frames (that of a direct
+//      POST v1/timelines:generate of the same request), the segmented bar
+//      one block per segment named after its class, with the frames the
+//      answer gives (3 s and 2 s within one frame at 30 fps), and the title
+//      names the current frame's segment as the slider moves; the glb
+//      download saves timeline_seed7.glb (asked with rotations); a bad
+//      duration shows the server's message naming the segment. With
+//      --screenshot FILE the page is saved there (docs/images/
+//      playground_timeline.png).
 // Prints "ok: ..." per step and "N passed, 0 failed"; exits 1 on the first
-// failure. Every wait is bounded; the whole run is limited to 100 s.
+// failure. Every wait is bounded; the whole run is limited to 120 s.
 import fs from 'node:fs';
 import path from 'node:path';
 import process from 'node:process';
@@ -48,10 +60,11 @@ function argument(name, fallback) {
 const url = argument('url');
 const downloads = argument('downloads');
 const chromium = argument('chromium', '/usr/bin/chromium');
+const screenshot = argument('screenshot', '');
 
 const STEP_TIMEOUT_MS = 30000;
 const GENERATE_TIMEOUT_MS = 60000;
-const WHOLE_RUN_MS = 100000;
+const WHOLE_RUN_MS = 120000;
 // The person colours, as the page and the HTML export draw them.
 const PERSON_RGB = [[0xe4, 0x57, 0x2e], [0x2e, 0x86, 0xde]];
 // Fewest pixels of a person's colour that count as a drawn skeleton: 23
@@ -428,6 +441,156 @@ async function run() {
         `the unknown action "${unknown}" shows "${classError}"`);
   ok(`an unknown action shows "${classError}"`);
   check(pageErrors.length === 0, `page errors: ${pageErrors}`);
+
+  await timelineEditor(page, cdp);
+  check(pageErrors.length === 0, `page errors: ${pageErrors}`);
+}
+
+// 8. The timeline editor (see the top of the file).
+async function timelineEditor(page, cdp) {
+  const segments = () => page.$$eval('#tl-segments li', (l) => l.map((li) => ({
+    name: li.querySelector('.tl-class').value,
+    seconds: li.querySelector('.tl-seconds').value,
+    up: li.querySelector('.tl-up').disabled,
+    down: li.querySelector('.tl-down').disabled,
+  })));
+  check((await segments()).length === 0, 'the editor starts with segments');
+  check(await page.$eval('#tl-generate', (b) => b.disabled),
+        'Generate timeline is enabled with no segment');
+  // Fills segment `n` (1-based).
+  async function fill(n, name, seconds) {
+    const li = `#tl-segments li:nth-child(${n})`;
+    await page.select(`${li} .tl-class`, name);
+    await setValue(page, `${li} .tl-seconds`, seconds);
+  }
+  const plan = [['walking towards', '3'], ['shaking hands', ''], ['hugging', '2']];
+  for (let i = 0; i < plan.length; ++i) {
+    await page.click('#tl-add');
+    await fill(i + 1, ...plan[i]);
+  }
+  // A fourth one: moved up, down, then removed.
+  await page.click('#tl-add');
+  await fill(4, 'clapping', '1');
+  await page.click('#tl-segments li:nth-child(4) .tl-up');
+  let names = (await segments()).map((s) => s.name);
+  check(JSON.stringify(names) === JSON.stringify(
+      ['walking towards', 'shaking hands', 'clapping', 'hugging']),
+        `after moving segment 4 up the segments are ${JSON.stringify(names)}`);
+  await page.click('#tl-segments li:nth-child(3) .tl-down');
+  await page.click('#tl-segments li:nth-child(4) .tl-remove');
+  const listed = await segments();
+  check(JSON.stringify(listed.map((s) => [s.name, s.seconds])) === JSON.stringify(plan),
+        `the editor holds ${JSON.stringify(listed)}`);
+  check(listed[0].up && !listed[0].down && !listed[2].up && listed[2].down,
+        `the move buttons' states are ${JSON.stringify(listed)}`);
+  ok(`the editor holds ${JSON.stringify(plan)} (a fourth segment moved up, ` +
+     'down and removed)');
+
+  await setValue(page, '#seed', '7');
+  await page.$eval('#upsample', (e) => { e.checked = true; });
+  await page.click('#tl-generate');
+  await waitInPage(page, () => !document.getElementById('tl-generate').disabled,
+                   'the timeline did not finish', GENERATE_TIMEOUT_MS);
+  const error = await page.$eval('#error', (e) => e.textContent);
+  check(error === '', `Generate timeline showed an error: ${error}`);
+  // The same request straight to the server: the frames and ranges to expect.
+  const answer = await page.evaluate(async () => {
+    const response = await fetch('v1/timelines:generate', {
+      method: 'POST', headers: { 'Content-Type': 'application/json' },
+      body: JSON.stringify({
+        segments: [{ className: 'walking towards', seconds: 3 },
+                   { className: 'shaking hands' },
+                   { className: 'hugging', seconds: 2 }],
+        seed: '7', viewpoint: 0, frame: 'COORDINATE_FRAME_Y_UP_CENTERED',
+        upsample: true }),
+    });
+    const doc = await response.json();
+    return { totalFrames: doc.totalFrames, numFrames: doc.motion.numFrames,
+             segments: doc.segments.map((s) => ({ name: s.className,
+               first: s.firstFrame || 0, frames: s.numFrames })) };
+  });
+  check(answer.totalFrames === answer.numFrames && answer.segments.length === 3,
+        `the direct answer is ${JSON.stringify(answer)}`);
+  const total = answer.totalFrames;
+  const counter = await page.$eval('#counter', (e) => e.textContent);
+  check(new RegExp(`^frame \\d+ / ${total}$`).test(counter),
+        `the counter reads "${counter}", not "frame n / ${total}"`);
+  const bar = await page.$$eval('#tl-bar .tl-seg', (b) => b.map((e) => ({
+    name: e.dataset.name, text: e.textContent,
+    first: Number(e.dataset.first), frames: Number(e.dataset.frames) })));
+  check(await page.$eval('#tl-track', (e) => !e.hidden), 'the segment bar is hidden');
+  check(JSON.stringify(bar.map((b) => b.name)) ===
+        JSON.stringify(['walking towards', 'shaking hands', 'hugging']) &&
+        bar.every((b) => b.text === b.name),
+        `the bar's segments are ${JSON.stringify(bar)}`);
+  check(JSON.stringify(bar.map((b) => ({ name: b.name, first: b.first, frames: b.frames }))) ===
+        JSON.stringify(answer.segments), `the bar ${JSON.stringify(bar)} is not the answer's ` +
+        `${JSON.stringify(answer.segments)}`);
+  check(bar.reduce((n, b) => n + b.frames, 0) === total, 'the bar does not add up');
+  check(Math.abs(bar[0].frames - 90) <= 1 && Math.abs(bar[2].frames - 60) <= 1,
+        `3 s and 2 s at 30 fps are ${bar[0].frames} and ${bar[2].frames} frames`);
+  const summary = await page.$eval('#tl-summary', (e) => e.textContent);
+  check(summary.includes(`${total} frames`) && summary.includes('seed 7'),
+        `the summary reads "${summary}"`);
+  // The title follows the segment of the current frame.
+  const titles = [];
+  for (const b of bar) {
+    await setValue(page, '#slider', String(b.first + Math.floor(b.frames / 2)));
+    const title = await page.$eval('#title', (e) => e.textContent);
+    const active = await page.$$eval('#tl-bar .tl-seg.active', (l) => l.map((e) => e.dataset.name));
+    check(title.startsWith(b.name) && JSON.stringify(active) === JSON.stringify([b.name]),
+          `at frame ${b.first + Math.floor(b.frames / 2)} the title reads "${title}", ` +
+          `active ${JSON.stringify(active)}`);
+    titles.push(title);
+  }
+  ok(`timeline of ${total} frames: counter "${counter}", bar ` +
+     `${bar.map((b) => `${b.name} [${b.first}, +${b.frames})`).join(', ')}; titles ` +
+     `${JSON.stringify(titles)}`);
+
+  if (screenshot) {
+    await setValue(page, '#slider', String(bar[1].first + Math.floor(bar[1].frames / 2)));
+    await setValue(page, '#class', '');  // step 7's leftover
+    await page.$eval('#panel', (p) => { p.scrollTop = p.scrollHeight; });
+    await page.screenshot({ path: screenshot });
+    ok(`screenshot saved as ${screenshot}`);
+  }
+
+  // The glb download of the timeline.
+  const dir = path.join(downloads, 'timeline');
+  fs.mkdirSync(dir, { recursive: true });
+  await cdp.send('Browser.setDownloadBehavior', { behavior: 'allow', downloadPath: dir });
+  const asked = [];
+  const onRequest = (r) => {
+    if (r.url().includes('v1/timelines:generate?')) {
+      asked.push({ url: r.url(), body: JSON.parse(r.postData()) });
+    }
+  };
+  page.on('request', onRequest);
+  await page.click('#tl-downloads button.download[data-format="glb"]');
+  const file = await waitForDownload(page, dir, STEP_TIMEOUT_MS);
+  page.off('request', onRequest);
+  const bytes = fs.readFileSync(file);
+  check(path.basename(file) === 'timeline_seed7.glb', `the download is ${path.basename(file)}`);
+  check(bytes.subarray(0, 4).toString('latin1') === 'glTF',
+        'the timeline download is not a GLB');
+  check(asked.length === 1 && /[?&]format=glb(&|$)/.test(asked[0].url) &&
+        asked[0].body.includeRotations === true && asked[0].body.seed === '7' &&
+        asked[0].body.segments.length === 3 && asked[0].body.upsample === true,
+        `the download asked ${JSON.stringify(asked)}`);
+  ok(`downloaded ${path.basename(file)} (${bytes.length} bytes) with ` +
+     `${asked[0].url.slice(asked[0].url.indexOf('v1/'))}`);
+
+  // A bad duration: the server's message names the segment.
+  await setValue(page, '#tl-segments li:nth-child(2) .tl-seconds', '-1');
+  await page.click('#tl-generate');
+  await waitInPage(page, () => !document.getElementById('tl-generate').disabled &&
+                               document.getElementById('error').textContent,
+                   'a bad timeline showed no error');
+  const badError = await page.$eval('#error', (e) => e.textContent);
+  check(badError.includes('HTTP 400') && badError.includes('segments[1]'),
+        `a duration of -1 s shows "${badError}"`);
+  ok(`a duration of -1 s shows "${badError}"`);
+  await setValue(page, '#tl-segments li:nth-child(2) .tl-seconds', '');
 }
 
 let exitCode = 0;

@@ -12,7 +12,8 @@
 # MUGL_CHECKPOINT (default weights/mugl-official-199.mugl, else imported from
 # ../shared/mugl-official with MUGL_IMPORT, default BUILD_DIR/tools/mugl-import;
 # see tests/common/test_checkpoint.bash), CHROMIUM (default /usr/bin/chromium),
-# MUGL_KEEP_TMP=1 (keep the temp dir).
+# MUGL_KEEP_TMP=1 (keep the temp dir), MUGL_PLAYGROUND_SCREENSHOT=FILE (save
+# the timeline editor's screenshot there, e.g. docs/images/playground_timeline.png).
 #
 # Exit: 0 passed; 77 skipped (Chromium, node, the npm packages, the server
 # binary or the weights are missing; the reason is printed); 1 failed (the
@@ -67,11 +68,12 @@ for _ in $(seq 300); do
 done
 [ "$available" = 3 ] || die "the repository's three versions were not all served within 60 s"
 
-# The whole browser run is bounded in the script (100 s); timeout(1) is a
+# The whole browser run is bounded in the script (120 s); timeout(1) is a
 # second bound in case node itself hangs.
 timeout -k 5 150 node "$here/playground_test.mjs" \
   --url "http://127.0.0.1:$http_port/" --downloads "$tmp/downloads" \
-  --chromium "$chromium"
+  --chromium "$chromium" \
+  ${MUGL_PLAYGROUND_SCREENSHOT:+--screenshot "$MUGL_PLAYGROUND_SCREENSHOT"}
 status=$?
 [ $status = 0 ] || die "the browser test failed (exit $status)"
 say "passed"

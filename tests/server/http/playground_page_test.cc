@@ -75,5 +75,30 @@ TEST(PlaygroundPageTest, OffersEveryDownloadFormat) {
   EXPECT_FALSE(absl::StrContains(options, "selected"));
 }
 
+// The timeline editor: its elements (the browser test drives them), the
+// timeline endpoint for the JSON answer and for the downloads (every format
+// of the motions' buttons, SMPL-X with the panel's up axis), relative like
+// every URL of the page.
+TEST(PlaygroundPageTest, HasTheTimelineEditor) {
+  const absl::string_view page = PlaygroundPage();
+  for (const char* entry :
+       {"<ol id=\"tl-segments\"></ol>", "id=\"tl-add\"", "id=\"tl-generate\"",
+        "id=\"tl-result\"", "id=\"tl-summary\"", "id=\"tl-downloads\"",
+        "id=\"tl-track\"", "id=\"tl-bar\"", "id=\"tl-playhead\"",
+        "'tl-class'", "'tl-seconds'", "'tl-up'", "'tl-down'", "'tl-remove'",
+        "'tl-seg'", "fetch('v1/timelines:generate', {",
+        "var url = 'v1/timelines:generate?format=' + "
+        "encodeURIComponent(format);",
+        "getJson('v1/actions' + query)"}) {
+    EXPECT_TRUE(absl::StrContains(page, entry)) << "no " << entry;
+  }
+  // The SMPL-X up axis is passed for the timeline's download too.
+  const size_t timeline_download = page.find("function downloadTimeline(");
+  ASSERT_NE(timeline_download, absl::string_view::npos);
+  EXPECT_NE(page.find("url += '&up=' + encodeURIComponent(els.smplxUp.value);",
+                      timeline_download),
+            absl::string_view::npos);
+}
+
 }  // namespace
 }  // namespace mugl::server
