@@ -14,10 +14,11 @@ include(${CMAKE_CURRENT_LIST_DIR}/python/tests.cmake)
 # Debian's headless Blender (scripts/setup installs it) runs the add-on from
 # its zip against mugl-server with the published weights; skips (77) with a
 # message when blender, the zip, the binary or the weights are absent (the
-# glTF import test also while the server has no glTF export; the SMPL-X
+# glTF import test also while the server has no glTF export, the timeline
+# test while it has no timeline endpoint; the SMPL-X
 # import test needs only the zip and the Python package, and imports the
 # server's SMPL-X export too when it can).
-foreach(mode generate gltf smplx)
+foreach(mode generate gltf smplx timeline)
   add_test(NAME blender_addon_${mode}
     COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/blender/blender_addon_test.sh
       ${PROJECT_BINARY_DIR} ${mode})

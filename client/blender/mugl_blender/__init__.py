@@ -1,5 +1,6 @@
-"""MUGL motions in Blender: generate on a mugl-server over its HTTP/JSON API,
-or import its glTF/GLB/BVH and SMPL-X (.npz) files, as keyframed armatures.
+"""MUGL motions in Blender: generate motions or a timeline of action
+segments on a mugl-server over its HTTP/JSON API, or import its
+glTF/GLB/BVH and SMPL-X (.npz) files, as keyframed armatures.
 
 Standard library only (urllib, json, threading), so it runs in Blender's
 own Python, which has no grpcio; the SMPL-X import reads .npz files with the
@@ -21,7 +22,10 @@ import bpy  # noqa: E402
 
 from . import operators, panel, properties  # noqa: E402
 
-_CLASSES = (properties.MuglSettings,) + operators.CLASSES + (panel.MUGL_PT_panel,)
+_CLASSES = ((properties.MuglTimelineSegment, properties.MuglSettings) +
+            operators.CLASSES +
+            (panel.MUGL_PT_panel, panel.MUGL_UL_timeline_segments,
+             panel.MUGL_PT_timeline))
 
 
 def register():

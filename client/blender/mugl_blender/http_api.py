@@ -128,3 +128,64 @@ def generate(address, request, timeout_s):
         raise ApiError(
             f"the stream was cut: {len(motions)} of {request['count']} motions")
     return motions
+
+
+def timeline_request(segments, seed, viewpoint, upsample):
+    """The GenerateTimelineRequest JSON the add-on sends (y-up, with
+    rotations). `segments` is a list of (class name, seconds), seconds None
+    or 0 for the clip's own length (proto3 cannot carry a 0 anyway)."""
+    body = []
+    for class_name, seconds in segments:
+        segment = {"className": class_name}
+        if seconds:
+            segment["seconds"] = float(seconds)
+        body.append(segment)
+    return {
+        "segments": body,
+        "seed": str(int(seed)),
+        "viewpoint": int(viewpoint),
+        "frame": Y_UP_FRAME,
+        "upsample": bool(upsample),
+        "includeRotations": True,
+    }
+
+
+def generate_timeline(address, request, timeout_s):
+    """POST /v1/timelines:generate: the JSON answer, {"segments": [{classId,
+    className, firstFrame, numFrames}], "totalFrames", "motion"}, checked:
+    the segments cover the motion's frames in order. Zeros the JSON printer
+    leaves out (firstFrame 0, classId 0) are filled in. The deadline as
+    generate()'s."""
+    query = urllib.parse.urlencode({"timeout": f"{timeout_s:g}s"})
+    url = f"{base_url(address)}/v1/timelines:generate?{query}"
+    text = _read_all(_open(url, timeout_s + 2.0, body=request), url, timeout_s)
+    try:
+        answer = json.loads(text.decode("utf-8"))
+    except ValueError:
+        raise ApiError(f"{url} did not answer JSON") from None
+    motion = answer.get("motion")
+    if not isinstance(motion, dict):
+        raise ApiError(f"{url} answered no motion")
+    total = int(answer.get("totalFrames", 0))
+    if total < 1 or int(motion.get("numFrames", 0)) != total:
+        raise ApiError(f"{url}: the motion has {motion.get('numFrames')} "
+                       f"frames, the timeline {total}")
+    segments = []
+    end = 0
+    for s in answer.get("segments", []):
+        segment = {"classId": int(s.get("classId", 0)),
+                   "className": s.get("className", ""),
+                   "firstFrame": int(s.get("firstFrame", 0)),
+                   "numFrames": int(s.get("numFrames", 0))}
+        if segment["firstFrame"] != end:
+            raise ApiError(f"{url}: segment {len(segments)} starts at frame "
+                           f"{segment['firstFrame']}, not {end}")
+        end += segment["numFrames"]
+        segments.append(segment)
+    if len(segments) != len(request["segments"]) or end != total:
+        raise ApiError(f"{url}: {len(segments)} segments covering {end} "
+                       f"frames, for {len(request['segments'])} segments "
+                       f"and {total} frames")
+    answer["segments"] = segments
+    answer["totalFrames"] = total
+    return answer

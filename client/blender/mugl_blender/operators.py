@@ -1,7 +1,8 @@
-"""The add-on's operators: Refresh classes, Generate, Import MUGL file,
-Import SMPL-X.
+"""The add-on's operators: Refresh classes, Generate, the Timeline's segment
+list (add, remove, move) and Generate timeline, Import MUGL file, Import
+SMPL-X.
 
-Generate and Refresh run their HTTP calls on a worker thread (jobs.py): from
+Generate, Generate timeline and Refresh run their HTTP calls on a worker thread (jobs.py): from
 the UI (invoke) as modal operators polling it on a window timer, so Blender
 stays responsive; headless or from scripts (execute) by waiting for it. Every
 failure is an ERROR report with the server's message. Main thread only.
@@ -22,6 +23,13 @@ def _fetch_motions(address, request, timeout_s):
     model = http_api.model_info(address, timeout_s)
     motions = http_api.generate(address, request, timeout_s)
     return model, motions
+
+
+def _fetch_timeline(address, request, timeout_s):
+    """Worker thread: the model's skeleton and the timeline."""
+    model = http_api.model_info(address, timeout_s)
+    answer = http_api.generate_timeline(address, request, timeout_s)
+    return model, answer
 
 
 def _fetch_action_names(address, timeout_s):
@@ -123,6 +131,120 @@ class MUGL_OT_generate(_BackgroundOperator, bpy.types.Operator):
         return {"FINISHED"}
 
 
+class MUGL_OT_timeline_segment_add(bpy.types.Operator):
+    """Add a segment after the selected one (the panel's Class, own length)"""
+    bl_idname = "mugl.timeline_segment_add"
+    bl_label = "Add segment"
+    bl_options = {"REGISTER", "UNDO"}
+
+    class_name: bpy.props.StringProperty(
+        name="Class", default="", description="Its class (default: the panel's Class)")
+    seconds: bpy.props.FloatProperty(
+        name="Seconds", default=0.0, min=0.0,
+        description="Its duration; 0: the clip's own length")
+
+    def execute(self, context):
+        settings = context.scene.mugl
+        segments = settings.timeline_segments
+        segment = segments.add()
+        segment.class_name = self.class_name or settings.class_name
+        segment.seconds = self.seconds
+        where = min(settings.timeline_index + 1, len(segments) - 1) \
+            if len(segments) > 1 else 0
+        segments.move(len(segments) - 1, where)
+        settings.timeline_index = where
+        return {"FINISHED"}
+
+
+class MUGL_OT_timeline_segment_remove(bpy.types.Operator):
+    """Remove the selected segment"""
+    bl_idname = "mugl.timeline_segment_remove"
+    bl_label = "Remove segment"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return len(context.scene.mugl.timeline_segments) > 0
+
+    def execute(self, context):
+        settings = context.scene.mugl
+        index = settings.timeline_index
+        if not 0 <= index < len(settings.timeline_segments):
+            self.report({"ERROR"}, "no segment selected")
+            return {"CANCELLED"}
+        settings.timeline_segments.remove(index)
+        settings.timeline_index = max(0, min(index, len(settings.timeline_segments) - 1))
+        return {"FINISHED"}
+
+
+class MUGL_OT_timeline_segment_move(bpy.types.Operator):
+    """Move the selected segment up or down"""
+    bl_idname = "mugl.timeline_segment_move"
+    bl_label = "Move segment"
+    bl_options = {"REGISTER", "UNDO"}
+
+    direction: bpy.props.EnumProperty(
+        name="Direction", items=(("UP", "Up", "earlier"), ("DOWN", "Down", "later")))
+
+    @classmethod
+    def poll(cls, context):
+        return len(context.scene.mugl.timeline_segments) > 1
+
+    def execute(self, context):
+        settings = context.scene.mugl
+        index = settings.timeline_index
+        target = index - 1 if self.direction == "UP" else index + 1
+        if not (0 <= index < len(settings.timeline_segments) and
+                0 <= target < len(settings.timeline_segments)):
+            return {"CANCELLED"}
+        settings.timeline_segments.move(index, target)
+        settings.timeline_index = target
+        return {"FINISHED"}
+
+
+class MUGL_OT_generate_timeline(_BackgroundOperator, bpy.types.Operator):
+    """Generate one long motion of the Timeline's segments on mugl-server (POST /v1/timelines:generate): one keyed action per person, markers at the segments"""
+    bl_idname = "mugl.generate_timeline"
+    bl_label = "Generate timeline"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        if not context.scene.mugl.timeline_segments:
+            self.report({"ERROR"}, "the timeline has no segments: add one")
+            return {"CANCELLED"}
+        return _BackgroundOperator.execute(self, context)
+
+    def invoke(self, context, event):
+        if not context.scene.mugl.timeline_segments:
+            self.report({"ERROR"}, "the timeline has no segments: add one")
+            return {"CANCELLED"}
+        return _BackgroundOperator.invoke(self, context, event)
+
+    def start_call(self, context):
+        settings = context.scene.mugl
+        self._timeout_s = settings.timeout_s
+        request = http_api.timeline_request(
+            [(s.class_name, s.seconds) for s in settings.timeline_segments],
+            settings.seed, settings.viewpoint, settings.upsample)
+        return jobs.BackgroundCall(_fetch_timeline, settings.server_address,
+                                   request, settings.timeout_s)
+
+    def finish(self, context, result):
+        model, answer = result
+        if context.object is not None and context.object.mode != "OBJECT":
+            bpy.ops.object.mode_set(mode="OBJECT")
+        try:
+            empty = rig.build_timeline(context, answer, model)
+        except (ValueError, KeyError) as error:
+            self.report({"ERROR"}, f"cannot build the timeline: {error}")
+            return {"CANCELLED"}
+        motion = answer["motion"]
+        self.report({"INFO"}, f"{empty.name}: {answer['totalFrames']} frames, "
+                              f"{len(answer['segments'])} segments, "
+                              f"{motion['numPeople']} armatures, {motion['fps']:g} fps")
+        return {"FINISHED"}
+
+
 class _ImportOperator:
     """execute(): the import of self.filepath, its remarks as reports."""
 
@@ -172,5 +294,7 @@ def menu_import(self, context):
                          text="SMPL-X motion (.npz, MUGL or AMASS)")
 
 
-CLASSES = (MUGL_OT_refresh_classes, MUGL_OT_generate, MUGL_OT_import_file,
-           MUGL_OT_import_smplx)
+CLASSES = (MUGL_OT_refresh_classes, MUGL_OT_generate,
+           MUGL_OT_timeline_segment_add, MUGL_OT_timeline_segment_remove,
+           MUGL_OT_timeline_segment_move, MUGL_OT_generate_timeline,
+           MUGL_OT_import_file, MUGL_OT_import_smplx)

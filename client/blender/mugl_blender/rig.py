@@ -1,8 +1,9 @@
 """Motions from the HTTP API -> keyframed armatures in the current scene.
 
-Called by the Generate operator on Blender's main thread only (it edits
-bpy.data). Each motion becomes an Empty, "MUGL <class> seed<seed> #<index>",
-the motion's world frame, with one armature per person parented to it, so
+Called by the Generate and Generate timeline operators on Blender's main
+thread only (they edit bpy.data). Each motion becomes an Empty, "MUGL
+<class> seed<seed> #<index>" (a timeline: "MUGL timeline seed<seed>"), the
+motion's world frame, with one armature per person parented to it, so
 both people stay in one frame and moving the Empty moves the pair.
 
 Frames: the server sends the y-up frame of docs/formats.md (x right, y up,
@@ -13,6 +14,7 @@ the BVH files' rest pose), so each bone's local rotation is the camera-frame
 local rotation F R F (F = diag(1, -1, -1)) and the root's R F, as in BVH.
 """
 
+import json
 import math
 
 import bpy
@@ -291,12 +293,7 @@ def build_motions(context, motions, model):
     Returns the Empties, one per motion (custom properties: class, seed,
     index, fps, model version). Sets the scene's fps and frame range.
     """
-    names = list(model["jointNames"])
-    parents = [int(p) for p in model["parents"]]
-    flat_rest = model["restPose"]
-    # The model's camera-frame rest pose is upright (y up), as BVH's.
-    rest = [to_blender(flat_rest[3 * j:3 * j + 3]) for j in range(len(names))]
-    root = parents.index(-1)
+    names, parents, rest = _skeleton(model)
     scene = context.scene
     collection = bpy.data.collections.new(
         f"MUGL {motions[0]['className']} seed{motions[0]['seed']}")
@@ -323,16 +320,96 @@ def build_motions(context, motions, model):
                            ("mugl_fps", float(motion["fps"])),
                            ("mugl_model_version", motion.get("modelVersion", ""))):
             frame_empty[key] = value
-        for person in range(motion["numPeople"]):
-            name = f"{stem} person {person + 1}"
-            armature_object, tails = _build_armature(
-                context, collection, name, rest, parents, names, person)
-            armature_object.parent = frame_empty
-            armature_object["mugl_person"] = person
-            _animate(armature_object, stem, person, joints, rotations,
-                     rest[root], parents, names, FIRST_FRAME)
-            _add_body_mesh(collection, armature_object, rest, tails, names, person)
+        _build_people(context, collection, frame_empty, stem, motion, joints,
+                      rotations, rest, parents, names)
         empties.append(frame_empty)
     set_scene_timing(scene, float(motions[0]["fps"]),
                      max(m["numFrames"] for m in motions))
     return empties
+
+
+def _skeleton(model):
+    """(names, parents, rest joints in Blender's frame) of GET /v1/model."""
+    names = list(model["jointNames"])
+    parents = [int(p) for p in model["parents"]]
+    flat_rest = model["restPose"]
+    # The model's camera-frame rest pose is upright (y up), as BVH's.
+    rest = [to_blender(flat_rest[3 * j:3 * j + 3]) for j in range(len(names))]
+    return names, parents, rest
+
+
+def _build_people(context, collection, frame_empty, stem, motion, joints,
+                  rotations, rest, parents, names):
+    """One keyed armature per person of `motion`, "<stem> person <n>", under
+    frame_empty, each with its body mesh; returns the armatures."""
+    root = parents.index(-1)
+    armatures = []
+    for person in range(motion["numPeople"]):
+        name = f"{stem} person {person + 1}"
+        armature_object, tails = _build_armature(
+            context, collection, name, rest, parents, names, person)
+        armature_object.parent = frame_empty
+        armature_object["mugl_person"] = person
+        _animate(armature_object, stem, person, joints, rotations,
+                 rest[root], parents, names, FIRST_FRAME)
+        _add_body_mesh(collection, armature_object, rest, tails, names, person)
+        armatures.append(armature_object)
+    return armatures
+
+
+# The scene property listing the markers the last timeline added, so that
+# the next one replaces them and leaves the user's own markers alone.
+TIMELINE_MARKERS_PROPERTY = "mugl_timeline_markers"
+
+
+def _replace_timeline_markers(scene, segments):
+    """Markers at each segment's first frame, named after its class; the
+    markers of the previous timeline (only those) are removed first."""
+    try:
+        previous = json.loads(scene.get(TIMELINE_MARKERS_PROPERTY, "[]"))
+    except ValueError:
+        previous = []
+    previous = {(name, frame) for name, frame in previous}
+    for marker in list(scene.timeline_markers):
+        if (marker.name, marker.frame) in previous:
+            scene.timeline_markers.remove(marker)
+    added = []
+    for segment in segments:
+        frame = FIRST_FRAME + segment["firstFrame"]
+        scene.timeline_markers.new(segment["className"], frame=frame)
+        added.append((segment["className"], frame))
+    scene[TIMELINE_MARKERS_PROPERTY] = json.dumps(added)
+
+
+def build_timeline(context, answer, model):
+    """A timeline (POST /v1/timelines:generate's answer, http_api's checked
+    form) as one Empty, "MUGL timeline seed<seed>", with one armature per
+    person keyed over the whole timeline: ONE action per person, named as
+    its armature. The scene gets the timeline's fps and frame range and a
+    marker at each segment's first frame named after its class. Returns
+    the Empty (custom properties: seed, fps, model version, the segments
+    as JSON text)."""
+    motion = answer["motion"]
+    names, parents, rest = _skeleton(model)
+    joints, rotations = _motion_arrays(motion)
+    scene = context.scene
+    stem = f"MUGL timeline seed{motion['seed']}"
+    collection = bpy.data.collections.new(stem)
+    scene.collection.children.link(collection)
+    floor = min(to_blender(p).z for person in joints[0] for p in person)
+    frame_empty = bpy.data.objects.new(stem, None)
+    frame_empty.empty_display_type = "ARROWS"
+    frame_empty.empty_display_size = 0.3
+    collection.objects.link(frame_empty)
+    frame_empty.location = (0.0, 0.0, -floor)
+    segments = answer["segments"]
+    for key, value in (("mugl_seed", str(motion["seed"])),
+                       ("mugl_fps", float(motion["fps"])),
+                       ("mugl_model_version", motion.get("modelVersion", "")),
+                       ("mugl_segments", json.dumps(segments))):
+        frame_empty[key] = value
+    _build_people(context, collection, frame_empty, stem, motion, joints,
+                  rotations, rest, parents, names)
+    set_scene_timing(scene, float(motion["fps"]), answer["totalFrames"])
+    _replace_timeline_markers(scene, segments)
+    return frame_empty

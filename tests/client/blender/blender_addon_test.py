@@ -2,7 +2,7 @@
 
 Run by blender_addon_test.sh as
   blender -b --factory-startup --python blender_addon_test.py -- \
-      --mode generate|gltf --addon-zip ZIP --address 127.0.0.1:PORT \
+      --mode generate|gltf|timeline --addon-zip ZIP --address 127.0.0.1:PORT \
       --down-address 127.0.0.1:PORT2 [--gltf-dir DIR]... [--screenshot PNG]
   blender -b --factory-startup --python blender_addon_test.py -- \
       --mode smplx --addon-zip ZIP --smplx-dir DIR
@@ -12,7 +12,10 @@ server's JSON export of the same request (1e-4 m); checks the errors an
 unknown class and a server that is down report; with --screenshot renders one frame. In gltf
 mode it imports the glTF/GLB files of each --gltf-dir (Import MUGL file;
 each beside the JSON export of the same request) and checks them the same
-way. In smplx mode (no server) it imports every .npz under --smplx-dir
+way. In timeline mode it drives the Timeline section (the segment list's
+operators, Generate timeline, native and 30 fps) against the server's own
+answer and JSON export of the same timeline request (docs/blender.md,
+"Timeline"). In smplx mode (no server) it imports every .npz under --smplx-dir
 (make_smplx_files.py) with Import SMPL-X and checks every bone head on
 every frame against the file's <name>.expected.json (1e-4 m) and against
 forward kinematics of the file's own parameters, with the scene's fps and
@@ -49,7 +52,7 @@ def arguments():
     parser.add_argument("--addon-zip", required=True)
     parser.add_argument("--address")
     parser.add_argument("--down-address")
-    parser.add_argument("--mode", choices=("generate", "gltf", "smplx"),
+    parser.add_argument("--mode", choices=("generate", "gltf", "smplx", "timeline"),
                         default="generate")
     parser.add_argument("--smplx-dir")
     parser.add_argument("--gltf-dir", action="append", default=[])
@@ -319,6 +322,150 @@ def test_smplx(args):
         check("is not an .npz file" in str(error), f"corrupt .npz: {error}")
 
 
+def timeline_answer(address, request, export_format=None):
+    """POST /v1/timelines:generate (?format=) of request: the JSON answer,
+    or the export's bytes."""
+    url = f"http://{address}/v1/timelines:generate"
+    if export_format:
+        url += f"?format={export_format}"
+    http_request = urllib.request.Request(
+        url, data=json.dumps(request).encode("utf-8"),
+        headers={"Content-Type": "application/json"})
+    with urllib.request.urlopen(http_request, timeout=60) as response:
+        data = response.read()
+    return data if export_format else json.loads(data)
+
+
+TIMELINE_SEGMENTS = (("walking towards", 3.0), ("shaking hands", 0.0),
+                     ("hugging", 2.0))
+
+
+def test_timeline(args, settings):
+    """The Timeline section: the list's operators, then Generate timeline
+    against the server's own answer and JSON export of the same request:
+    one Empty, one armature per person with ONE action over every frame,
+    bone heads within 1e-4 m, the scene's fps and frame range, a marker per
+    segment named after its class; generating again replaces only the
+    add-on's markers; the errors."""
+    from mugl_blender import http_api
+    for name in ("MUGL_PT_timeline", "MUGL_UL_timeline_segments"):
+        check(hasattr(bpy.types, name), f"{name} is not registered")
+    segments = settings.timeline_segments
+    segments.clear()
+    settings.timeline_index = 0
+    check(bpy.ops.mugl.generate_timeline.poll(), "Generate timeline cannot run")
+    try:
+        bpy.ops.mugl.generate_timeline()
+        check(False, "an empty timeline generated without an ERROR report")
+    except RuntimeError as error:
+        check("no segments" in str(error), f"empty timeline: {error}")
+    # Add, move, remove: the list ends as TIMELINE_SEGMENTS.
+    for class_name, seconds in TIMELINE_SEGMENTS + (("clapping", 1.0),):
+        settings.timeline_index = len(segments) - 1
+        bpy.ops.mugl.timeline_segment_add(class_name=class_name, seconds=seconds)
+    settings.timeline_index = 3
+    bpy.ops.mugl.timeline_segment_move(direction="UP")
+    order = [s.class_name for s in segments]
+    check(order == ["walking towards", "shaking hands", "clapping", "hugging"] and
+          settings.timeline_index == 2, f"after moving up: {order}, {settings.timeline_index}")
+    bpy.ops.mugl.timeline_segment_move(direction="DOWN")
+    check(settings.timeline_index == 3, f"after moving down: {settings.timeline_index}")
+    bpy.ops.mugl.timeline_segment_remove()
+    listed = [(s.class_name, round(s.seconds, 3)) for s in segments]
+    check(listed == list(TIMELINE_SEGMENTS), f"the list is {listed}")
+    settings.timeline_index = 0
+    settings.class_name = "clapping"
+    bpy.ops.mugl.timeline_segment_add()  # the panel's class, after the first
+    check([s.class_name for s in segments][:2] == ["walking towards", "clapping"],
+          f"add after the selected: {[s.class_name for s in segments]}")
+    settings.timeline_index = 1
+    bpy.ops.mugl.timeline_segment_remove()
+    print(f"blender_addon_test: timeline list {[(s.class_name, s.seconds) for s in segments]}")
+
+    scene = bpy.context.scene
+    scene.timeline_markers.new("mine", frame=5)  # the user's own marker
+    for upsample in (True, False):
+        clear_scene()
+        for action in [a for a in bpy.data.actions if a.users == 0]:
+            bpy.data.actions.remove(action)  # the last run's, so names repeat
+        settings.server_address = args.address
+        settings.seed = 7
+        settings.viewpoint = 0
+        settings.upsample = upsample
+        settings.timeout_s = 20.0
+        before = set(bpy.data.objects)
+        actions_before = set(bpy.data.actions)
+        started = time.monotonic()
+        result = bpy.ops.mugl.generate_timeline()
+        print(f"blender_addon_test: generate timeline upsample={upsample}: {result} "
+              f"in {time.monotonic() - started:.2f} s")
+        check(result == {"FINISHED"}, f"generate timeline: {result}")
+        request = http_api.timeline_request(TIMELINE_SEGMENTS, 7, 0, upsample)
+        answer = timeline_answer(args.address, request)
+        export = json.loads(timeline_answer(args.address, request, "json"))
+        total = answer["totalFrames"]
+        check(export["num_frames"] == total, f"export {export['num_frames']} frames, "
+              f"the answer {total}")
+        new = [o for o in bpy.data.objects if o not in before]
+        empties = [o for o in new if o.type == "EMPTY"]
+        if not check(len(empties) == 1, f"{len(empties)} timeline Empties"):
+            continue
+        empty = empties[0]
+        check(empty.name == "MUGL timeline seed7", f"the Empty is {empty.name!r}")
+        people = sorted((o for o in empty.children if o.type == "ARMATURE"),
+                        key=lambda o: o.name)
+        check(len(people) == export["num_people"] == 2,
+              f"{len(people)} armatures, {export['num_people']} people")
+        new_actions = [a for a in bpy.data.actions if a not in actions_before]
+        check(len(new_actions) == len(people),
+              f"{len(new_actions)} new actions for {len(people)} people")
+        fps = export["fps"]
+        check(abs(scene.render.fps / scene.render.fps_base - fps) < 1e-6,
+              f"scene fps {scene.render.fps}/{scene.render.fps_base} != {fps}")
+        check(scene.frame_start == 1 and scene.frame_end == total,
+              f"frame range {scene.frame_start}..{scene.frame_end}, want 1..{total}")
+        for person, armature in enumerate(people):
+            action = armature.animation_data.action
+            check(action is not None and action.name == armature.name,
+                  f"{armature.name}: action {action and action.name!r}")
+            low, high = action.frame_range
+            check(low == 1 and high == total,
+                  f"{armature.name}: action frames {low}..{high}, want 1..{total}")
+            error = max_bone_error(armature, empty, person, export, 1)
+            print(f"blender_addon_test: {armature.name} ({total} frames, {fps:g} fps): "
+                  f"max bone head error {error:.2e} m")
+            check(error <= TOLERANCE_M, f"{armature.name}: error {error:.3e} m")
+        want = sorted([(s["className"], 1 + s.get("firstFrame", 0))
+                       for s in answer["segments"]] + [("mine", 5)],
+                      key=lambda m: (m[1], m[0]))
+        got = sorted(((m.name, m.frame) for m in scene.timeline_markers),
+                     key=lambda m: (m[1], m[0]))
+        check(got == want, f"markers {got}, want {want}")
+        segments_json = json.loads(empty["mugl_segments"])
+        check([s["className"] for s in segments_json] ==
+              [name for name, _ in TIMELINE_SEGMENTS], f"mugl_segments {segments_json}")
+        print(f"blender_addon_test: timeline upsample={upsample}: {total} frames at "
+              f"{fps:g} fps, markers {got}")
+
+    # The server's message names the segment.
+    settings.timeline_index = 1
+    bpy.ops.mugl.timeline_segment_add(class_name="waltzing", seconds=1.0)
+    try:
+        bpy.ops.mugl.generate_timeline()
+        check(False, "an unknown segment class generated without an ERROR report")
+    except RuntimeError as error:
+        text = str(error)
+        print(f"blender_addon_test: unknown segment class: report {text!r}")
+        check("segments[2].class_name" in text and "unknown class" in text,
+              f"the report does not name the segment: {text!r}")
+    settings.server_address = args.down_address
+    try:
+        bpy.ops.mugl.generate_timeline()
+        check(False, "a server that is down gave no ERROR report")
+    except RuntimeError as error:
+        check("cannot reach mugl-server" in str(error), f"server down: {error}")
+
+
 def clear_scene():
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj)
@@ -428,6 +575,8 @@ def main():
         if args.screenshot:
             render_screenshot(args.screenshot)
         test_bvh_import(args)
+    elif args.mode == "timeline":
+        test_timeline(args, settings)
     else:
         test_gltf(args)
 

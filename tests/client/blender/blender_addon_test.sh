@@ -14,6 +14,14 @@
 #   tests/client/blender/blender_addon_test.sh BUILD_DIR gltf
 #       Import MUGL file on the server's glTF and GLB exports (one and two
 #       people, native and upsampled) against the JSON export within 1e-4 m.
+#   tests/client/blender/blender_addon_test.sh BUILD_DIR timeline
+#       The Timeline section: the segment list's add / remove / move
+#       operators, Generate timeline (native and 30 fps) against the
+#       server's own answer and JSON export of POST /v1/timelines:generate
+#       within 1e-4 m: one Empty, one action per person over every frame,
+#       the scene's fps and frame range, a marker per segment; the ERROR
+#       reports of an unknown segment class (naming the segment) and of a
+#       server that is down.
 #   tests/client/blender/blender_addon_test.sh BUILD_DIR smplx
 #       Import SMPL-X on the files make_smplx_files.py writes with the build
 #       tree's mugl_client (synthetic motions, z and y up, one and two
@@ -140,7 +148,14 @@ case "$mode" in
     done
     extra=(--gltf-dir "$gltf_dir" --gltf-dir "$gltf_dir/glb")
     ;;
-  *) die "unknown mode $mode (generate or gltf)" ;;
+  timeline)
+    status=$(curl -s --max-time 30 -o "$tmp/timeline.json" -w '%{http_code}' \
+      "http://127.0.0.1:$http_port/v1/timelines:generate" \
+      -H 'Content-Type: application/json' -d '{"segments":[{"className":"clapping"}]}')
+    [ "$status" = 404 ] && skip "the server has no POST /v1/timelines:generate yet"
+    [ "$status" = 200 ] || die "POST /v1/timelines:generate: HTTP $status $(head -c 300 "$tmp/timeline.json")"
+    ;;
+  *) die "unknown mode $mode (generate, gltf, timeline or smplx)" ;;
 esac
 
 run_blender --mode "$mode" --address "127.0.0.1:$http_port" \
