@@ -62,6 +62,7 @@ mugl_add_test(motion/timeline/timeline_spec_test mugl_timeline)
 mugl_add_test(motion/timeline/timeline_plan_test mugl_timeline)
 mugl_add_test(motion/timeline/timeline_blend_test mugl_timeline)
 mugl_add_test(motion/timeline/timeline_compose_test mugl_timeline)
+mugl_add_test(motion/timeline/segment_text_test mugl_timeline)
 
 # motion/export/: the exporters.
 # Generators over a random checkpoint and the published weights, compiled

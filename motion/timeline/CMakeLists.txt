@@ -10,6 +10,7 @@ add_library(mugl_timeline STATIC
   timeline_track.cc     # one person's composed frames, appending a clip
   timeline_match.cc     # placement onto a track and the matching cost
   timeline_compose.cc   # the whole composition and the output options
+  segment_text.cc       # "<class>[:<duration>]" of the command lines
 )
 target_include_directories(mugl_timeline PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_timeline)
