@@ -1,6 +1,7 @@
 # mugl_export: writes generated motions as JSON, .npz, BVH, self-contained
 # HTML viewers and glTF 2.0 (.gltf, .glb). Builds on mugl_motion and mugl_body
-# (the user's SMPL-X body): no gRPC, no LibTorch.
+# (the user's SMPL-X body), and mugl_timeline for a timeline's segment
+# ranges: no gRPC, no LibTorch.
 add_library(mugl_export STATIC
   body_mesh.cc       # the user's SMPL-X body as the glTF export skins it
   bone_mesh.cc       # the tapered-box body the glTF export skins
@@ -22,10 +23,11 @@ add_library(mugl_export STATIC
   motion_check.cc    # checks of a motion before it is written
   npz_writer.cc      # the .npz layout
   smplx_writer.cc    # SMPL-X body parameters, AMASS's .npz layout
+  timeline_files.cc  # a timeline's file stem and its segments file
   yup_motion.cc      # a motion in the y-up, centred frame
 )
 target_include_directories(mugl_export PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_export)
-target_link_libraries(mugl_export PUBLIC mugl_motion mugl_body
+target_link_libraries(mugl_export PUBLIC mugl_motion mugl_body mugl_timeline
   absl::status absl::statusor absl::strings absl::str_format absl::span
   nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
