@@ -43,20 +43,25 @@ target_link_libraries(mugl_client_grpc PUBLIC mugl_motion gRPC::grpc++
 
 add_library(mugl_client_cli STATIC
   admin_commands.cc     # load-checkpoint
+  class_resolution.cc   # --class / --segment classes against ModelInfo
   command_failure.cc    # a command's failure as a Status with its exit code
   generate_command.cc   # generate
   info_commands.cc      # actions, info, models, health
   model_info_text.cc    # human-readable ModelInfo, class and model lists
   model_selector.cc     # --model / --model-version and their NOT_FOUND
+  model_session.cc      # the stub, ModelInfo, the export context of a call
   motion_conversion.cc  # Motion messages -> the exporters' types
+  output_flags.cc       # --format ... --out: checks, body model, writing
   progress_bar.cc       # the progress bar of long generations
+  timeline_assembly.cc  # TimelinePart messages -> one checked motion
+  timeline_command.cc   # timeline
 )
 target_include_directories(mugl_client_cli PUBLIC ${PROJECT_SOURCE_DIR})
 mugl_target_warnings(mugl_client_cli)
 target_link_libraries(mugl_client_cli PUBLIC
-  mugl_client_grpc mugl_proto mugl_health_client_proto mugl_export mugl_motion
-  gRPC::grpc++ absl::status absl::statusor absl::strings absl::str_format
-  absl::time)
+  mugl_client_grpc mugl_proto mugl_health_client_proto mugl_export
+  mugl_timeline mugl_motion gRPC::grpc++ absl::status absl::statusor
+  absl::strings absl::str_format absl::time)
 
 add_executable(mugl-client mugl_client_main.cc)
 mugl_target_warnings(mugl-client)

@@ -23,26 +23,15 @@
 
 #include "client/cli/client_options.h"
 #include "client/cli/model_selector.h"
+#include "client/cli/output_flags.h"
 
 namespace mugl::client {
 
 struct GenerateOptions {
   std::string class_text;  // id or name
   int count = 1;
-  uint64_t seed = 0;  // 0: the server picks one (printed on stderr)
-  int viewpoint = 0;
-  std::string frame = "camera";  // camera | y-up
-  bool upsample = false;
-  // Rotations are requested unless this is set (as mugl-sample); BVH needs
-  // them.
-  bool no_rotations = false;
-  std::string format = "json";  // json | npy | bvh | html | gltf | glb | smplx
-  std::string smplx_up = "z";   // z (AMASS) | y (SMPL-X's own), --format smplx
-  // The user's SMPL-X model file (--body-model), for smplx, gltf and glb:
-  // betas fitted to the model's skeleton, bodies skinned in glTF.
-  std::string body_model;
-  int num_betas = 10;  // betas fitted with --body-model
-  std::string out_dir = ".";
+  uint64_t seed = 0;     // 0: the server picks one (printed on stderr)
+  OutputFlags output;    // --viewpoint ... --out (output_flags.h)
   bool progress = true;  // a progress bar when stderr is a terminal
   ModelSelector model;   // --model, --model-version
 };

@@ -4,7 +4,8 @@
 // (class names, joint names, rest pose and parents, model version), so that
 // mugl-client and mugl-sample write identical files.
 //
-// Who may call it: mugl-client's generate command and tests. Pure;
+// Who may call it: mugl-client's commands (model_session.cc,
+// timeline_assembly.cc, generate) and tests. Pure;
 // thread-safe.
 #ifndef MUGL_CLIENT_CLI_MOTION_CONVERSION_H_
 #define MUGL_CLIENT_CLI_MOTION_CONVERSION_H_

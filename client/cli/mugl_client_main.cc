@@ -2,6 +2,8 @@
 //
 //   mugl-client generate --class hugging --count 4 --seed 7
 //       --format bvh --out out/
+//   mugl-client timeline --segment "walking towards:4s" --segment "shaking
+//       hands" --segment hugging:3s --seed 7 --upsample --format glb --out out/
 //   mugl-client actions | info | models | health
 //   mugl-client generate --class hugging --model mugl --model-version canary
 //   mugl-client load-checkpoint /models/new.mugl --token-file /run/secret
@@ -18,17 +20,65 @@
 #include "client/cli/generate_command.h"
 #include "client/cli/info_commands.h"
 #include "client/cli/model_selector.h"
+#include "client/cli/output_flags.h"
+#include "client/cli/timeline_command.h"
 
 namespace {
 
 using mugl::client::ClientOptions;
 
+// The output flags generate and timeline share (output_flags.h).
+void AddOutputFlags(CLI::App* command, mugl::client::OutputFlags* flags) {
+  command->add_option("--viewpoint", flags->viewpoint, "Camera 0, 1 or 2")
+      ->capture_default_str();
+  command
+      ->add_option("--frame", flags->frame,
+                   "camera (x right, y down, z away; metres) or y-up (y up, "
+                   "origin at person 1's first root position)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"camera", "y-up"}));
+  command->add_flag("--upsample", flags->upsample,
+                    "4x temporal upsampling (rotations slerped, bones "
+                    "exact)");
+  command->add_flag("--no-rotations", flags->no_rotations,
+                    "Leave the joint rotations out (not with --format "
+                    "bvh, gltf or glb)");
+  command
+      ->add_option("--format,-f", flags->format,
+                   "json, npy, bvh, html, gltf, glb or smplx (SMPL-X "
+                   "parameters, one .npz per person)")
+      ->capture_default_str()
+      ->check(CLI::IsMember(
+          {"json", "npy", "npz", "bvh", "html", "gltf", "glb", "smplx"},
+          CLI::ignore_case));
+  command
+      ->add_option("--smplx-up", flags->smplx_up,
+                   "With --format smplx: z (AMASS's z-up world) or y "
+                   "(SMPL-X's own y-up)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"z", "y"}));
+  command->add_option(
+      "--body-model", flags->body_model,
+      "Your SMPL-X model file (e.g. SMPLX_NEUTRAL.npz): with --format smplx "
+      "its fitted betas, with gltf/glb its skinned mesh");
+  command
+      ->add_option("--num-betas", flags->num_betas,
+                   "With --body-model: shape coefficients fitted")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 300));
+  command
+      ->add_option("--out,-o", flags->out_dir,
+                   "Output folder (created if missing)")
+      ->capture_default_str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "mugl-client: generates human motions on a mugl-server and writes them "
-      "as JSON, NPY, BVH, HTML or glTF files; lists the server's classes, "
+      "mugl-client: generates human motions (and timelines of action "
+      "segments) on a mugl-server and writes them as JSON, NPY, BVH, HTML, "
+      "glTF or SMPL-X files; lists the server's classes, "
       "models and versions; checks its health; swaps its checkpoint (admin)."};
   app.footer(mugl::client::ExitCodeTable());
   app.require_subcommand(1);
@@ -81,50 +131,32 @@ int main(int argc, char** argv) {
                    "Seed: motion i is a function of (seed, i); 0 = the server "
                    "picks one (printed)")
       ->capture_default_str();
-  generate_cmd
-      ->add_option("--viewpoint", generate.viewpoint, "Camera 0, 1 or 2")
-      ->capture_default_str();
-  generate_cmd
-      ->add_option("--frame", generate.frame,
-                   "camera (x right, y down, z away; metres) or y-up (y up, "
-                   "origin at person 1's first root position)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"camera", "y-up"}));
-  generate_cmd->add_flag("--upsample", generate.upsample,
-                         "4x temporal upsampling (rotations slerped, bones "
-                         "exact)");
-  generate_cmd->add_flag("--no-rotations", generate.no_rotations,
-                         "Leave the joint rotations out (not with --format "
-                         "bvh, gltf or glb)");
-  generate_cmd
-      ->add_option("--format,-f", generate.format,
-                   "json, npy, bvh, html, gltf, glb or smplx (SMPL-X "
-                   "parameters, one .npz per person)")
-      ->capture_default_str()
-      ->check(CLI::IsMember(
-          {"json", "npy", "npz", "bvh", "html", "gltf", "glb", "smplx"},
-          CLI::ignore_case));
-  generate_cmd
-      ->add_option("--smplx-up", generate.smplx_up,
-                   "With --format smplx: z (AMASS's z-up world) or y "
-                   "(SMPL-X's own y-up)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"z", "y"}));
-  generate_cmd->add_option(
-      "--body-model", generate.body_model,
-      "Your SMPL-X model file (e.g. SMPLX_NEUTRAL.npz): with --format smplx "
-      "its fitted betas, with gltf/glb its skinned mesh");
-  generate_cmd
-      ->add_option("--num-betas", generate.num_betas,
-                   "With --body-model: shape coefficients fitted")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 300));
-  generate_cmd
-      ->add_option("--out,-o", generate.out_dir,
-                   "Output folder (created if missing)")
-      ->capture_default_str();
+  AddOutputFlags(generate_cmd, &generate.output);
   generate_cmd->add_flag("--no-progress", no_progress,
                          "No progress bar (it is drawn only on a terminal)");
+
+  mugl::client::TimelineOptions timeline;
+  CLI::App* timeline_cmd = app.add_subcommand(
+      "timeline",
+      "Generate one long motion of action segments (docs/timelines.md) and "
+      "write it as timeline_seed<seed>.<ext>, with its segments' frame "
+      "ranges in timeline_seed<seed>.segments.json; prints each path "
+      "written");
+  timeline_cmd
+      ->add_option("--segment,-s", timeline.segments,
+                   "A segment, in playing order (repeat it): "
+                   "<class>[:<duration>], the class an id or a name "
+                   "(case-insensitive), the duration 4s, 4.5s or 2.5 "
+                   "(seconds) or 30f (frames of the output); none: the "
+                   "model's own length")
+      ->required()
+      ->allow_extra_args(false);  // one segment per --segment
+  timeline_cmd
+      ->add_option("--seed", timeline.seed,
+                   "Seed: the timeline is a function of it; 0 = the server "
+                   "picks one (printed)")
+      ->capture_default_str();
+  AddOutputFlags(timeline_cmd, &timeline.output);
 
   bool json = false;
   CLI::App* actions_cmd = app.add_subcommand(
@@ -134,7 +166,8 @@ int main(int argc, char** argv) {
       "info", "Describe the model being served (version, checksum, sizes)");
   info_cmd->add_flag("--json", json, "Print JSON");
   mugl::client::ModelSelector selector;
-  for (CLI::App* command : {generate_cmd, actions_cmd, info_cmd}) {
+  for (CLI::App* command :
+       {generate_cmd, timeline_cmd, actions_cmd, info_cmd}) {
     command->add_option("--model", selector.model,
                         "Model to use, a name from `mugl-client models`; "
                         "default: the server's default model");
@@ -191,9 +224,13 @@ int main(int argc, char** argv) {
   }
   generate.progress = !no_progress;
   generate.model = selector;
+  timeline.model = selector;
 
   if (generate_cmd->parsed()) {
     return mugl::client::RunGenerate(client, generate, std::cout, std::cerr);
+  }
+  if (timeline_cmd->parsed()) {
+    return mugl::client::RunTimeline(client, timeline, std::cout, std::cerr);
   }
   if (actions_cmd->parsed()) {
     return mugl::client::RunActions(client, selector, json, std::cout,

@@ -13,6 +13,7 @@ target_compile_definitions(mugl_client_test_support PRIVATE
 
 mugl_add_test(client/cli/command_failure_test mugl_client_cli)
 mugl_add_test(client/cli/model_selector_test mugl_client_cli)
+mugl_add_test(client/cli/timeline_assembly_test mugl_client_cli)
 mugl_add_test(client/cli/mugl_client_test mugl_client_test_support
               mugl_server mugl_body_test_support)
 add_dependencies(mugl_client_test mugl-client mugl-sample)
