@@ -1,11 +1,15 @@
 // mugl-sample: generates motions from a native checkpoint without a server,
-// or decodes latents given in a .npy file, and writes them with the same
-// exporters as mugl-client (JSON, NPY, BVH, HTML). For scripting and for
-// checking the port.
+// or decodes latents given in a .npy file, or composes a timeline of action
+// segments (model/timeline_generator.h), and writes them with the same
+// exporters as mugl-client (JSON, NPY, BVH, HTML, glTF, SMPL-X). For
+// scripting and for checking the port.
 //
 //   mugl-sample --checkpoint weights/mugl-official-199.mugl
 //       --class hugging --count 4 --seed 7 --format json --out out/
 //   mugl-sample --checkpoint C --latents z.npy --class 3 --format npy --out o/
+//   mugl-sample --checkpoint C --segment "walking towards:4s" --segment
+//       "shaking hands" --segment hugging:3s --seed 7 --format glb --out o/
+//       # one timeline (docs/timelines.md), as `mugl-client timeline` writes
 //   mugl-sample --checkpoint C --dataset data.h5 --per-class 50 --seed 1
 //       --held-out-fraction 0.2     # writes data.train.h5, data.heldout.h5
 #include <iostream>
@@ -16,16 +20,21 @@
 
 #include "CLI/CLI.hpp"
 #include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "model/checkpoint.h"
 #include "model/generator.h"
+#include "model/timeline_generator.h"
 #include "motion/body/body_model.h"
 #include "motion/class_lookup.h"
 #include "motion/export/export_body.h"
 #include "motion/export/export_context.h"
 #include "motion/export/export_format.h"
 #include "motion/export/exporter.h"
+#include "motion/export/timeline_files.h"
 #include "motion/npy.h"
+#include "motion/timeline/segment_text.h"
+#include "motion/timeline/timeline_spec.h"
 #include "train/dataset.h"
 #include "train/dataset_distill.h"
 
@@ -77,6 +86,43 @@ int WriteDatasetFiles(const mugl::Generator& generator,
   return 0;
 }
 
+// --segment: one timeline of those segments, written as mugl-client
+// timeline writes it (the same file names and bytes for the same request).
+int WriteTimelineFiles(const mugl::Generator& generator,
+                       const mugl::ClassLookup& classes,
+                       const std::vector<std::string>& segment_texts,
+                       mugl::TimelineSpec spec, mugl::ExportFormat format,
+                       const std::string& out_dir,
+                       mugl::ExportContext context) {
+  for (const std::string& text : segment_texts) {
+    absl::StatusOr<mugl::SegmentText> parsed = mugl::ParseSegmentText(text);
+    if (!parsed.ok()) return Fail("", parsed.status());
+    absl::StatusOr<int> id = classes.Resolve(
+        parsed->class_text, absl::StrCat("--segment \"", text, "\""));
+    if (!id.ok()) return Fail("", id.status());
+    mugl::TimelineSegment segment;
+    segment.class_id = *id;
+    segment.seconds = parsed->seconds;
+    segment.frames = parsed->frames;
+    spec.segments.push_back(segment);
+  }
+  // The server's default limits (--max_timeline_segments,
+  // --max_timeline_seconds).
+  absl::StatusOr<mugl::Timeline> timeline =
+      mugl::GenerateTimeline(generator, spec, mugl::TimelineLimits{});
+  if (!timeline.ok()) return Fail("the timeline", timeline.status());
+  context.file_stem = mugl::TimelineFileStem(timeline->motion.seed);
+  const std::vector<mugl::Motion> motions = {timeline->motion};
+  auto written = mugl::ExportMotions(motions, format, out_dir, context);
+  if (!written.ok()) return Fail("writing", written.status());
+  absl::StatusOr<std::string> segments = mugl::WriteTimelineSegmentsFile(
+      out_dir, timeline->motion, timeline->segments, context);
+  if (!segments.ok()) return Fail("writing", segments.status());
+  written->push_back(*segments);
+  for (const std::string& path : *written) std::cout << path << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -93,9 +139,22 @@ int main(int argc, char** argv) {
   app.add_option("--checkpoint,-c", checkpoint_path,
                  "Native checkpoint (.mugl, from mugl-import or mugl-train)")
       ->required();
-  app.add_option("--class", class_text,
-                 "Action class: id (0-119) or name, case-insensitive; with "
-                 "--latents, one class for all rows or a comma list");
+  CLI::Option* class_option =
+      app.add_option("--class", class_text,
+                     "Action class: id (0-119) or name, case-insensitive; with "
+                     "--latents, one class for all rows or a comma list");
+  std::vector<std::string> segment_texts;
+  CLI::Option* segment_option =
+      app.add_option(
+             "--segment", segment_texts,
+             "Compose one timeline instead (docs/timelines.md): a "
+             "segment, in playing order (repeat it), <class>[:<duration>] "
+             "with the duration 4s, 4.5s or 2.5 (seconds) or 30f (frames "
+             "of the output), none for the model's own length; written "
+             "as timeline_seed<seed>.<ext> and "
+             "timeline_seed<seed>.segments.json")
+          ->allow_extra_args(false)
+          ->excludes(class_option);
   app.add_option("--count,-n", count, "Motions to generate")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
@@ -117,9 +176,10 @@ int main(int argc, char** argv) {
       "--no-rotations", no_rotations,
       "Leave the joint rotations out (not with --format bvh, gltf, glb or "
       "smplx)");
-  app.add_option("--latents", latents_path,
-                 "Decode these latents instead of sampling: float32 .npy of "
-                 "shape (n, 352)");
+  CLI::Option* latents_option = app.add_option(
+      "--latents", latents_path,
+      "Decode these latents instead of sampling: float32 .npy of "
+      "shape (n, 352)");
   app.add_option("--format,-f", format_name,
                  "json, npy, bvh, html, gltf, glb or smplx (SMPL-X "
                  "parameters, one .npz per person)")
@@ -148,11 +208,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fast", "plain"}));
   std::string dataset_path, curve_name = "l-minus-1";
   mugl::DistillOptions distill;
-  app.add_option("--dataset", dataset_path,
-                 "Write a training data file (HDF5, the published layout) "
-                 "instead of motions; with --held-out-fraction F > 0, writes "
-                 "OUT.train.h5 and OUT.heldout.h5 (OUT = the path without "
-                 ".h5). --class limits it to a comma list of classes");
+  CLI::Option* dataset_option = app.add_option(
+      "--dataset", dataset_path,
+      "Write a training data file (HDF5, the published layout) "
+      "instead of motions; with --held-out-fraction F > 0, writes "
+      "OUT.train.h5 and OUT.heldout.h5 (OUT = the path without "
+      ".h5). --class limits it to a comma list of classes");
   app.add_option("--per-class", distill.per_class,
                  "With --dataset: samples per class (train + held-out)")
       ->capture_default_str()
@@ -167,6 +228,7 @@ int main(int argc, char** argv) {
                  "or l (n/L)")
       ->capture_default_str()
       ->check(CLI::IsMember({"l-minus-1", "l"}));
+  segment_option->excludes(latents_option)->excludes(dataset_option);
   CLI11_PARSE(app, argc, argv);
 
   absl::StatusOr<mugl::ExportFormat> format =
@@ -213,6 +275,28 @@ int main(int argc, char** argv) {
   options.upsample = upsample;
   options.include_rotations = !no_rotations;
 
+  absl::StatusOr<mugl::ExportContext> context =
+      mugl::ExportContextFromManifest(manifest);
+  if (!context.ok()) return Fail("checkpoint manifest", context.status());
+  context->smplx_up =
+      smplx_up == "y" ? mugl::SmplxUpAxis::kY : mugl::SmplxUpAxis::kZ;
+  if (body_model.has_value()) {
+    absl::StatusOr<std::shared_ptr<const mugl::BodyShape>> body =
+        mugl::FitBodyForExport(*body_model, context->skeleton, num_betas);
+    if (!body.ok()) return Fail("--body-model", body.status());
+    context->body = *std::move(body);
+    std::cerr << "mugl-sample: " << mugl::DescribeBodyFit(*context->body)
+              << "\n";
+  }
+  if (!segment_texts.empty()) {
+    mugl::TimelineSpec spec;
+    spec.seed = seed;
+    spec.viewpoint = viewpoint;
+    spec.options = options;
+    return WriteTimelineFiles(**generator, classes, segment_texts, spec,
+                              *format, out_dir, *context);
+  }
+
   absl::StatusOr<std::vector<mugl::Motion>> motions;
   if (!latents_path.empty()) {
     absl::StatusOr<mugl::NpyArray> array = mugl::ReadNpy(latents_path);
@@ -249,19 +333,6 @@ int main(int argc, char** argv) {
   }
   if (!motions.ok()) return Fail("generating", motions.status());
 
-  absl::StatusOr<mugl::ExportContext> context =
-      mugl::ExportContextFromManifest(manifest);
-  if (!context.ok()) return Fail("checkpoint manifest", context.status());
-  context->smplx_up =
-      smplx_up == "y" ? mugl::SmplxUpAxis::kY : mugl::SmplxUpAxis::kZ;
-  if (body_model.has_value()) {
-    absl::StatusOr<std::shared_ptr<const mugl::BodyShape>> body =
-        mugl::FitBodyForExport(*body_model, context->skeleton, num_betas);
-    if (!body.ok()) return Fail("--body-model", body.status());
-    context->body = *std::move(body);
-    std::cerr << "mugl-sample: " << mugl::DescribeBodyFit(*context->body)
-              << "\n";
-  }
   auto written = mugl::ExportMotions(*motions, *format, out_dir, *context);
   if (!written.ok()) return Fail("writing", written.status());
   for (const std::string& path : *written) std::cout << path << "\n";
