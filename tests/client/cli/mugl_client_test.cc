@@ -4,6 +4,7 @@
 // request, and every documented exit code.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -11,6 +12,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "motion/file_io.h"
 #include "motion/npy.h"
@@ -109,6 +111,54 @@ class MuglClientTest : public ::testing::Test {
       // It prints what it wrote.
       EXPECT_NE(client.out.find(client_dir + "/" + name), std::string::npos);
     }
+  }
+
+  // Runs the same timeline request (the --segment flags and the rest)
+  // through `mugl-client timeline` and `mugl-sample --segment` and checks
+  // that both wrote the same files, byte for byte: `expected` names them.
+  static void ExpectSameTimelineAsSample(
+      const std::vector<std::string>& request, const std::string& format,
+      const std::vector<std::string>& expected) {
+    static int run = 0;
+    const std::string client_dir = absl::StrCat(*dir_, "/tl-client", run);
+    const std::string sample_dir = absl::StrCat(*dir_, "/tl-sample", run);
+    ++run;
+    std::vector<std::string> client_args = {"timeline", "--format", format,
+                                            "--out", client_dir};
+    client_args.insert(client_args.end(), request.begin(), request.end());
+    CommandResult client = Client(client_args);
+    ASSERT_EQ(client.exit_code, 0) << client.err;
+    EXPECT_EQ(client.err, "");
+
+    std::vector<std::string> sample_argv = {BuiltTool("tools/mugl-sample"),
+                                            "--checkpoint",
+                                            *checkpoint_,
+                                            "--format",
+                                            format,
+                                            "--out",
+                                            sample_dir};
+    sample_argv.insert(sample_argv.end(), request.begin(), request.end());
+    CommandResult sample = RunCommand(sample_argv);
+    ASSERT_EQ(sample.exit_code, 0) << sample.err;
+
+    const std::vector<std::string> client_files = ListFiles(client_dir);
+    ASSERT_EQ(client_files, expected) << client.out;
+    ASSERT_EQ(ListFiles(sample_dir), expected) << sample.out;
+    std::string printed;
+    for (const std::string& name : client_files) {
+      absl::StatusOr<std::string> a = ReadWholeFile(client_dir + "/" + name);
+      absl::StatusOr<std::string> b = ReadWholeFile(sample_dir + "/" + name);
+      ASSERT_TRUE(a.ok() && b.ok());
+      EXPECT_TRUE(*a == *b) << name << " differs (" << a->size() << " vs "
+                            << b->size() << " bytes)";
+      // It prints what it wrote.
+      EXPECT_NE(client.out.find(client_dir + "/" + name + "\n"),
+                std::string::npos)
+          << client.out;
+    }
+    EXPECT_EQ(std::count(client.out.begin(), client.out.end(), '\n'),
+              static_cast<int>(expected.size()))
+        << client.out;
   }
 
   static std::string* dir_;
@@ -509,6 +559,182 @@ TEST_F(MuglClientTest, ActionsInfoHealth) {
   EXPECT_EQ(service.err, absl::StrCat("mugl-client: the server at ", Target(),
                                       " has no service called "
                                       "\"mugl.v1.NoSuchService\"\n"));
+}
+
+// --- timeline --------------------------------------------------------------
+// Classes 19 and 55 have two people in the synthetic table, 3 and 42 one.
+
+TEST_F(MuglClientTest, TimelineJsonMatchesSample) {
+  // Two-person segments by name, seconds, own length and frames.
+  ExpectSameTimelineAsSample(
+      {"--segment", "class_019:4s", "--segment", "CLASS_055", "--segment",
+       "class_019:2.5", "--segment", "55:30f", "--seed", "7"},
+      "json", {"timeline_seed7.json", "timeline_seed7.segments.json"});
+}
+
+TEST_F(MuglClientTest, TimelineMixedPeopleUpsampledJsonMatchesSample) {
+  ExpectSameTimelineAsSample(
+      {"--segment", "class_003:2s", "--segment", "class_055:3s", "--segment",
+       "42:20f", "--seed", "11", "--upsample", "--viewpoint", "1", "--frame",
+       "y-up"},
+      "json", {"timeline_seed11.json", "timeline_seed11.segments.json"});
+}
+
+TEST_F(MuglClientTest, TimelineGlbMatchesSample) {
+  ExpectSameTimelineAsSample(
+      {"--segment", "class_003:2s", "--segment", "class_019", "--segment",
+       "42:1.5s", "--seed", "5", "--upsample"},
+      "glb", {"timeline_seed5.glb", "timeline_seed5.segments.json"});
+  ExpectSameTimelineAsSample(
+      {"--segment", "class_003:2s", "--segment", "42", "--seed", "5"}, "glb",
+      {"timeline_seed5.glb", "timeline_seed5.segments.json"});
+}
+
+TEST_F(MuglClientTest, TimelineSmplxMatchesSampleWithOneFilePerPerson) {
+  ExpectSameTimelineAsSample(
+      {"--segment", "class_019:3s", "--segment", "class_003:2s", "--seed", "9",
+       "--upsample"},
+      "smplx",
+      {"timeline_seed9.segments.json", "timeline_seed9_p1.npz",
+       "timeline_seed9_p2.npz"});
+  ExpectSameTimelineAsSample(
+      {"--segment", "class_003:2s", "--segment", "class_042:2s", "--seed", "9",
+       "--smplx-up", "y"},
+      "smplx", {"timeline_seed9.npz", "timeline_seed9.segments.json"});
+}
+
+TEST_F(MuglClientTest, TimelineSegmentsFileSaysWhereEachSegmentIs) {
+  const std::string out = *dir_ + "/tl-segments";
+  CommandResult result = Client({"timeline", "--segment", "class_019:4s",
+                                 "--segment", "3", "--segment", "Class_055:30f",
+                                 "--seed", "7", "--upsample", "--out", out});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_EQ(result.out, absl::StrCat(out, "/timeline_seed7.json\n", out,
+                                     "/timeline_seed7.segments.json\n"));
+  absl::StatusOr<std::string> text =
+      ReadWholeFile(out + "/timeline_seed7.segments.json");
+  ASSERT_TRUE(text.ok());
+  EXPECT_EQ(text->rfind("{\"schema\":\"mugl.timeline_segments.v1\",\"seed\":7,"
+                        "\"fps\":30.0,",
+                        0),
+            0u)
+      << *text;
+  EXPECT_EQ(text->back(), '\n');
+  const nlohmann::json segments = nlohmann::json::parse(*text);
+  const nlohmann::json motion =
+      nlohmann::json::parse(*ReadWholeFile(out + "/timeline_seed7.json"));
+  EXPECT_EQ(segments["fps"], 30.0);
+  EXPECT_EQ(segments["total_frames"], motion["num_frames"]);
+  ASSERT_EQ(segments["segments"].size(), 3u);
+  const int ids[] = {19, 3, 55};
+  int next = 0;
+  for (int s = 0; s < 3; ++s) {
+    const nlohmann::json& range = segments["segments"][s];
+    EXPECT_EQ(range["class_id"], ids[s]);
+    EXPECT_EQ(range["class_name"], absl::StrFormat("class_%03d", ids[s]));
+    EXPECT_EQ(range["first_frame"], next);
+    next += range["num_frames"].get<int>();
+  }
+  EXPECT_EQ(next, segments["total_frames"]);
+  EXPECT_EQ(segments["segments"][0]["num_frames"], 120);  // 4 s at 30 fps
+  EXPECT_EQ(segments["segments"][2]["num_frames"], 30);
+  EXPECT_EQ(motion["num_people"], 2);
+}
+
+TEST_F(MuglClientTest, TimelineServerPicksTheSeedWhenNoneIsGiven) {
+  const std::string out = *dir_ + "/tl-picked";
+  CommandResult result =
+      Client({"timeline", "--segment", "class_003:1s", "--out", out});
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const std::string prefix = "mugl-client: the server picked seed ";
+  ASSERT_EQ(result.err.rfind(prefix, 0), 0u) << result.err;
+  const std::string seed = result.err.substr(
+      prefix.size(), result.err.find(' ', prefix.size()) - prefix.size());
+  EXPECT_EQ(ListFiles(out),
+            (std::vector<std::string>{
+                absl::StrCat("timeline_seed", seed, ".json"),
+                absl::StrCat("timeline_seed", seed, ".segments.json")}));
+}
+
+TEST_F(MuglClientTest, TimelineMalformedSegmentIsAUsageErrorNamingIt) {
+  const std::string out = *dir_ + "/tl-malformed";
+  for (const char* bad :
+       {"class_003:3x", "class_003:", ":2s", "class_003:0s", "class_003:-1s"}) {
+    CommandResult result =
+        Client({"timeline", "--segment", "class_019:2s", "--segment", bad,
+                "--seed", "3", "--out", out});
+    EXPECT_EQ(result.exit_code, 2) << bad << ": " << result.err;
+    EXPECT_EQ(result.err.rfind(
+                  absl::StrCat("mugl-client: --segment \"", bad, "\": "), 0),
+              0u)
+        << result.err;
+    EXPECT_EQ(result.out, "");
+  }
+  CommandResult none = Client({"timeline", "--seed", "3", "--out", out});
+  EXPECT_EQ(none.exit_code, 2) << none.err;
+  EXPECT_TRUE(ListFiles(out).empty());
+
+  CommandResult sample =
+      RunCommand({BuiltTool("tools/mugl-sample"), "--checkpoint", *checkpoint_,
+                  "--segment", "class_003:3x", "--out", out});
+  EXPECT_NE(sample.exit_code, 0);
+  EXPECT_NE(sample.err.find("--segment \"class_003:3x\""), std::string::npos)
+      << sample.err;
+  EXPECT_TRUE(ListFiles(out).empty());
+}
+
+TEST_F(MuglClientTest, TimelineUnknownClassSuggestsTheClosestAndExits3) {
+  const std::string out = *dir_ + "/tl-unknown";
+  CommandResult result =
+      Client({"timeline", "--segment", "class_019:2s", "--segment",
+              "clas_003:2s", "--seed", "3", "--out", out});
+  EXPECT_EQ(result.exit_code, 3) << result.err;
+  EXPECT_EQ(result.err.rfind("mugl-client: --segment \"clas_003:2s\": no "
+                             "class is called \"clas_003\"; did you mean "
+                             "\"class_003\"",
+                             0),
+            0u)
+      << result.err;
+  EXPECT_NE(result.err.find("the server says: segments[1].class_name"),
+            std::string::npos)
+      << result.err;
+  EXPECT_EQ(result.out, "");
+  EXPECT_TRUE(ListFiles(out).empty());
+
+  CommandResult sample =
+      RunCommand({BuiltTool("tools/mugl-sample"), "--checkpoint", *checkpoint_,
+                  "--segment", "clas_003:2s", "--out", out});
+  EXPECT_NE(sample.exit_code, 0);
+  EXPECT_NE(sample.err.find("class_003"), std::string::npos) << sample.err;
+  EXPECT_TRUE(ListFiles(out).empty());
+}
+
+TEST_F(MuglClientTest, TimelineTooLongIsRefusedNamingTheSegment) {
+  const std::string out = *dir_ + "/tl-long";
+  CommandResult result =
+      Client({"timeline", "--segment", "class_019:2s", "--segment",
+              "class_003:300s", "--seed", "3", "--out", out});
+  EXPECT_EQ(result.exit_code, 3) << result.err;
+  EXPECT_NE(result.err.find("segments[1].seconds: 300 s is longer than"),
+            std::string::npos)
+      << result.err;
+  EXPECT_NE(result.err.find("\nmugl-client: (segments[1] is --segment "
+                            "\"class_003:300s\")\n"),
+            std::string::npos)
+      << result.err;
+  EXPECT_EQ(result.out, "");
+  EXPECT_TRUE(ListFiles(out).empty());
+}
+
+TEST_F(MuglClientTest, TimelineServerDownExits4) {
+  const std::string nowhere = absl::StrCat("127.0.0.1:", UnusedPort());
+  CommandResult result = Client(
+      {"timeline", "--segment", "1", "--out", *dir_ + "/tl-none"}, nowhere);
+  EXPECT_EQ(result.exit_code, 4);
+  EXPECT_NE(result.err.find("cannot reach a server at " + nowhere),
+            std::string::npos)
+      << result.err;
+  EXPECT_TRUE(ListFiles(*dir_ + "/tl-none").empty());
 }
 
 TEST(MuglClientOtherServersTest, NoModelMeansNotServingAndExit4) {
