@@ -12,6 +12,7 @@
 #include "motion/export/export_context.h"
 #include "motion/export/export_files.h"
 #include "motion/export/file_stem.h"
+#include "motion/export/timeline_files.h"
 #include "server/core/call_record.h"
 #include "server/core/timeline_call.h"
 #include "server/core/timeline_parts.h"
@@ -55,7 +56,7 @@ absl::StatusOr<HttpResponse> TimelineDownload(const Timeline& timeline,
       ExportContextFromManifest(job.model->manifest());
   if (!context.ok()) return context.status();
   context->smplx_up = query.smplx_up;
-  context->file_stem = absl::StrCat("timeline_seed", job.spec.seed);
+  context->file_stem = TimelineFileStem(job.spec.seed);
   const std::vector<Motion> motions = {timeline.motion};
   absl::StatusOr<std::vector<ExportFile>> files =
       RenderExportFiles(motions, query.format, *context);
