@@ -1,6 +1,7 @@
 # The gRPC edge: MotionGenerator and ModelAdmin over the core, health.
 add_library(mugl_server_grpc STATIC
   admin_service.cc     # ModelAdmin: LoadCheckpoint, token checks
+  call_deadline.cc     # a call's deadline, and what a cancellation means
   generate_reactor.cc  # one Generate call's gRPC transport
   timeline_reactor.cc  # one GenerateTimeline call's gRPC transport
   health_state.cc      # grpc.health.v1 serving states

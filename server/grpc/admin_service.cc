@@ -6,11 +6,11 @@
 #include "absl/time/clock.h"
 #include "model/checkpoint.h"
 #include "motion/model_repository_layout.h"
-#include "server/security/checkpoint_path_policy.h"
-#include "server/ops/log.h"
 #include "server/core/model_selection.h"
 #include "server/core/proto_conversion.h"
 #include "server/grpc/status_util.h"
+#include "server/ops/log.h"
+#include "server/security/checkpoint_path_policy.h"
 
 namespace mugl::server {
 namespace {

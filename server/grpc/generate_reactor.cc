@@ -1,32 +1,20 @@
 #include "server/grpc/generate_reactor.h"
 
-#include <chrono>
-
 #include "absl/time/clock.h"
 #include "server/core/proto_conversion.h"
 #include "server/core/tsan_annotations.h"
+#include "server/grpc/call_deadline.h"
 #include "server/grpc/status_util.h"
 #include "server/ops/metrics.h"
 
 namespace mugl::server {
-namespace {
-
-absl::Time DeadlineOf(const grpc::CallbackServerContext& context) {
-  const auto deadline = context.deadline();
-  if (deadline == std::chrono::system_clock::time_point::max()) {
-    return absl::InfiniteFuture();
-  }
-  return absl::FromChrono(deadline);
-}
-
-}  // namespace
 
 grpc::ServerWriteReactor<v1::Motion>* GenerateReactor::Start(
     const ServingDependencies& deps, grpc::CallbackServerContext* context,
     const v1::GenerateRequest& request) {
   // Freed by OnDone.
   auto* reactor = new GenerateReactor(deps, context);
-  reactor->call_->Start(request, DeadlineOf(*context));
+  reactor->call_->Start(request, CallDeadline(*context));
   return reactor;
 }
 
@@ -68,9 +56,7 @@ void GenerateReactor::OnWriteDone(bool ok) {
 }
 
 void GenerateReactor::OnCancel() {
-  call_->ClientCancelled(absl::Now() >= DeadlineOf(*context_)
-                             ? absl::StatusCode::kDeadlineExceeded
-                             : absl::StatusCode::kCancelled);
+  call_->ClientCancelled(CancellationCode(*context_));
 }
 
 void GenerateReactor::OnDone() {

@@ -3,8 +3,8 @@
 #include "absl/time/clock.h"
 #include "server/core/call_record.h"
 #include "server/grpc/generate_reactor.h"
-#include "server/grpc/timeline_reactor.h"
 #include "server/grpc/status_util.h"
+#include "server/grpc/timeline_reactor.h"
 
 namespace mugl::server {
 

@@ -1,32 +1,21 @@
 #include "server/grpc/timeline_reactor.h"
 
-#include <chrono>
 #include <utility>
 
 #include "absl/time/clock.h"
 #include "server/core/call_record.h"
 #include "server/core/timeline_parts.h"
 #include "server/core/tsan_annotations.h"
+#include "server/grpc/call_deadline.h"
 #include "server/grpc/status_util.h"
 
 namespace mugl::server {
-namespace {
-
-absl::Time DeadlineOf(const grpc::CallbackServerContext& context) {
-  const auto deadline = context.deadline();
-  if (deadline == std::chrono::system_clock::time_point::max()) {
-    return absl::InfiniteFuture();
-  }
-  return absl::FromChrono(deadline);
-}
-
-}  // namespace
 
 grpc::ServerWriteReactor<v1::TimelinePart>* TimelineReactor::Start(
     const ServingDependencies& deps, grpc::CallbackServerContext* context,
     const v1::GenerateTimelineRequest& request) {
   auto* reactor = new TimelineReactor(deps, context);  // freed by OnDone
-  reactor->call_->Start(request, DeadlineOf(*context));
+  reactor->call_->Start(request, CallDeadline(*context));
   return reactor;
 }
 
@@ -77,9 +66,7 @@ void TimelineReactor::OnWriteDone(bool ok) {
 }
 
 void TimelineReactor::OnCancel() {
-  call_->ClientCancelled(absl::Now() >= DeadlineOf(*context_)
-                             ? absl::StatusCode::kDeadlineExceeded
-                             : absl::StatusCode::kCancelled);
+  call_->ClientCancelled(CancellationCode(*context_));
 }
 
 void TimelineReactor::OnDone() {
