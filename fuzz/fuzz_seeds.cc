@@ -171,10 +171,11 @@ int main(int argc, char** argv) {
         "# class\tperson1\tperson2\tstart\tend\n"
         "hugging\ta_p1.npz\ta_p2.npz\n3\tb.npz\t-\t0.5\t2\n");
   {
-    std::vector<double> poses(2 * 165, 0.01), trans(2 * 3, 0.5),
-        betas(10, 0.0), rest(24 * 3, 0.1);
+    std::vector<double> poses(2 * 165, 0.01), trans(2 * 3, 0.5), betas(10, 0.0),
+        rest(24 * 3, 0.1);
     const double fps = 30.0;
-    auto f8 = [](const std::vector<int64_t>& shape, const std::vector<double>& v) {
+    auto f8 = [](const std::vector<int64_t>& shape,
+                 const std::vector<double>& v) {
       return mugl::SerializeNpy("<f8", shape, v.data(), v.size() * 8);
     };
     absl::StatusOr<std::string> npz = mugl::SerializeNpz(

@@ -14,8 +14,8 @@
 #include <cmath>
 #include <iostream>
 #include <optional>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "CLI/CLI.hpp"

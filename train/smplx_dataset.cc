@@ -55,8 +55,7 @@ std::array<double, 3> MatVec(const Mat3& m, const double* v) {
 
 // Axis-angle (angle times unit axis) to a unit quaternion.
 Quat AxisAngleToQuat(const double* aa) {
-  const double angle =
-      std::sqrt(aa[0] * aa[0] + aa[1] * aa[1] + aa[2] * aa[2]);
+  const double angle = std::sqrt(aa[0] * aa[0] + aa[1] * aa[1] + aa[2] * aa[2]);
   if (angle < 1e-12) {
     // sin(a/2)/a -> 1/2: first order, then normalised.
     Quat q = {1.0, aa[0] * 0.5, aa[1] * 0.5, aa[2] * 0.5};
@@ -93,9 +92,11 @@ Quat SlerpDouble(const Quat& q0, Quat q1, double t) {
 
 Mat3 QuatToMat(const Quat& q) {
   const double w = q[0], x = q[1], y = q[2], z = q[3];
-  return {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-          2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-          2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)};
+  return {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),
+          2 * (x * z + w * y),     2 * (x * y + w * z),
+          1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+          2 * (x * z - w * y),     2 * (y * z + w * x),
+          1 - 2 * (x * x + y * y)};
 }
 
 // One person at the model's frame rate, in the camera frame: per kept frame
@@ -103,7 +104,7 @@ Mat3 QuatToMat(const Quat& q) {
 // joint's camera position before the placement offset.
 struct Resampled {
   int frames = 0;
-  std::vector<Mat3> rotations;            // frames x 24
+  std::vector<Mat3> rotations;              // frames x 24
   std::vector<std::array<double, 3>> root;  // frames, M^T W0
 };
 
@@ -127,9 +128,9 @@ absl::StatusOr<std::vector<double>> KeptTimes(
     times.push_back(time);
   }
   if (times.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        file.source, ": the window from ", start, " s to ", end,
-        " s keeps no frame"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(file.source, ": the window from ", start, " s to ", end,
+                     " s keeps no frame"));
   }
   return times;
 }
@@ -149,8 +150,10 @@ Resampled Resample(const SmplxMotionFile& file, const std::vector<double>& rest,
     if (frac < kFrameEps || i0 == file.num_frames - 1) frac = 0.0;
     const int i1 = frac > 0 ? i0 + 1 : i0;
     for (int j = 0; j < kJ; ++j) {
-      const double* a0 = file.pose.data() + (static_cast<size_t>(i0) * kJ + j) * 3;
-      const double* a1 = file.pose.data() + (static_cast<size_t>(i1) * kJ + j) * 3;
+      const double* a0 =
+          file.pose.data() + (static_cast<size_t>(i0) * kJ + j) * 3;
+      const double* a1 =
+          file.pose.data() + (static_cast<size_t>(i1) * kJ + j) * 3;
       Quat q = AxisAngleToQuat(a0);
       if (frac > 0) q = SlerpDouble(q, AxisAngleToQuat(a1), frac);
       Mat3 r = QuatToMat(q);
@@ -240,34 +243,41 @@ absl::StatusOr<SmplxSample> ConvertSmplxSample(
   const bool two = target.class_num_people[class_id] >= 2;
   const std::string& name = target.class_names[class_id];
   if (two && person2 == nullptr) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "class '", name, "' is a two-person class, but no person-2 file is "
-        "given for ", person1.source));
+    return absl::InvalidArgumentError(
+        absl::StrCat("class '", name,
+                     "' is a two-person class, but no person-2 file is "
+                     "given for ",
+                     person1.source));
   }
   if (!two && person2 != nullptr) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "class '", name, "' is a one-person class, but a person-2 file is "
-        "given: ", person2->source));
+    return absl::InvalidArgumentError(
+        absl::StrCat("class '", name,
+                     "' is a one-person class, but a person-2 file is "
+                     "given: ",
+                     person2->source));
   }
-  if (rest1.size() != kJ * 3 || (two && (rest2 == nullptr || rest2->size() != kJ * 3))) {
+  if (rest1.size() != kJ * 3 ||
+      (two && (rest2 == nullptr || rest2->size() != kJ * 3))) {
     return absl::InvalidArgumentError("rest joints are not 24 x 3");
   }
   if (person1.person == 2) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        person1.source, ": key 'mugl_metadata': the file is person 2 of its "
-        "motion but is listed as person 1"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(person1.source,
+                     ": key 'mugl_metadata': the file is person 2 of its "
+                     "motion but is listed as person 1"));
   }
   if (two) {
     if (person2->person == 1) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          person2->source, ": key 'mugl_metadata': the file is person 1 of "
-          "its motion but is listed as person 2"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(person2->source,
+                       ": key 'mugl_metadata': the file is person 1 of "
+                       "its motion but is listed as person 2"));
     }
     if (person2->fps != person1.fps) {
       return absl::InvalidArgumentError(absl::StrCat(
-          "the two people's files disagree on the frame rate: ",
-          person1.source, " is ", person1.fps, " fps, ", person2->source,
-          " is ", person2->fps, " fps"));
+          "the two people's files disagree on the frame rate: ", person1.source,
+          " is ", person1.fps, " fps, ", person2->source, " is ", person2->fps,
+          " fps"));
     }
     if (person2->num_frames != person1.num_frames) {
       return absl::InvalidArgumentError(absl::StrCat(
@@ -279,9 +289,10 @@ absl::StatusOr<SmplxSample> ConvertSmplxSample(
       for (int a = 0; a < 3; ++a) {
         if (std::abs((*person1.camera_centre)[a] -
                      (*person2->camera_centre)[a]) > 1e-6) {
-          return absl::InvalidArgumentError(absl::StrCat(
-              "the two people's files disagree on mugl_metadata's "
-              "camera_centre: ", person1.source, " and ", person2->source));
+          return absl::InvalidArgumentError(
+              absl::StrCat("the two people's files disagree on mugl_metadata's "
+                           "camera_centre: ",
+                           person1.source, " and ", person2->source));
         }
       }
     }
@@ -297,9 +308,8 @@ absl::StatusOr<SmplxSample> ConvertSmplxSample(
   } else if (two && person2->camera_centre) {
     offset = *person2->camera_centre;
   } else {
-    const std::array<double, 3> place =
-        options.place_at.value_or(two ? kDefaultPlaceTwoPerson
-                                      : kDefaultPlaceOnePerson);
+    const std::array<double, 3> place = options.place_at.value_or(
+        two ? kDefaultPlaceTwoPerson : kDefaultPlaceOnePerson);
     for (int a = 0; a < 3; ++a) offset[a] = place[a] - m1.root[0][a];
   }
   SmplxSample sample;
@@ -343,8 +353,8 @@ absl::StatusOr<SmplxDatasetParts> BuildSmplxDataset(
   std::vector<SmplxSample> samples;
   samples.reserve(entries.size());
   for (const SmplxManifestEntry& entry : entries) {
-    const std::string where =
-        absl::StrCat(manifest_name, " line ", entry.line, " (", entry.class_text, ")");
+    const std::string where = absl::StrCat(manifest_name, " line ", entry.line,
+                                           " (", entry.class_text, ")");
     auto fail = [&](const absl::Status& status) {
       return absl::Status(status.code(),
                           absl::StrCat(where, ": ", status.message()));
@@ -353,7 +363,8 @@ absl::StatusOr<SmplxDatasetParts> BuildSmplxDataset(
     if (!class_id.ok()) return fail(class_id.status());
     absl::StatusOr<SmplxMotionFile> p1 = ReadSmplxMotionFile(entry.person1);
     if (!p1.ok()) return fail(p1.status());
-    absl::StatusOr<std::vector<double>> rest1 = SmplxRestJoints(*p1, body_model);
+    absl::StatusOr<std::vector<double>> rest1 =
+        SmplxRestJoints(*p1, body_model);
     if (!rest1.ok()) return fail(rest1.status());
     std::optional<SmplxMotionFile> p2;
     std::vector<double> rest2;
@@ -403,7 +414,8 @@ absl::StatusOr<SmplxDatasetParts> BuildSmplxDataset(
     const SmplxSample& x = samples[i];
     d.labels[s] = x.class_id;
     d.lengths[s] = x.length;
-    std::copy(x.rot6d.begin(), x.rot6d.end(), d.rot6d.begin() + s * x.rot6d.size());
+    std::copy(x.rot6d.begin(), x.rot6d.end(),
+              d.rot6d.begin() + s * x.rot6d.size());
     std::copy(x.mask.begin(), x.mask.end(), d.mask.begin() + s * x.mask.size());
     std::copy(x.root.begin(), x.root.end(), d.root.begin() + s * x.root.size());
     std::copy(x.seq.begin(), x.seq.end(), d.seq.begin() + s * x.seq.size());

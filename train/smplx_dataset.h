@@ -52,10 +52,10 @@ namespace mugl {
 // Measured on 2,400 samples (20 per class, seed 1, camera 0): one-person
 // classes sit at the origin (trajectory ~ 0, so the root joint is at the
 // rest pose's J_0); two-person classes about 2.9 m in front of the camera.
-inline constexpr std::array<double, 3> kDefaultPlaceOnePerson = {
-    0.005, -0.339, 0.026};
-inline constexpr std::array<double, 3> kDefaultPlaceTwoPerson = {
-    0.098, -0.493, 2.884};
+inline constexpr std::array<double, 3> kDefaultPlaceOnePerson = {0.005, -0.339,
+                                                                 0.026};
+inline constexpr std::array<double, 3> kDefaultPlaceTwoPerson = {0.098, -0.493,
+                                                                 2.884};
 
 struct SmplxDatasetOptions {
   // The up axis of files whose mugl_metadata does not state one.
@@ -80,12 +80,12 @@ SmplxTarget SmplxTargetFromManifest(const Manifest& manifest);
 // One converted sample (the arrays of one row of a MotionDataset).
 struct SmplxSample {
   int class_id = 0;
-  int length = 0;                   // L, 1..64
-  std::vector<float> rot6d;         // 64 x 288
-  std::vector<float> mask;          // 64 x 144
-  std::vector<float> root;          // 64 x 2 x 3
-  std::vector<float> seq;           // 64
-  std::vector<float> mean_pose;     // 144
+  int length = 0;                // L, 1..64
+  std::vector<float> rot6d;      // 64 x 288
+  std::vector<float> mask;       // 64 x 144
+  std::vector<float> root;       // 64 x 2 x 3
+  std::vector<float> seq;        // 64
+  std::vector<float> mean_pose;  // 144
 };
 
 // Converts one sample from files already read. `rest1`/`rest2` are each
@@ -128,8 +128,7 @@ absl::StatusOr<SmplxDatasetParts> BuildSmplxDataset(
 // validated before either is written, each is written atomically, and if
 // the second write fails the first file is removed. Returns the paths.
 absl::StatusOr<std::vector<std::string>> WriteSmplxDataset(
-    const std::string& path, const SmplxDatasetParts& parts,
-    bool split);
+    const std::string& path, const SmplxDatasetParts& parts, bool split);
 
 }  // namespace mugl
 

@@ -36,16 +36,16 @@ absl::StatusOr<std::vector<SmplxManifestEntry>> ParseSmplxManifest(
           absl::StrCat(source, " line ", line_number, ": ", what));
     };
     if (line.size() > static_cast<size_t>(kSmplxManifestMaxLineBytes)) {
-      return fail(absl::StrCat("longer than ", kSmplxManifestMaxLineBytes,
-                               " bytes"));
+      return fail(
+          absl::StrCat("longer than ", kSmplxManifestMaxLineBytes, " bytes"));
     }
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (absl::StripAsciiWhitespace(line).empty() || line.front() == '#') {
       continue;
     }
     if (entries.size() >= static_cast<size_t>(kSmplxManifestMaxSamples)) {
-      return fail(absl::StrCat("more than ", kSmplxManifestMaxSamples,
-                               " samples"));
+      return fail(
+          absl::StrCat("more than ", kSmplxManifestMaxSamples, " samples"));
     }
     std::vector<absl::string_view> fields = absl::StrSplit(line, '\t');
     for (absl::string_view& field : fields) {

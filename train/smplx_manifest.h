@@ -32,10 +32,10 @@ inline constexpr int kSmplxManifestMaxSamples = 1000000;
 inline constexpr int kSmplxManifestMaxLineBytes = 8192;
 
 struct SmplxManifestEntry {
-  int line = 0;              // 1-based line number in the manifest
-  std::string class_text;    // as written, surrounding spaces removed
-  std::string person1;       // path, joined to the manifest's folder
-  std::string person2;       // empty: none
+  int line = 0;            // 1-based line number in the manifest
+  std::string class_text;  // as written, surrounding spaces removed
+  std::string person1;     // path, joined to the manifest's folder
+  std::string person2;     // empty: none
   std::optional<double> start_seconds;
   std::optional<double> end_seconds;
 };

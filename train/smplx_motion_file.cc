@@ -3,9 +3,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <exception>
 #include <string>
 #include <vector>
-#include <exception>
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/ascii.h"
@@ -61,8 +61,10 @@ class FileChecker {
     for (size_t i = 0; i < values->size(); ++i) {
       if (!std::isfinite((*values)[i])) {
         if (row > 0) {
-          return Fail(key, absl::StrCat("frame ", i / row, ": NaN or infinity "
-                                        "at element ", i % row));
+          return Fail(key, absl::StrCat("frame ", i / row,
+                                        ": NaN or infinity "
+                                        "at element ",
+                                        i % row));
         }
         return Fail(key, absl::StrCat("NaN or infinity at element ", i));
       }
@@ -153,32 +155,32 @@ absl::Status ReadMetadata(const FileChecker& check, const NpyArray& array,
     } else if (*up == "y") {
       file->up = SmplxFileUp::kY;
     } else {
-      return check.Fail(kKey, absl::StrCat("up ", up->dump(),
-                                           " is neither \"z\" nor \"y\""));
+      return check.Fail(
+          kKey, absl::StrCat("up ", up->dump(), " is neither \"z\" nor \"y\""));
     }
   }
   if (const nlohmann::json* fps = field("fps")) {
     if (!fps->is_number() ||
         std::abs(fps->get<double>() - file->fps) > 1e-6 * file->fps) {
-      return check.Fail(kKey, absl::StrCat("fps ", fps->dump(),
-                                           " is not the file's frame rate ",
-                                           file->fps));
+      return check.Fail(
+          kKey, absl::StrCat("fps ", fps->dump(),
+                             " is not the file's frame rate ", file->fps));
     }
   }
   if (const nlohmann::json* frames = field("num_frames")) {
     if (!frames->is_number_integer() ||
         frames->get<int64_t>() != file->num_frames) {
-      return check.Fail(kKey,
-                        absl::StrCat("num_frames ", frames->dump(),
-                                     " is not the file's ", file->num_frames,
-                                     " frames of poses"));
+      return check.Fail(
+          kKey,
+          absl::StrCat("num_frames ", frames->dump(), " is not the file's ",
+                       file->num_frames, " frames of poses"));
     }
   }
   if (const nlohmann::json* person = field("person")) {
     if (!person->is_number_integer() ||
         (person->get<int64_t>() != 1 && person->get<int64_t>() != 2)) {
-      return check.Fail(kKey,
-                        absl::StrCat("person ", person->dump(), " is not 1 or 2"));
+      return check.Fail(
+          kKey, absl::StrCat("person ", person->dump(), " is not 1 or 2"));
     }
     file->person = person->get<int>();
   }
@@ -186,8 +188,8 @@ absl::Status ReadMetadata(const FileChecker& check, const NpyArray& array,
     bool ok = centre->is_array() && centre->size() == 3;
     std::array<double, 3> c{};
     for (int a = 0; ok && a < 3; ++a) {
-      ok = (*centre)[a].is_number() &&
-           std::isfinite((*centre)[a].get<double>());
+      ok =
+          (*centre)[a].is_number() && std::isfinite((*centre)[a].get<double>());
       if (ok) c[a] = (*centre)[a].get<double>();
     }
     if (!ok) {
@@ -203,10 +205,16 @@ absl::Status ReadMetadata(const FileChecker& check, const NpyArray& array,
 absl::StatusOr<SmplxMotionFile> ParseSmplxMotionFile(absl::string_view bytes,
                                                      absl::string_view source) {
   NpzReadOptions options;
-  options.only = {"poses",          "trans",          "betas",
-                  "mocap_frame_rate", "mocap_framerate", "mocframerate",
+  options.only = {"poses",
+                  "trans",
+                  "betas",
+                  "mocap_frame_rate",
+                  "mocap_framerate",
+                  "mocframerate",
                   "mocap_time_length",
-                  "mugl_rest_joints", "mugl_metadata", "surface_model_type"};
+                  "mugl_rest_joints",
+                  "mugl_metadata",
+                  "surface_model_type"};
   options.max_total_bytes = int64_t{2} << 30;
   MUGL_ASSIGN_OR_RETURN(Arrays arrays, ParseNpz(bytes, source, options));
   FileChecker check(source, arrays);
@@ -216,7 +224,8 @@ absl::StatusOr<SmplxMotionFile> ParseSmplxMotionFile(absl::string_view bytes,
   // Frame rate.
   const char* rate_key = nullptr;
   const NpyArray* rate = nullptr;
-  for (const char* key : {"mocap_frame_rate", "mocap_framerate", "mocframerate"}) {
+  for (const char* key :
+       {"mocap_frame_rate", "mocap_framerate", "mocframerate"}) {
     if ((rate = check.Find(key)) != nullptr) {
       rate_key = key;
       break;
@@ -290,9 +299,9 @@ absl::StatusOr<SmplxMotionFile> ParseSmplxMotionFile(absl::string_view bytes,
   if (trans == nullptr) return check.Fail("trans", "missing");
   if (trans->shape.size() != 2 || trans->shape[1] != 3 ||
       trans->shape[0] != frames) {
-    return check.Fail("trans",
-                      absl::StrCat("shape ", ShapeText(trans->shape),
-                                   ", expected (", frames, ", 3) as poses"));
+    return check.Fail(
+        "trans", absl::StrCat("shape ", ShapeText(trans->shape), ", expected (",
+                              frames, ", 3) as poses"));
   }
   MUGL_ASSIGN_OR_RETURN(file.trans, check.Numbers("trans", *trans, 3));
 
@@ -308,9 +317,9 @@ absl::StatusOr<SmplxMotionFile> ParseSmplxMotionFile(absl::string_view bytes,
   }
   if (const NpyArray* rest = check.Find("mugl_rest_joints")) {
     if (rest->shape != std::vector<int64_t>{kSchemaJoints, 3}) {
-      return check.Fail("mugl_rest_joints",
-                        absl::StrCat("shape ", ShapeText(rest->shape),
-                                     ", expected (24, 3)"));
+      return check.Fail(
+          "mugl_rest_joints",
+          absl::StrCat("shape ", ShapeText(rest->shape), ", expected (24, 3)"));
     }
     MUGL_ASSIGN_OR_RETURN(file.rest_joints,
                           check.Numbers("mugl_rest_joints", *rest, 3));

@@ -53,8 +53,8 @@ struct SmplxMotionFile {
   // T x 24 x 3 axis-angle vectors (joints 22, 23 zero when the file has
   // none).
   std::vector<double> pose;
-  std::vector<double> trans;   // T x 3, metres, in W
-  std::vector<double> betas;   // possibly empty
+  std::vector<double> trans;  // T x 3, metres, in W
+  std::vector<double> betas;  // possibly empty
   // mugl_rest_joints (24 x 3, SMPL-X's canonical frame), or empty.
   std::vector<double> rest_joints;
   // From mugl_metadata, when the file has it.

@@ -64,8 +64,8 @@ struct TakenBatch {
 class JobQueue {
  public:
   struct Limits {
-    int max_batch_size = 64;               // motions per batch, >= 1
-    int max_queued_motions = 4096;         // outstanding motions, >= 1
+    int max_batch_size = 64;              // motions per batch, >= 1
+    int max_queued_motions = 4096;        // outstanding motions, >= 1
     int max_motions_ahead_per_call = 32;  // flow-control window, >= 1
     absl::Duration stall_timeout = absl::Seconds(30);  // > 0
   };
@@ -104,8 +104,9 @@ class JobQueue {
   // group with takeable work (GenerationJobSpec::share_group; a job is its
   // own group unless it names one), oldest job first, then what is left of
   // the batch, oldest job first. So a call of many jobs (a timeline) gets
-  // one call's share while others wait, and the batch is as full as before. A job whose last motion is taken
-  // leaves the queue but stays known until consumed or dropped.
+  // one call's share while others wait, and the batch is as full as before. A
+  // job whose last motion is taken leaves the queue but stays known until
+  // consumed or dropped.
   TakenBatch TakeBatch(absl::Time now);
 
   // Drops the queued jobs whose deadline is at or before `now`; returns

@@ -21,11 +21,11 @@
 namespace mugl {
 namespace {
 
-using ::testing::HasSubstr;
 using smplx_test::AxisAngle;
 using smplx_test::CameraPerson;
 using smplx_test::FileOptions;
 using smplx_test::Mat3;
+using ::testing::HasSubstr;
 
 constexpr int kOnePerson = 0;   // SyntheticManifest: class_000, one person
 constexpr int kTwoPerson = 19;  // class_019, two people
@@ -53,8 +53,8 @@ CameraPerson MovingPerson(int frames, double fps, double phase = 0) {
     for (int j = 0; j < 24; ++j) {
       std::array<double, 3> axis = {std::sin(j + 1.0), std::cos(2.0 * j),
                                     0.5 + phase};
-      const double n = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] +
-                                 axis[2] * axis[2]);
+      const double n =
+          std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
       for (double& a : axis) a /= n;
       p.rotations.push_back(
           AxisAngle(axis, 0.1 + 0.05 * j + (0.3 + 0.02 * j) * s + phase));
@@ -81,8 +81,10 @@ Mat3 SampleRotation(const SmplxSample& s, int t, int p, int j) {
   return m;
 }
 
-void ExpectNear(const Mat3& a, const Mat3& b, double tol, const std::string& what) {
-  for (int i = 0; i < 9; ++i) EXPECT_NEAR(a[i], b[i], tol) << what << " [" << i << "]";
+void ExpectNear(const Mat3& a, const Mat3& b, double tol,
+                const std::string& what) {
+  for (int i = 0; i < 9; ++i)
+    EXPECT_NEAR(a[i], b[i], tol) << what << " [" << i << "]";
 }
 
 TEST(SmplxDatasetTest, AKnownPoseRoundTripsThroughZUpAndYUpFiles) {
@@ -117,7 +119,7 @@ TEST(SmplxDatasetTest, AKnownPoseRoundTripsThroughZUpAndYUpFiles) {
 TEST(SmplxDatasetTest, AForeignUpAxisIsTheDefaultOnlyWithoutMetadata) {
   const CameraPerson p = MovingPerson(3, 7.5);
   FileOptions o;
-  o.z_up = false;  // a y-up file...
+  o.z_up = false;           // a y-up file...
   o.with_metadata = false;  // ...that does not say so
   const SmplxMotionFile file = ParsedFile(p, o);
   SmplxDatasetOptions y;
@@ -128,9 +130,10 @@ TEST(SmplxDatasetTest, AForeignUpAxisIsTheDefaultOnlyWithoutMetadata) {
       kOnePerson, file, p.rest, nullptr, nullptr, {}, {}, Target(), {});
   ASSERT_TRUE(right.ok() && wrong.ok());
   ExpectNear(SampleRotation(*right, 2, 0, 0), p.rotations[2 * 24], 1e-6, "y");
-  EXPECT_GT(std::abs(SampleRotation(*wrong, 2, 0, 0)[4] - p.rotations[48][4]) +
-                std::abs(SampleRotation(*wrong, 2, 0, 0)[5] - p.rotations[48][5]),
-            1e-3);
+  EXPECT_GT(
+      std::abs(SampleRotation(*wrong, 2, 0, 0)[4] - p.rotations[48][4]) +
+          std::abs(SampleRotation(*wrong, 2, 0, 0)[5] - p.rotations[48][5]),
+      1e-3);
 }
 
 TEST(SmplxDatasetTest, ResamplesToTheModelsRateBySlerpAndLinearRoots) {
@@ -152,7 +155,8 @@ TEST(SmplxDatasetTest, ResamplesToTheModelsRateBySlerpAndLinearRoots) {
     for (int t = 0; t < 23; ++t) {
       for (int j = 0; j < 24; ++j) {
         ExpectNear(SampleRotation(*s, t, 0, j), truth.rotations[t * 24 + j],
-                   2e-6, std::to_string(fps) + " fps, frame " + std::to_string(t));
+                   2e-6,
+                   std::to_string(fps) + " fps, frame " + std::to_string(t));
       }
       for (int a = 0; a < 3; ++a) {
         EXPECT_NEAR(s->root[t * 6 + a], truth.root[t][a] - p.rest[a], 2e-6);
@@ -172,8 +176,8 @@ TEST(SmplxDatasetTest, CutsPadsAndMasksLikeTheDistilledData) {
       kOnePerson, file, p.rest, nullptr, nullptr, {}, {}, Target(), {});
   ASSERT_TRUE(cut.ok()) << cut.status();
   EXPECT_EQ(cut->length, 64);
-  ExpectNear(SampleRotation(*cut, 63, 0, 5), p.rotations[63 * 4 * 24 + 5],
-             1e-6, "frame 63");
+  ExpectNear(SampleRotation(*cut, 63, 0, 5), p.rotations[63 * 4 * 24 + 5], 1e-6,
+             "frame 63");
   // A window: 1 s to 3 s is 16 frames, the first at 1 s.
   absl::StatusOr<SmplxSample> window = ConvertSmplxSample(
       kOnePerson, file, p.rest, nullptr, nullptr, 1.0, 3.0, Target(), {});
@@ -185,19 +189,21 @@ TEST(SmplxDatasetTest, CutsPadsAndMasksLikeTheDistilledData) {
   CameraPerson short_p = MovingPerson(9, 30.0);
   o.camera_centre = short_p.root[0];
   const SmplxMotionFile short_file = ParsedFile(short_p, o);
-  for (SeqCurve curve : {SeqCurve::kOverLengthMinusOne, SeqCurve::kOverLength}) {
+  for (SeqCurve curve :
+       {SeqCurve::kOverLengthMinusOne, SeqCurve::kOverLength}) {
     SmplxDatasetOptions options;
     options.curve = curve;
-    absl::StatusOr<SmplxSample> s = ConvertSmplxSample(
-        kOnePerson, short_file, short_p.rest, nullptr, nullptr, {}, {},
-        Target(), options);
+    absl::StatusOr<SmplxSample> s =
+        ConvertSmplxSample(kOnePerson, short_file, short_p.rest, nullptr,
+                           nullptr, {}, {}, Target(), options);
     ASSERT_TRUE(s.ok()) << s.status();
     EXPECT_EQ(s->length, 3);
     for (int t = 3; t < 64; ++t) {
       for (int i = 0; i < 288; ++i) {
         ASSERT_EQ(s->rot6d[t * 288 + i], s->rot6d[2 * 288 + i]) << t;
       }
-      for (int i = 0; i < 6; ++i) ASSERT_EQ(s->root[t * 6 + i], s->root[12 + i]);
+      for (int i = 0; i < 6; ++i)
+        ASSERT_EQ(s->root[t * 6 + i], s->root[12 + i]);
     }
     std::vector<float> seq(64);
     TargetSeqCurve(3, 64, curve, seq.data());
@@ -214,7 +220,8 @@ TEST(SmplxDatasetTest, CutsPadsAndMasksLikeTheDistilledData) {
       for (int i = 0; i < 144; ++i) {
         ASSERT_EQ(s->rot6d[t * 288 + 144 + i], s->rot6d[t * 288 + i]);
       }
-      for (int a = 0; a < 3; ++a) ASSERT_EQ(s->root[t * 6 + 3 + a], s->root[t * 6 + a]);
+      for (int a = 0; a < 3; ++a)
+        ASSERT_EQ(s->root[t * 6 + 3 + a], s->root[t * 6 + a]);
     }
   }
 }
@@ -242,8 +249,8 @@ TEST(SmplxDatasetTest, TwoPeopleShareOnePlacement) {
     for (int t = 0; t < 8; ++t) {
       for (int a = 0; a < 3; ++a) {
         const double shift = place[a] - p1.root[0][a];  // moved as a whole
-        EXPECT_NEAR(s->root[t * 6 + a] + p1.rest[a],
-                    p1.root[t * 4][a] + shift, 1e-6);
+        EXPECT_NEAR(s->root[t * 6 + a] + p1.rest[a], p1.root[t * 4][a] + shift,
+                    1e-6);
         EXPECT_NEAR(s->root[t * 6 + 3 + a] + p2.rest[a],
                     p2.root[t * 4][a] + shift, 1e-6);
       }
@@ -302,7 +309,8 @@ TEST(SmplxDatasetTest, RefusesSamplesThatDoNotFit) {
               HasSubstr("a_p2.npz: key 'mugl_metadata': the file is person 2"));
   EXPECT_THAT(message(kOnePerson, f1, nullptr, 1.5),
               HasSubstr("a_p1.npz: the start 1.5 s is past the motion's end"));
-  EXPECT_THAT(message(120, f1, nullptr), HasSubstr("class 120 is out of range"));
+  EXPECT_THAT(message(120, f1, nullptr),
+              HasSubstr("class 120 is out of range"));
 
   // No rest joints and no body model.
   FileOptions foreign;
@@ -388,12 +396,12 @@ TEST(SmplxDatasetTest, BuildsSplitsAndWritesAManifestsSamples) {
     ASSERT_FALSE(p.ok());
     EXPECT_THAT(p.status().message(), HasSubstr(wants[i]));
   }
-  EXPECT_THAT(BuildSmplxDataset(*ParseSmplxManifest("0\tmissing.npz\n", "m",
-                                                    dir),
-                                "m", Target(), nullptr, {})
-                  .status()
-                  .message(),
-              HasSubstr("missing.npz"));
+  EXPECT_THAT(
+      BuildSmplxDataset(*ParseSmplxManifest("0\tmissing.npz\n", "m", dir), "m",
+                        Target(), nullptr, {})
+          .status()
+          .message(),
+      HasSubstr("missing.npz"));
 }
 
 }  // namespace

@@ -100,8 +100,8 @@ TEST(SmplxMotionFileTest, BodyOnlyAndSmplhFilesHaveNoJawOrEyes) {
 
 TEST(SmplxMotionFileTest, ReadsOurMetadata) {
   Keys keys = AmassKeys(4, 165, 7.5);
-  keys.push_back({"mugl_rest_joints",
-                  NpyDoubles({24, 3}, std::vector<double>(72, 0.25))});
+  keys.push_back(
+      {"mugl_rest_joints", NpyDoubles({24, 3}, std::vector<double>(72, 0.25))});
   keys.push_back({"mocap_time_length", NpyDoubles({}, {4 / 7.5})});
   keys.push_back(
       {"mugl_metadata",

@@ -14,15 +14,13 @@
 #include <array>
 #include <cstdio>
 #include <memory>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "model/checkpoint.h"
 #include "model/generator.h"
 #include "model/random_checkpoint.h"
-#include "motion/file_io.h"
-#include "motion/rotation.h"
 #include "motion/body/body_model.h"
 #include "motion/body/body_shape.h"
 #include "motion/body/shape_joints.h"
@@ -30,8 +28,10 @@
 #include "motion/export/export_files.h"
 #include "motion/export/export_format.h"
 #include "motion/export/smplx_writer.h"
+#include "motion/file_io.h"
 #include "motion/npy.h"
 #include "motion/npz_reader.h"
+#include "motion/rotation.h"
 #include "tests/motion/body/synthetic_body_model.h"
 #include "train/dataset.h"
 #include "train/dataset_distill.h"
@@ -113,8 +113,8 @@ std::string Foreign(const std::string& npz) {
   std::vector<std::pair<std::string, std::string>> keys;
   for (const char* name : {"poses", "trans", "betas", "mocap_frame_rate"}) {
     const NpyArray& a = arrays->at(name);
-    keys.push_back({name, SerializeNpy(a.dtype, a.shape, a.data.data(),
-                                       a.data.size())});
+    keys.push_back(
+        {name, SerializeNpy(a.dtype, a.shape, a.data.data(), a.data.size())});
   }
   return *SerializeNpz(keys);
 }
@@ -183,7 +183,8 @@ void ExpectMatchesDistilled(const MotionDataset& got, double tol,
     const int people = manifest.class_num_people[want.labels[s]];
     for (int t = 0; t < 64; ++t) {
       for (int i = 0; i < 144; ++i) {
-        ASSERT_EQ(got.mask[(s * 64 + t) * 144 + i], want.mask[(s * 64 + t) * 144 + i])
+        ASSERT_EQ(got.mask[(s * 64 + t) * 144 + i],
+                  want.mask[(s * 64 + t) * 144 + i])
             << "frame " << t << " entry " << i;
       }
       EXPECT_FLOAT_EQ(got.seq[s * 64 + t], want.seq[s * 64 + t]);
@@ -192,10 +193,11 @@ void ExpectMatchesDistilled(const MotionDataset& got, double tol,
         for (int j = 0; j < 24; ++j) {
           const size_t at = (s * 64 + t) * 288 + p * 144 + j * 6;
           float a[9], b[9];
-          Rot6dToRotmat(got.rot6d.data() + at, a);   // Gram-Schmidt
+          Rot6dToRotmat(got.rot6d.data() + at, a);  // Gram-Schmidt
           Rot6dToRotmat(want.rot6d.data() + at, b);
           for (int i = 0; i < 9; ++i) {
-            worst_rot = std::max(worst_rot, static_cast<double>(std::abs(a[i] - b[i])));
+            worst_rot =
+                std::max(worst_rot, static_cast<double>(std::abs(a[i] - b[i])));
           }
         }
         for (int k = 0; k < 3; ++k) {
@@ -239,7 +241,8 @@ absl::StatusOr<SmplxDatasetParts> Convert(
 TEST(SmplxRoundTripTest, NativeFilesConvertBackToTheDistilledData) {
   for (SmplxUpAxis up : {SmplxUpAxis::kZ, SmplxUpAxis::kY}) {
     SCOPED_TRACE(up == SmplxUpAxis::kZ ? "z up" : "y up");
-    const std::string dir = Dir(up == SmplxUpAxis::kZ ? "native-z" : "native-y");
+    const std::string dir =
+        Dir(up == SmplxUpAxis::kZ ? "native-z" : "native-y");
     const std::vector<Motion> motions = Motions(false);
     ASSERT_EQ(motions.size(), static_cast<size_t>(Distilled().size));
     ASSERT_TRUE(WriteFileAtomically(dir + "/motions.tsv",
@@ -268,8 +271,8 @@ TEST(SmplxRoundTripTest, FilesOfAFittedBodyKeepTheMotionsRootJoints) {
   const std::string dir = Dir("body");
   ASSERT_TRUE(WriteFileAtomically(
                   dir + "/motions.tsv",
-                  WriteSmplxFiles(Motions(false), dir, Context(SmplxUpAxis::kZ,
-                                                               FittedBody())))
+                  WriteSmplxFiles(Motions(false), dir,
+                                  Context(SmplxUpAxis::kZ, FittedBody())))
                   .ok());
   absl::StatusOr<SmplxDatasetParts> parts = Convert(dir);
   ASSERT_TRUE(parts.ok()) << parts.status();
@@ -302,11 +305,13 @@ TEST(SmplxRoundTripTest, FilesOfAFittedBodyKeepTheMotionsRootJoints) {
   how.relative = true;
   ExpectMatchesDistilled(foreign->train, 2e-5, how);
   for (int64_t s = 0; s < foreign->train.size; ++s) {
-    const bool two = Teacher().manifest().class_num_people[foreign->train.labels[s]] == 2;
+    const bool two =
+        Teacher().manifest().class_num_people[foreign->train.labels[s]] == 2;
     const std::array<double, 3>& place =
         two ? kDefaultPlaceTwoPerson : kDefaultPlaceOnePerson;
     for (int k = 0; k < 3; ++k) {
-      EXPECT_NEAR(foreign->train.root[s * 64 * 6 + k] + (*j)[k], place[k], 1e-5);
+      EXPECT_NEAR(foreign->train.root[s * 64 * 6 + k] + (*j)[k], place[k],
+                  1e-5);
     }
   }
 }
@@ -336,10 +341,11 @@ TEST(SmplxRoundTripTest, TheToolConvertsAndTheDataTrainsAndServes) {
   ASSERT_TRUE(WriteFileAtomically(dir + "/motions.tsv", manifest).ok());
   const std::string tool = std::string(MUGL_BINARY_DIR) + "/tools/mugl-dataset";
   std::string output;
-  ASSERT_EQ(RunShell(tool + " --manifest " + dir + "/motions.tsv --checkpoint " +
-                         checkpoint + " --out " + dir + "/data.h5",
-                     &output),
-            0)
+  ASSERT_EQ(
+      RunShell(tool + " --manifest " + dir + "/motions.tsv --checkpoint " +
+                   checkpoint + " --out " + dir + "/data.h5",
+               &output),
+      0)
       << output;
   EXPECT_THAT(output, HasSubstr(dir + "/data.h5 (12 samples)"));
   absl::StatusOr<MotionDataset> data = ReadMotionDataset(dir + "/data.h5");
@@ -351,13 +357,13 @@ TEST(SmplxRoundTripTest, TheToolConvertsAndTheDataTrainsAndServes) {
   const std::string one_person_file =
       manifest.substr(0, manifest.find('\n')).substr(manifest.find('\t') + 1);
   ASSERT_EQ(one_person_file.find('\t'), std::string::npos);
-  ASSERT_TRUE(WriteFileAtomically(dir + "/bad.tsv",
-                                  manifest + "class_019\t" + one_person_file +
-                                      "\n")
+  ASSERT_TRUE(WriteFileAtomically(dir + "/bad.tsv", manifest + "class_019\t" +
+                                                        one_person_file + "\n")
                   .ok());
   output.clear();
   EXPECT_EQ(RunShell(tool + " --manifest " + dir + "/bad.tsv --checkpoint " +
-                         checkpoint + " --out " + dir + "/bad.h5 --held-out-fraction 0.25",
+                         checkpoint + " --out " + dir +
+                         "/bad.h5 --held-out-fraction 0.25",
                      &output),
             1);
   EXPECT_THAT(output, HasSubstr("bad.tsv line 13 (class_019): class "

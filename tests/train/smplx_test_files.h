@@ -6,12 +6,12 @@
 #ifndef MUGL_TESTS_TRAIN_SMPLX_TEST_FILES_H_
 #define MUGL_TESTS_TRAIN_SMPLX_TEST_FILES_H_
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <cstdio>
-#include <algorithm>
+#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
@@ -107,8 +107,8 @@ inline std::string NpyDoubles(const std::vector<int64_t>& shape,
 // position; the rest joints J.
 struct CameraPerson {
   int frames = 0;
-  std::vector<Mat3> rotations;                  // frames x 24
-  std::vector<std::array<double, 3>> root;      // frames: root joint, camera
+  std::vector<Mat3> rotations;              // frames x 24
+  std::vector<std::array<double, 3>> root;  // frames: root joint, camera
   std::vector<double> rest = std::vector<double>(72, 0.0);
 };
 
@@ -148,8 +148,8 @@ inline std::vector<std::pair<std::string, std::string>> SmplxKeys(
   std::vector<std::pair<std::string, std::string>> keys;
   keys.push_back({"poses", NpyDoubles({p.frames, o.poses_width}, poses)});
   keys.push_back({"trans", NpyDoubles({p.frames, 3}, trans)});
-  keys.push_back({"betas", NpyDoubles({static_cast<int64_t>(o.betas.size())},
-                                      o.betas)});
+  keys.push_back(
+      {"betas", NpyDoubles({static_cast<int64_t>(o.betas.size())}, o.betas)});
   keys.push_back({o.rate_key, NpyDoubles({}, {o.fps})});
   keys.push_back({"surface_model_type", NpyStringScalar("smplx")});
   if (o.with_rest_joints) {

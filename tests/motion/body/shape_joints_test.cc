@@ -59,7 +59,7 @@ TEST(ShapeJointsTest, IsTheRegressorOfTheShapedTemplate) {
 }
 
 TEST(ShapeJointsTest, ShapeColumnsAndRefusals) {
-  EXPECT_EQ(SmplxShapeColumns(TinyModel(20)), 10);   // 10 shape + 10 expression
+  EXPECT_EQ(SmplxShapeColumns(TinyModel(20)), 10);  // 10 shape + 10 expression
   EXPECT_EQ(SmplxShapeColumns(TinyModel(400)), 300);  // v1.1
   EXPECT_EQ(SmplxShapeColumns(TinyModel(3)), 3);
   const SmplxBodyModel m = TinyModel(20);

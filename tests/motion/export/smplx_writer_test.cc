@@ -7,8 +7,8 @@
 #include "motion/export/smplx_writer.h"
 
 #include <cmath>
-#include <cstdlib>
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -17,8 +17,8 @@
 #include "gtest/gtest.h"
 #include "motion/export/export_context.h"
 #include "motion/export/export_files.h"
-#include "motion/export/exporter.h"
 #include "motion/export/export_format.h"
+#include "motion/export/exporter.h"
 #include "motion/export/json_writer.h"
 #include "motion/export/yup_motion.h"
 #include "motion/kinematics.h"
@@ -287,7 +287,9 @@ TEST(SmplxWriterTest, NumpyReadsTheFile) {
   ASSERT_EQ(paths->size(), 1u);
   const std::string script = absl::StrCat(
       "/usr/bin/python3 -c \"import json, numpy as np, sys; "
-      "d = np.load('", (*paths)[0], "', allow_pickle=False); "
+      "d = np.load('",
+      (*paths)[0],
+      "', allow_pickle=False); "
       "assert d['poses'].dtype == np.float64 and d['poses'].shape[1] == 165; "
       "assert str(d['gender']) == 'neutral' and d['gender'].dtype == '<U7'; "
       "assert str(d['surface_model_type']) == 'smplx'; "

@@ -84,9 +84,9 @@ TEST(PlaygroundPageTest, HasTheTimelineEditor) {
   for (const char* entry :
        {"<ol id=\"tl-segments\"></ol>", "id=\"tl-add\"", "id=\"tl-generate\"",
         "id=\"tl-result\"", "id=\"tl-summary\"", "id=\"tl-downloads\"",
-        "id=\"tl-track\"", "id=\"tl-bar\"", "id=\"tl-playhead\"",
-        "'tl-class'", "'tl-seconds'", "'tl-up'", "'tl-down'", "'tl-remove'",
-        "'tl-seg'", "fetch('v1/timelines:generate', {",
+        "id=\"tl-track\"", "id=\"tl-bar\"", "id=\"tl-playhead\"", "'tl-class'",
+        "'tl-seconds'", "'tl-up'", "'tl-down'", "'tl-remove'", "'tl-seg'",
+        "fetch('v1/timelines:generate', {",
         "var url = 'v1/timelines:generate?format=' + "
         "encodeURIComponent(format);",
         "getJson('v1/actions' + query)"}) {
