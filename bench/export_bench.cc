@@ -11,16 +11,14 @@
 // docs/benchmarks.md, "Export formats", reads it.
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "bench/bench_checkpoint.h"
 #include "model/checkpoint.h"
 #include "model/generator.h"
-#include "model/importer.h"
-#include "model/random_checkpoint.h"
 #include "motion/export/export_context.h"
 #include "motion/export/export_files.h"
 #include "motion/export/export_format.h"
@@ -37,16 +35,7 @@ struct BenchData {
 
 const BenchData& Data() {
   static const BenchData* data = [] {
-    const char* env = std::getenv("MUGL_OFFICIAL_DIR");
-    std::string dir = env ? env : MUGL_SHARED_DIR;
-    absl::StatusOr<Checkpoint> checkpoint =
-        ImportPublished(SourcesInDirectory(dir));
-    if (checkpoint.ok()) {
-      std::cerr << "weights: published (" << dir << ")\n";
-    } else {
-      std::cerr << "weights: random (no release at " << dir << ")\n";
-      checkpoint = MakeRandomCheckpoint(SyntheticManifest("bench"), 1);
-    }
+    const Checkpoint* checkpoint = &bench::BenchCheckpoint().checkpoint;
     GeneratorOptions options;
     options.num_threads = 1;
     std::unique_ptr<Generator> generator =

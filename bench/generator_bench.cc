@@ -10,16 +10,14 @@
 #include <benchmark/benchmark.h>
 #include <cblas.h>
 
-#include <cstdlib>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <vector>
 
+#include "bench/bench_checkpoint.h"
 #include "model/checkpoint.h"
 #include "model/generator.h"
-#include "model/importer.h"
-#include "model/random_checkpoint.h"
 
 extern "C" void openblas_set_num_threads(int num_threads);
 
@@ -27,18 +25,7 @@ namespace mugl {
 namespace {
 
 const Checkpoint& BenchCheckpoint() {
-  static const Checkpoint* checkpoint = [] {
-    const char* env = std::getenv("MUGL_OFFICIAL_DIR");
-    std::string dir = env ? env : MUGL_SHARED_DIR;
-    auto imported = ImportPublished(SourcesInDirectory(dir));
-    if (imported.ok()) {
-      std::cerr << "weights: published (" << dir << ")\n";
-      return new Checkpoint(*std::move(imported));
-    }
-    std::cerr << "weights: random (no release at " << dir << ")\n";
-    return new Checkpoint(*MakeRandomCheckpoint(SyntheticManifest("bench"), 1));
-  }();
-  return *checkpoint;
+  return bench::BenchCheckpoint().checkpoint;
 }
 
 const Generator& BenchGenerator(DecodePath path, int threads) {

@@ -13,17 +13,15 @@
 #include <benchmark/benchmark.h>
 
 #include <charconv>
-#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "absl/time/clock.h"
+#include "bench/bench_checkpoint.h"
 #include "model/checkpoint.h"
 #include "model/generator.h"
-#include "model/importer.h"
-#include "model/random_checkpoint.h"
 #include "mugl/v1/motion.pb.h"
 #include "server/core/proto_conversion.h"
 #include "server/http/http_json.h"
@@ -35,16 +33,7 @@ namespace {
 
 const server::LoadedModel& BenchModel() {
   static const server::LoadedModel* model = [] {
-    const char* env = std::getenv("MUGL_OFFICIAL_DIR");
-    std::string dir = env ? env : MUGL_SHARED_DIR;
-    absl::StatusOr<Checkpoint> checkpoint =
-        ImportPublished(SourcesInDirectory(dir));
-    if (checkpoint.ok()) {
-      std::cerr << "weights: published (" << dir << ")\n";
-    } else {
-      std::cerr << "weights: random (no release at " << dir << ")\n";
-      checkpoint = MakeRandomCheckpoint(SyntheticManifest("bench"), 1);
-    }
+    const Checkpoint* checkpoint = &bench::BenchCheckpoint().checkpoint;
     GeneratorOptions options;
     options.num_threads = 1;
     return new server::LoadedModel(*Generator::Create(*checkpoint, options),

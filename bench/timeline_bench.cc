@@ -8,16 +8,14 @@
 // MUGL_OFFICIAL_DIR), else a random network of the same shape.
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "bench/bench_checkpoint.h"
 #include "model/checkpoint.h"
 #include "model/generator.h"
-#include "model/importer.h"
-#include "model/random_checkpoint.h"
 #include "model/timeline_generator.h"
 #include "motion/timeline/timeline_compose.h"
 #include "motion/timeline/timeline_plan.h"
@@ -27,17 +25,7 @@ namespace {
 
 const Generator& BenchGenerator() {
   static const Generator* generator = [] {
-    const char* env = std::getenv("MUGL_OFFICIAL_DIR");
-    std::string dir = env ? env : MUGL_SHARED_DIR;
-    auto imported = ImportPublished(SourcesInDirectory(dir));
-    Checkpoint checkpoint;
-    if (imported.ok()) {
-      std::cerr << "weights: published (" << dir << ")\n";
-      checkpoint = *std::move(imported);
-    } else {
-      std::cerr << "weights: random (no release at " << dir << ")\n";
-      checkpoint = *MakeRandomCheckpoint(SyntheticManifest("bench"), 1);
-    }
+    const Checkpoint& checkpoint = bench::BenchCheckpoint().checkpoint;
     return Generator::Create(checkpoint, {DecodePath::kFast, 2})->release();
   }();
   return *generator;

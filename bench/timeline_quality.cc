@@ -22,17 +22,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "bench/bench_checkpoint.h"
 #include "model/checkpoint.h"
 #include "model/generator.h"
-#include "model/importer.h"
-#include "model/random_checkpoint.h"
 #include "model/timeline_generator.h"
 #include "motion/file_io.h"
 #include "motion/timeline/timeline_compose.h"
@@ -119,22 +117,8 @@ void AddDistance(const Motion& m, int t, Samples* out) {
 }
 
 const Checkpoint& QualityCheckpoint(bool* published) {
-  static const Checkpoint* checkpoint = nullptr;
-  static bool is_published = false;
-  if (checkpoint == nullptr) {
-    const char* env = std::getenv("MUGL_OFFICIAL_DIR");
-    std::string dir = env ? env : MUGL_SHARED_DIR;
-    auto imported = ImportPublished(SourcesInDirectory(dir));
-    if (imported.ok()) {
-      checkpoint = new Checkpoint(*std::move(imported));
-      is_published = true;
-    } else {
-      checkpoint = new Checkpoint(
-          *MakeRandomCheckpoint(SyntheticManifest("quality"), 1));
-    }
-  }
-  *published = is_published;
-  return *checkpoint;
+  *published = bench::BenchCheckpoint().published;
+  return bench::BenchCheckpoint().checkpoint;
 }
 
 // A random timeline: 10 segments, about half two-person, 2 to 8 s (or one
