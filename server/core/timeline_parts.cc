@@ -10,15 +10,20 @@
 namespace mugl::server {
 namespace {
 
-// Frames [first, first + count) of `motion`.
+// Frames [first, first + count) of `motion` (only those frames copied).
 Motion Slice(const Motion& motion, int first, int count) {
-  Motion out = motion;
+  Motion out;
+  out.index = motion.index;
+  out.seed = motion.seed;
+  out.class_id = motion.class_id;
+  out.num_people = motion.num_people;
   out.num_frames = count;
+  out.fps = motion.fps;
+  out.frame = motion.frame;
+  out.viewpoint = motion.viewpoint;
+  out.upsampled = motion.upsampled;
   const auto cut = [&](const std::vector<float>& all, std::vector<float>* to) {
-    if (all.empty() || motion.num_frames == 0) {
-      to->clear();
-      return;
-    }
+    if (all.empty() || motion.num_frames == 0) return;
     const size_t per_frame =
         all.size() / static_cast<size_t>(motion.num_frames);
     to->assign(
