@@ -91,12 +91,13 @@ int WriteDatasetFiles(const mugl::Generator& generator,
 int WriteTimelineFiles(const mugl::Generator& generator,
                        const mugl::ClassLookup& classes,
                        const std::vector<std::string>& segment_texts,
+                       const std::vector<mugl::SegmentText>& parsed_segments,
                        mugl::TimelineSpec spec, mugl::ExportFormat format,
                        const std::string& out_dir,
                        mugl::ExportContext context) {
-  for (const std::string& text : segment_texts) {
-    absl::StatusOr<mugl::SegmentText> parsed = mugl::ParseSegmentText(text);
-    if (!parsed.ok()) return Fail("", parsed.status());
+  for (size_t i = 0; i < parsed_segments.size(); ++i) {
+    const std::string& text = segment_texts[i];
+    const mugl::SegmentText* parsed = &parsed_segments[i];
     absl::StatusOr<int> id = classes.Resolve(
         parsed->class_text, absl::StrCat("--segment \"", text, "\""));
     if (!id.ok()) return Fail("", id.status());
@@ -231,6 +232,15 @@ int main(int argc, char** argv) {
   segment_option->excludes(latents_option)->excludes(dataset_option);
   CLI11_PARSE(app, argc, argv);
 
+  // --segment's syntax, before the checkpoint is loaded (classes are
+  // resolved against its manifest later).
+  std::vector<mugl::SegmentText> segments;
+  for (const std::string& text : segment_texts) {
+    absl::StatusOr<mugl::SegmentText> parsed = mugl::ParseSegmentText(text);
+    if (!parsed.ok()) return Fail("", parsed.status());
+    segments.push_back(*std::move(parsed));
+  }
+
   absl::StatusOr<mugl::ExportFormat> format =
       mugl::ParseExportFormat(format_name);
   if (!format.ok()) return Fail("--format", format.status());
@@ -293,8 +303,8 @@ int main(int argc, char** argv) {
     spec.seed = seed;
     spec.viewpoint = viewpoint;
     spec.options = options;
-    return WriteTimelineFiles(**generator, classes, segment_texts, spec,
-                              *format, out_dir, *context);
+    return WriteTimelineFiles(**generator, classes, segment_texts, segments,
+                              spec, *format, out_dir, *context);
   }
 
   absl::StatusOr<std::vector<mugl::Motion>> motions;
