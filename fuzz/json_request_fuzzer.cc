@@ -10,7 +10,7 @@
 #include <memory>
 #include <string>
 
-#include "absl/strings/string_view.h"
+#include "fuzz/fuzz_json_body.h"
 #include "fuzz/fuzz_model.h"
 #include "model/generator.h"
 #include "mugl/v1/motion.pb.h"
@@ -24,16 +24,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const absl::string_view body(reinterpret_cast<const char*>(data), size);
   mugl::v1::GenerateRequest request;
-  const absl::Status parsed = mugl::server::ParseJsonBody(body, &request);
-  if (!parsed.ok()) {
-    if (parsed.code() != absl::StatusCode::kInvalidArgument ||
-        parsed.message().empty()) {
-      std::abort();
-    }
-    return 0;
-  }
+  if (!mugl::fuzz::ParseFuzzedJsonBody(data, size, &request)) return 0;
   const mugl::server::LoadedModel& model = mugl::fuzz::FuzzModel();
   mugl::server::RequestLimits limits;
   limits.max_count = 256;
@@ -41,10 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       mugl::server::ValidateGenerateRequest(request, model, limits,
                                             [] { return uint64_t{7}; });
   if (!valid.ok()) {
-    if (valid.status().code() != absl::StatusCode::kInvalidArgument ||
-        valid.status().message().empty()) {
-      std::abort();
-    }
+    mugl::fuzz::CheckRefusal(valid.status());
     return 0;
   }
   absl::StatusOr<std::vector<mugl::Motion>> motions =

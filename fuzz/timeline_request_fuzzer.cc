@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "absl/strings/string_view.h"
+#include "fuzz/fuzz_json_body.h"
 #include "fuzz/fuzz_model.h"
 #include "model/timeline_generator.h"
 #include "motion/timeline/timeline_plan.h"
@@ -29,16 +29,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const absl::string_view body(reinterpret_cast<const char*>(data), size);
   mugl::v1::GenerateTimelineRequest request;
-  const absl::Status parsed = mugl::server::ParseJsonBody(body, &request);
-  if (!parsed.ok()) {
-    if (parsed.code() != absl::StatusCode::kInvalidArgument ||
-        parsed.message().empty()) {
-      std::abort();
-    }
-    return 0;
-  }
+  if (!mugl::fuzz::ParseFuzzedJsonBody(data, size, &request)) return 0;
   const mugl::server::LoadedModel& model = mugl::fuzz::FuzzModel();
   mugl::server::RequestLimits limits;
   limits.max_timeline_segments = 4;
@@ -47,10 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       mugl::server::ValidateTimelineRequest(request, model, limits,
                                             [] { return uint64_t{7}; });
   if (!spec.ok()) {
-    if (spec.status().code() != absl::StatusCode::kInvalidArgument ||
-        spec.status().message().empty()) {
-      std::abort();
-    }
+    mugl::fuzz::CheckRefusal(spec.status());
     return 0;
   }
   mugl::TimelineLimits timeline_limits;
