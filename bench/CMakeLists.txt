@@ -49,3 +49,6 @@ foreach(bench generator_bench train_bench motion_framing_bench export_bench
   target_compile_definitions(${bench} PRIVATE
     MUGL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared/mugl-official")
 endforeach()
+# train_profile: one training step's time by stage and by backward node.
+add_executable(train_profile train_profile.cc)
+target_link_libraries(train_profile PRIVATE mugl_train)

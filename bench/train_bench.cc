@@ -15,12 +15,7 @@
 
 #include <cstdlib>
 
-#include "model/mugl_net.h"
-#include "train/loss.h"
-#include "train/train_adam.h"
-#include "train/train_forward.h"
-
-extern "C" void openblas_set_num_threads(int num_threads);
+#include "bench/train_step_setup.h"
 
 namespace mugl {
 namespace {
@@ -28,52 +23,10 @@ namespace {
 constexpr int kBatch = 100;
 constexpr int kThreads = 2;
 
-struct Setup {
-  MuglNet net;
-  LossTargets t;
-  torch::Tensor y, v;
-  std::unique_ptr<AdamOptimizer> adam;
-  Setup() {
-    at::set_num_threads(kThreads);
-    openblas_set_num_threads(kThreads);
-    torch::manual_seed(1);
-    net->train();
-    t.rot6d = torch::randn({kBatch, 64, 288});
-    t.mask = torch::ones({kBatch, 64, 144});
-    t.labels = torch::randint(0, 120, {kBatch}, torch::kInt64);
-    t.root = torch::randn({kBatch, 64, 6}) * 0.1;
-    t.seq = torch::rand({kBatch, 64, 1});
-    t.mean_pose = torch::randn({kBatch, 144}) * 0.1;
-    t.positions = PositionsFromRot6d(t.rot6d, t.mean_pose);
-    y = torch::one_hot(t.labels, 120).to(torch::kFloat32);
-    v = t.rot6d.select(1, 0).slice(1, 0, 6).contiguous();
-    std::vector<std::pair<std::string, torch::Tensor>> params;
-    for (auto& p : net->named_parameters()) {
-      if (p.value().requires_grad()) params.emplace_back(p.key(), p.value());
-    }
-    adam = std::make_unique<AdamOptimizer>(params, AdamConfig{});
-  }
-  void Step(bool fast) {
-    EncoderOutput e = fast ? FastEncode(*net, t.rot6d, y, v, t.root, t.seq)
-                           : net->Encode(t.rot6d, y, v, t.root, t.seq);
-    torch::Tensor z = e.mean + e.variance.sqrt() * torch::randn_like(e.mean);
-    torch::Tensor kl =
-        fast ? MixtureKl(z, e.mean, e.variance, net->PriorMeans(),
-                         net->PriorVariances())
-             : MixtureKlDirect(z, e.mean, e.variance, net->PriorMeans(),
-                               net->PriorVariances());
-    DecoderOutput d = fast ? FastDecode(*net, z, y, v) : net->Decode(z, y, v);
-    LossWeights weights;
-    weights.reference_kinematics = !fast;  // the published code's FK
-    LossTerms l = MuglLoss(d.rot6d, d.root, d.seq, kl, t, weights, 0.1);
-    adam->ZeroGrad();
-    l.total.backward();
-    adam->Step(1e-4);
-  }
-};
+using Setup = TrainStepSetup;
 
 Setup& Shared() {
-  static Setup* setup = new Setup();
+  static Setup* setup = new Setup(kBatch, kThreads);
   return *setup;
 }
 

@@ -9,12 +9,14 @@ add_library(mugl_train STATIC
   dataset_distill.cc    # data sets generated from a checkpoint
   eval.cc               # MMD evaluation of a checkpoint against data
   eval_plots.cc         # the charts mugl-eval draws
+  frame_conv5x5.cc      # the encoder's per-frame 5 x 5 convolutions
   loss.cc               # the training loss
   mmd.cc                # maximum mean discrepancy
   repository_publish.cc # a trained checkpoint as a model repository version
   smplx_dataset.cc      # SMPL-X motion files -> training data (mugl-dataset)
   smplx_manifest.cc     # mugl-dataset's manifest of samples
   smplx_motion_file.cc  # one AMASS-style SMPL-X motion file, read and checked
+  stage_timer.cc        # per-stage wall-clock timing of a training step
   svg_plot.cc           # small hand-written SVG charts
   train_adam.cc         # Adam with L2 weight decay, as torch.optim.Adam
   train_forward.cc      # the training forward pass

@@ -5,6 +5,7 @@
 #include "model/kinematics_torch.h"
 #include "model/rotation_torch.h"
 #include "motion/kinematics.h"
+#include "train/stage_timer.h"
 #include "train/train_kinematics.h"
 
 namespace mugl {
@@ -24,16 +25,17 @@ torch::Tensor PositionsFromRot6d(const torch::Tensor& rot6d,
                                  bool reference_kinematics) {
   const int64_t b = rot6d.size(0), t = rot6d.size(1);
   const std::vector<int> parents(kMuglParents, kMuglParents + kMuglNumJoints);
+  ScopedStageTimer timer("loss: 6-D to matrices and kinematics");
+  if (!reference_kinematics) {
+    return Rot6dForwardKinematics(rot6d, mean_pose, parents);
+  }
   // Both people at once: (B, T, 2, 24) frames of joints.
   torch::Tensor rotmats =
       Rot6dToRotmatTorch(rot6d.reshape({b * t * 2, kJoints, 6}));
   torch::Tensor rest = mean_pose.reshape({b, 1, 2, kJoints, 3})
                            .expand({b, t, 2, kJoints, 3})
                            .reshape({b * t * 2, kJoints, 3});
-  torch::Tensor positions = reference_kinematics
-                                ? ForwardKinematicsTorch(rotmats, rest, parents)
-                                : FastForwardKinematics(rotmats, rest, parents);
-  return positions.reshape({b, t, 144});
+  return ForwardKinematicsTorch(rotmats, rest, parents).reshape({b, t, 144});
 }
 
 torch::Tensor LogNormal(const torch::Tensor& z, const torch::Tensor& mean,

@@ -1,9 +1,13 @@
 #include "train/train_forward.h"
 
+#include "train/frame_conv5x5.h"
+#include "train/stage_timer.h"
+
 namespace mugl {
 namespace {
 
-// BatchNorm2d's forward on the module's own parameters and buffers.
+// BatchNorm2d's forward on the module's own parameters and buffers; x is
+// (N, C, ...) with the channels on axis 1.
 torch::Tensor Norm(torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x) {
   const bool training = bn.is_training();
   if (training) {
@@ -15,12 +19,68 @@ torch::Tensor Norm(torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x) {
       bn.options.momentum().value(), bn.options.eps(), /*cudnn_enabled=*/false);
 }
 
+// BatchNorm of a channel-major (C, M) activation: as (1, C, M), the same
+// statistics per channel as BatchNorm2d over (N, C, H, W) with M = N H W.
+torch::Tensor NormRows(torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x) {
+  return Norm(bn, x.unsqueeze(0)).squeeze(0);
+}
+
 // A one-channel 1 x 1 convolution: x * w + b.
 torch::Tensor Scale(torch::nn::Conv2dImpl& conv, const torch::Tensor& x) {
   return torch::addcmul(conv.bias.reshape({}), x, conv.weight.reshape({}));
 }
 
+// The weight of a 1 x 1 (or kernel-1) convolution as an (out, in) matrix.
+torch::Tensor Matrix(const torch::Tensor& weight) {
+  return weight.reshape({weight.size(0), weight.size(1)});
+}
+
+// A kernel-1 convolution of a channel-major (C, M) activation.
+torch::Tensor Pointwise(const torch::Tensor& weight, const torch::Tensor& bias,
+                        const torch::Tensor& x) {
+  return torch::addmm(bias.unsqueeze(1), Matrix(weight), x);
+}
+
+torch::Tensor PointwiseConv1d(torch::nn::Conv1dImpl& conv,
+                              const torch::Tensor& x) {
+  return Pointwise(conv.weight, conv.bias, x);
+}
+
+// (N, C, L) -> channel-major (C, N L), and back.
+torch::Tensor ToRows(const torch::Tensor& x) {
+  return x.transpose(0, 1).reshape({x.size(1), x.size(0) * x.size(2)});
+}
+torch::Tensor FromRows(const torch::Tensor& x, int64_t n) {
+  return x.view({x.size(0), n, x.size(1) / n}).transpose(0, 1);
+}
+
+// A kernel-5 Conv1d with swish on a channels-last (N, L, C) activation:
+// (N, L - 4, out). The unfolded windows (N, L - 4, C, 5) match the
+// weight's (out, C, 5) order.
+torch::Tensor Conv1dK5Swish(torch::nn::Conv1dImpl& conv,
+                            const torch::Tensor& x) {
+  const int64_t n = x.size(0), l = x.size(1) - 4, c = x.size(2);
+  torch::Tensor windows = x.unfold(1, 5, 1).reshape({n * l, c * 5});
+  torch::Tensor y =
+      torch::addmm(conv.bias, windows,
+                   conv.weight.reshape({conv.weight.size(0), c * 5}).t());
+  return torch::silu(y).view({n, l, conv.weight.size(0)});
+}
+
 }  // namespace
+
+torch::Tensor PointwiseBlock(BasicBlockImpl& b, const torch::Tensor& x) {
+  const int64_t out = b.conv1->weight.size(0);
+  // conv1 and shortcut.conv read the same input: one matrix product.
+  torch::Tensor both = Pointwise(
+      torch::cat({Matrix(b.conv1->weight), Matrix(b.shortcut->conv->weight)}),
+      torch::cat({b.conv1->bias, b.shortcut->conv->bias}), x);
+  torch::Tensor y = torch::silu(NormRows(*b.bn1, both.slice(0, 0, out)));
+  y = torch::silu(
+      NormRows(*b.bn2, Pointwise(b.conv2->weight, b.conv2->bias, y)));
+  y = y + NormRows(*b.shortcut->bn, both.slice(0, out, 2 * out));
+  return torch::silu(y);
+}
 
 torch::Tensor OneChannelBlock1x1(BasicBlockImpl& b, const torch::Tensor& x) {
   torch::Tensor y = torch::silu(Norm(*b.bn1, Scale(*b.conv1, x)));
@@ -31,48 +91,57 @@ torch::Tensor OneChannelBlock1x1(BasicBlockImpl& b, const torch::Tensor& x) {
 
 torch::Tensor OneChannelBlock5x5(BasicBlockImpl& b, const torch::Tensor& x) {
   const int64_t m = x.size(0), h = x.size(2), w = x.size(3);
-  const int64_t k = b.conv1->weight.size(2);
-  const int64_t oh = h - k + 1, ow = w - k + 1;
-  // conv1 and shortcut.conv read the same images: one two-output
-  // convolution. The M images are stacked into one tall image, so it is a
-  // single large convolution; output rows that straddle two images are
-  // dropped.
-  torch::Tensor weight =
-      torch::cat({b.conv1->weight, b.shortcut->conv->weight}, 0);
-  torch::Tensor bias = torch::cat({b.conv1->bias, b.shortcut->conv->bias}, 0);
-  torch::Tensor tall = torch::conv2d(x.reshape({1, 1, m * h, w}), weight,
-                                     bias);  // (1, 2, M*H - k + 1, ow)
-  tall = torch::constant_pad_nd(tall, {0, 0, 0, k - 1});
-  torch::Tensor both = tall.view({2, m, h, ow}).slice(2, 0, oh);
-  torch::Tensor first = both.select(0, 0).unsqueeze(1);  // (M, 1, oh, ow)
-  torch::Tensor skip = both.select(0, 1).unsqueeze(1);
+  // conv1 and shortcut.conv read the same images: one two-output pass.
+  torch::Tensor both =
+      FrameConv5x5(x.reshape({m, h, w}),
+                   torch::cat({b.conv1->weight, b.shortcut->conv->weight}, 0),
+                   torch::cat({b.conv1->bias, b.shortcut->conv->bias}, 0));
+  // (2, M, oh, ow): each output is one channel, so BatchNorm may see it as
+  // (1, 1, M oh ow).
+  const int64_t oh = both.size(2), ow = both.size(3);
+  torch::Tensor first = both.select(0, 0).reshape({1, 1, m * oh * ow});
+  torch::Tensor skip = both.select(0, 1).reshape({1, 1, m * oh * ow});
   torch::Tensor y = torch::silu(Norm(*b.bn1, first));
   y = torch::silu(Norm(*b.bn2, Scale(*b.conv2, y)));
   y = y + Norm(*b.shortcut->bn, skip);
-  return torch::silu(y);
+  return torch::silu(y).view({m, 1, oh, ow});
 }
 
 EncoderOutput FastEncode(MuglNetImpl& net, const torch::Tensor& x,
                          const torch::Tensor& y, const torch::Tensor& v,
                          const torch::Tensor& root, const torch::Tensor& seq) {
   const int64_t n = x.size(0);
-  torch::Tensor f = OneChannelBlock5x5(
-      *net.encoder1, x.reshape({n * NetDims::kFrames, 1, 48, 6}));
-  f = f.reshape({n, NetDims::kFrames, 44, 2});
-  f = net.encode_t2(net.encode_t1(net.encode_t(f)));
-  torch::Tensor f_local = f.reshape({n, NetDims::kLatent});
+  torch::Tensor f;
+  {
+    ScopedStageTimer timer("encoder1 block (5x5, per frame)");
+    f = OneChannelBlock5x5(*net.encoder1,
+                           x.reshape({n * NetDims::kFrames, 1, 48, 6}));
+  }
+  torch::Tensor f_local;
+  {
+    ScopedStageTimer timer("encode_t blocks");
+    // The 64 frames are the channels of a 44 x 2 plane: channel-major
+    // (64, N 88) through the three 1 x 1 blocks, then (N, 4 88).
+    torch::Tensor rows = ToRows(f.view({n, NetDims::kFrames, 88}));
+    rows = PointwiseBlock(
+        *net.encode_t2,
+        PointwiseBlock(*net.encode_t1, PointwiseBlock(*net.encode_t, rows)));
+    f_local = FromRows(rows, n).reshape({n, NetDims::kLatent});
+  }
 
-  torch::Tensor g = torch::silu(net.r_encoder0(root));
-  g = torch::silu(net.r_encoder1(g));
-  g = torch::silu(net.r_encoder2(g));
-  g = torch::silu(net.r_encoder3(g));
-  torch::Tensor f_global = net.r_encoder4(g.reshape({n, 24}));
+  torch::Tensor g = ToRows(root);  // (64, N 6)
+  g = torch::silu(PointwiseConv1d(*net.r_encoder0, g));
+  g = torch::silu(PointwiseConv1d(*net.r_encoder1, g));
+  g = torch::silu(PointwiseConv1d(*net.r_encoder2, g));
+  g = torch::silu(PointwiseConv1d(*net.r_encoder3, g));
+  torch::Tensor f_global = net.r_encoder4(FromRows(g, n).reshape({n, 24}));
 
-  torch::Tensor q = torch::relu(net.seq_encoder0(seq));
-  q = torch::relu(net.seq_encoder1(q));
-  q = torch::relu(net.seq_encoder2(q));
-  q = torch::relu(net.seq_encoder3(q));
-  torch::Tensor f_seq = torch::relu(net.seq_encoder4(q.reshape({n, 4})));
+  torch::Tensor q = ToRows(seq);  // (64, N)
+  q = torch::relu(PointwiseConv1d(*net.seq_encoder0, q));
+  q = torch::relu(PointwiseConv1d(*net.seq_encoder1, q));
+  q = torch::relu(PointwiseConv1d(*net.seq_encoder2, q));
+  q = torch::relu(PointwiseConv1d(*net.seq_encoder3, q));
+  torch::Tensor f_seq = torch::relu(net.seq_encoder4(q.t()));
 
   torch::Tensor stats =
       net.hidden2latent(torch::cat({f_local, f_global, f_seq, y, v}, 1));
@@ -90,25 +159,43 @@ DecoderOutput FastDecode(MuglNetImpl& net, const torch::Tensor& z,
   DecoderOutput out;
   out.hidden = net.latent2hidden(torch::cat({z, y, v}, 1));
 
-  torch::Tensor s = torch::relu(net.seq_decoder1(out.hidden)).view({n, 4, 1});
-  s = torch::relu(net.seq_decoder2(s));
-  s = torch::relu(net.seq_decoder3(s));
-  s = torch::relu(net.seq_decoder4(s));
-  s = net.seq_decoder5(s);
+  // The length curve: channel-major (C, N) through the kernel-1 layers.
+  torch::Tensor s = torch::relu(net.seq_decoder1(out.hidden)).t();  // (4, N)
+  s = torch::relu(PointwiseConv1d(*net.seq_decoder2, s));
+  s = torch::relu(PointwiseConv1d(*net.seq_decoder3, s));
+  s = torch::relu(PointwiseConv1d(*net.seq_decoder4, s));
+  s = PointwiseConv1d(*net.seq_decoder5, s).t().unsqueeze(2);  // (N, 64, 1)
   out.seq = torch::sigmoid(torch::cumsum(s, 1));
 
   torch::Tensor h4 = out.hidden.view({n, 4, 88});
-  torch::Tensor local = h4.view({n, 4, 44, 2});
-  local = net.decode_t2(net.decode_t1(net.decode_t(local)));
-  local = OneChannelBlock1x1(*net.conv1,
-                             local.reshape({n * NetDims::kFrames, 1, 44, 2}));
-  out.rot6d = net.decoder(local.reshape({n, NetDims::kFrames, 88}));
+  torch::Tensor local;
+  {
+    ScopedStageTimer timer("decode_t blocks");
+    local = PointwiseBlock(
+        *net.decode_t2,
+        PointwiseBlock(
+            *net.decode_t1,
+            PointwiseBlock(*net.decode_t, ToRows(h4))));  // (64, N 88)
+  }
+  {
+    ScopedStageTimer timer("conv1 block (1x1, per frame)");
+    // Element-wise with one-channel statistics: any layout will do.
+    local = OneChannelBlock1x1(*net.conv1, local.unsqueeze(0).unsqueeze(0))
+                .squeeze(0)
+                .squeeze(0);
+  }
+  {
+    ScopedStageTimer timer("decoder linear");
+    out.rot6d = net.decoder(FromRows(local, n));  // (N, 64, 88) -> 288
+  }
 
-  torch::Tensor r = torch::silu(net.root1(h4));
-  r = torch::silu(net.root2(r));
-  r = torch::silu(net.root3(r));
-  r = torch::silu(net.root4(r));
-  out.root = net.root5(r);
+  // The trajectory: channels-last (N, L, C) through the kernel-5 layers.
+  torch::Tensor r = h4.transpose(1, 2);  // (N, 88, 4)
+  r = Conv1dK5Swish(*net.root1, r);
+  r = Conv1dK5Swish(*net.root2, r);
+  r = Conv1dK5Swish(*net.root3, r);
+  r = Conv1dK5Swish(*net.root4, r);         // (N, 72, 64)
+  out.root = net.root5(r.transpose(1, 2));  // (N, 64, 6)
   return out;
 }
 

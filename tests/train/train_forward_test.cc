@@ -169,15 +169,52 @@ TEST(TrainForwardTest, MatchesTheModulesInEvalMode) {
 }
 
 TEST(TrainKinematicsTest, MatchesTheReferenceAndItsGradient) {
-  torch::manual_seed(4);
+  // Both people of 5 samples x 10 frames, in double (the tolerance of this
+  // file) and in float (what training runs), against the tensor operations.
+  for (const auto dtype : {kDouble, torch::kFloat32}) {
+    torch::manual_seed(4);
+    const std::vector<int> parents(kMuglParents, kMuglParents + 24);
+    torch::Tensor rot6d =
+        torch::randn({5, 10, 288}, torch::dtype(dtype).requires_grad(true));
+    torch::Tensor rest = torch::randn({5, 144}, dtype);
+    torch::Tensor r2 = rot6d.detach().clone().requires_grad_();
+    torch::Tensor a =
+        ForwardKinematicsTorch(Rot6dToRotmatTorch(rot6d.reshape({100, 24, 6})),
+                               rest.reshape({5, 1, 2, 24, 3})
+                                   .expand({5, 10, 2, 24, 3})
+                                   .reshape({100, 24, 3}),
+                               parents)
+            .reshape({5, 10, 144});
+    torch::Tensor b = Rot6dForwardKinematics(r2, rest, parents);
+    const double tol = dtype == kDouble ? kTol : 1e-4;
+    ExpectClose(b, a, "positions", tol);
+    torch::Tensor w = torch::randn_like(a);
+    (a * w).sum().backward();
+    (b * w).sum().backward();
+    ExpectClose(r2.grad(), rot6d.grad(), "gradient", tol);
+  }
+}
+
+TEST(TrainKinematicsTest, DegenerateColumnsFollowTheClampedGradient) {
+  // A zero first column and a second column parallel to the first: both
+  // norms are clamped to eps, as F.normalize does.
   const std::vector<int> parents(kMuglParents, kMuglParents + 24);
-  torch::Tensor rot6d = torch::randn({50, 24, 6}, torch::requires_grad());
-  torch::Tensor rest = torch::randn({50, 24, 3});
+  torch::Tensor rot6d = torch::randn({1, 2, 288}, kDouble);
+  rot6d.index_put_({0, 0, torch::indexing::Slice(0, 6)},
+                   torch::tensor({0.0, 0.3, 0.0, 0.2, 0.0, 0.1}, kDouble));
+  rot6d.index_put_({0, 1, torch::indexing::Slice(6, 12)},
+                   torch::tensor({1.0, 2.0, 0.5, 1.0, 0.25, 0.5}, kDouble));
+  rot6d.requires_grad_();
   torch::Tensor r2 = rot6d.detach().clone().requires_grad_();
+  torch::Tensor rest = torch::randn({1, 144}, kDouble);
   torch::Tensor a =
-      ForwardKinematicsTorch(Rot6dToRotmatTorch(rot6d), rest, parents);
-  torch::Tensor b =
-      FastForwardKinematics(Rot6dToRotmatTorch(r2), rest, parents);
+      ForwardKinematicsTorch(Rot6dToRotmatTorch(rot6d.reshape({4, 24, 6})),
+                             rest.reshape({1, 1, 2, 24, 3})
+                                 .expand({1, 2, 2, 24, 3})
+                                 .reshape({4, 24, 3}),
+                             parents)
+          .reshape({1, 2, 144});
+  torch::Tensor b = Rot6dForwardKinematics(r2, rest, parents);
   ExpectClose(b, a, "positions");
   torch::Tensor w = torch::randn_like(a);
   (a * w).sum().backward();
