@@ -12,6 +12,7 @@ add_library(mugl_train STATIC
   frame_conv5x5.cc      # the encoder's per-frame 5 x 5 convolutions
   loss.cc               # the training loss
   mmd.cc                # maximum mean discrepancy
+  pose_loss.cc          # the loss's pose terms as one autograd node
   repository_publish.cc # a trained checkpoint as a model repository version
   smplx_dataset.cc      # SMPL-X motion files -> training data (mugl-dataset)
   smplx_manifest.cc     # mugl-dataset's manifest of samples

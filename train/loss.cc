@@ -5,6 +5,7 @@
 #include "model/kinematics_torch.h"
 #include "model/rotation_torch.h"
 #include "motion/kinematics.h"
+#include "train/pose_loss.h"
 #include "train/stage_timer.h"
 #include "train/train_kinematics.h"
 
@@ -88,27 +89,7 @@ LossTerms MuglLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
   const torch::Tensor& mask = targets.mask;
   torch::Tensor positions =
       PositionsFromRot6d(rot6d, targets.mean_pose, w.reference_kinematics);
-  torch::Tensor error3d = positions - targets.positions;
-  out.l3d = MaskedMean(error3d.slice(2, 0, 72), mask.slice(2, 0, 72)) +
-            MaskedMean(error3d.slice(2, 72, 144), mask.slice(2, 72, 144));
-
-  // Each position-mask entry covers two 6-D numbers, in order.
-  torch::Tensor mask6 =
-      mask.unsqueeze(3).expand({b, t, 144, 2}).reshape({b, t, 288});
-  torch::Tensor error6 = (rot6d - targets.rot6d).abs();
-  out.l6d = (error6 * mask6).sum() / (mask6.sum() + kMaskEps);
-
-  std::vector<int64_t> legs;
-  for (int p = 0; p < 2; ++p) {
-    for (int j : w.leg_joints) legs.push_back(p * kJoints + j);
-  }
-  torch::Tensor leg_index = torch::tensor(legs, torch::kInt64);
-  torch::Tensor leg_error =
-      (error6 * mask6).view({b, t, 48, 6}).index_select(2, leg_index);
-  torch::Tensor leg_mask = mask6.view({b, t, 48, 6}).index_select(2, leg_index);
-  torch::Tensor per_sample =
-      leg_error.sum({1, 2, 3}) / (leg_mask.sum({1, 2, 3}) + kMaskEps);
-  torch::Tensor is_leg = torch::zeros({b}, rot6d.options());
+  torch::Tensor is_leg = torch::zeros({b}, torch::kFloat32);
   {
     auto labels = targets.labels.accessor<int64_t, 1>();
     auto flag = is_leg.accessor<float, 1>();
@@ -118,7 +99,37 @@ LossTerms MuglLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
       }
     }
   }
-  out.leg = (per_sample * is_leg).mean();
+  if (w.reference_kinematics) {
+    // The published code's tensor operations.
+    torch::Tensor error3d = positions - targets.positions;
+    out.l3d = MaskedMean(error3d.slice(2, 0, 72), mask.slice(2, 0, 72)) +
+              MaskedMean(error3d.slice(2, 72, 144), mask.slice(2, 72, 144));
+    // Each position-mask entry covers two 6-D numbers, in order.
+    torch::Tensor mask6 =
+        mask.unsqueeze(3).expand({b, t, 144, 2}).reshape({b, t, 288});
+    torch::Tensor error6 = (rot6d - targets.rot6d).abs();
+    out.l6d = (error6 * mask6).sum() / (mask6.sum() + kMaskEps);
+    std::vector<int64_t> legs;
+    for (int p = 0; p < 2; ++p) {
+      for (int j : w.leg_joints) legs.push_back(p * kJoints + j);
+    }
+    torch::Tensor leg_index = torch::tensor(legs, torch::kInt64);
+    torch::Tensor leg_error =
+        (error6 * mask6).view({b, t, 48, 6}).index_select(2, leg_index);
+    torch::Tensor leg_mask =
+        mask6.view({b, t, 48, 6}).index_select(2, leg_index);
+    torch::Tensor per_sample =
+        leg_error.sum({1, 2, 3}) / (leg_mask.sum({1, 2, 3}) + kMaskEps);
+    out.leg = (per_sample * is_leg.to(per_sample.scalar_type())).mean();
+  } else {
+    ScopedStageTimer timer("loss: pose terms");
+    torch::Tensor terms =
+        PoseLossTerms(rot6d, positions, targets.rot6d, targets.positions, mask,
+                      is_leg, w.leg_joints, PoseLossLocalNormalizers(mask));
+    out.l3d = terms[0];
+    out.l6d = terms[1];
+    out.leg = terms[2];
+  }
 
   out.root = MaskedMean(root - targets.root, mask.slice(2, 0, 6));
   out.seq = (seq - targets.seq).abs().mean();

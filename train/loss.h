@@ -38,8 +38,10 @@ struct LossWeights {
   std::vector<int> leg_classes = {56, 57, 58, 59, 98, 99, 101};
   std::vector<int> leg_joints = {1, 2, 4, 5, 7, 8, 10, 11};  // of each person
   // Compute L_3d with ForwardKinematicsTorch (per-joint matrix products, as
-  // the published batch_rigid_transform) instead of the fused kinematics:
-  // the same value, slower; for benchmarks that mirror the published code.
+  // the published batch_rigid_transform) and the pose terms with the
+  // published tensor operations, instead of the fused kinematics
+  // (train_kinematics.h) and pose terms (pose_loss.h): the same values,
+  // slower; for tests and benchmarks that mirror the published code.
   bool reference_kinematics = false;
 };
 

@@ -11,6 +11,7 @@
 #include "model/rotation_torch.h"
 #include "motion/kinematics.h"
 #include "train/loss.h"
+#include "train/pose_loss.h"
 #include "train/train_adam.h"
 #include "train/train_kinematics.h"
 
@@ -220,6 +221,73 @@ TEST(TrainKinematicsTest, DegenerateColumnsFollowTheClampedGradient) {
   (a * w).sum().backward();
   (b * w).sum().backward();
   ExpectClose(r2.grad(), rot6d.grad(), "gradient");
+}
+
+TEST(LossTest, FusedPoseTermsMatchThePublishedOperations) {
+  // Masks as the data has them: valid prefixes of varying length, person 2
+  // all 0 for some samples; two of five samples in leg classes.
+  torch::manual_seed(12);
+  const int64_t n = 5, t = 64;
+  LossTargets targets;
+  targets.rot6d = torch::randn({n, t, 288}, kDouble);
+  targets.mean_pose = torch::randn({n, 144}, kDouble) * 0.2;
+  targets.positions = PositionsFromRot6d(targets.rot6d, targets.mean_pose);
+  targets.mask = torch::zeros({n, t, 144}, kDouble);
+  for (int64_t i = 0; i < n; ++i) {
+    const int64_t length = 10 + 11 * i;
+    targets.mask.index_put_(
+        {i, torch::indexing::Slice(0, length), torch::indexing::Slice(0, 72)},
+        1.0);
+    if (i % 2 == 0) {
+      targets.mask.index_put_({i, torch::indexing::Slice(0, length),
+                               torch::indexing::Slice(72, 144)},
+                              1.0);
+    }
+  }
+  targets.labels = torch::tensor({56, 3, 101, 7, 19}, torch::kInt64);
+  targets.root = torch::randn({n, t, 6}, kDouble);
+  targets.seq = torch::rand({n, t, 1}, kDouble);
+  torch::Tensor base = targets.rot6d + 0.3 * torch::randn({n, t, 288}, kDouble);
+  torch::Tensor root = torch::randn({n, t, 6}, kDouble);
+  torch::Tensor seq = torch::rand({n, t, 1}, kDouble);
+  torch::Tensor kl = torch::tensor(0.5, kDouble);
+  torch::Tensor a = base.clone().requires_grad_();
+  torch::Tensor b = base.clone().requires_grad_();
+  LossWeights published;
+  published.reference_kinematics = true;
+  LossTerms la = MuglLoss(a, root, seq, kl, targets, published, 0.1);
+  LossTerms lb = MuglLoss(b, root, seq, kl, targets, LossWeights{}, 0.1);
+  ExpectClose(lb.l3d, la.l3d, "L_3d");
+  ExpectClose(lb.l6d, la.l6d, "L_6d");
+  ExpectClose(lb.leg, la.leg, "L_leg");
+  EXPECT_GT(la.leg.item<double>(), 0.0);
+  ExpectClose(lb.total, la.total, "total");
+  la.total.backward();
+  lb.total.backward();
+  ExpectClose(b.grad(), a.grad(), "gradient");
+}
+
+TEST(LossTest, FusedPoseTermsGiveNoGradientWhereThePredictionIsExact) {
+  // |e| has gradient 0 at e = 0, as LibTorch's abs: exact predictions
+  // (both people, all frames) get none, the others +-m / normaliser.
+  torch::manual_seed(13);
+  torch::Tensor target_r = torch::randn({2, 3, 288}, kDouble);
+  torch::Tensor target_p = torch::randn({2, 3, 144}, kDouble);
+  torch::Tensor r = target_r.clone();
+  r.index_put_({1}, r.index({1}) + 0.5);
+  r.requires_grad_();
+  torch::Tensor p = target_p.clone().requires_grad_();
+  torch::Tensor mask = torch::ones({2, 3, 144}, kDouble);
+  torch::Tensor terms =
+      PoseLossTerms(r, p, target_r, target_p, mask, torch::zeros({2}, kDouble),
+                    {1, 2}, PoseLossLocalNormalizers(mask));
+  EXPECT_NEAR(terms[0].item<double>(), 0.0, 1e-12);
+  EXPECT_NEAR(terms[1].item<double>(), 0.5 * 864 / (2 * 864 + 1e-7), 1e-9);
+  terms.sum().backward();
+  EXPECT_EQ(p.grad().abs().max().item<double>(), 0.0);
+  EXPECT_EQ(r.grad().index({0}).abs().max().item<double>(), 0.0);
+  EXPECT_NEAR(r.grad().index({1}).min().item<double>(), 1.0 / (2 * 864 + 1e-7),
+              1e-12);
 }
 
 TEST(LossTest, MixtureKlMatchesTheDirectFormula) {
