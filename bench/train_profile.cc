@@ -6,10 +6,12 @@
 // as train_bench (batch 100, 2 threads unless told otherwise).
 //
 //   build/bench/train_profile [--steps 10] [--batch 100] [--threads 2]
+//       [--blas-threads N (default: --threads)]
 //
 // Prints milliseconds per step, the median over the steps after one warm-up
 // step. For docs/training.md's per-stage profile.
 #include <torch/csrc/autograd/profiler_legacy.h>
+#include <time.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -30,13 +32,21 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// CPU time of the whole process (every thread), milliseconds.
+double ProcessCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-int Run(int steps, int batch, int threads) {
+int Run(int steps, int batch, int threads, int blas_threads) {
   TrainStepSetup s(batch, threads);
+  if (blas_threads > 0) openblas_set_num_threads(blas_threads);
   std::map<std::string, std::vector<double>> stages;  // ms per step
   std::vector<std::string> order;
   auto record = [&](const std::string& name, double ms) {
@@ -47,6 +57,7 @@ int Run(int steps, int batch, int threads) {
   for (int step = 0; step <= steps; ++step) {
     const bool keep = step > 0;
     StageTimes times;
+    const double cpu_start = ProcessCpuMs();
     Clock::time_point start = Clock::now();
     torch::Tensor total = s.ForwardLoss(&times);
     Clock::time_point forward_done = Clock::now();
@@ -62,7 +73,9 @@ int Run(int steps, int batch, int threads) {
     Clock::time_point backward_done = Clock::now();
     s.adam->Step(1e-4);
     Clock::time_point adam_done = Clock::now();
+    const double cpu_ms = ProcessCpuMs() - cpu_start;
     if (!keep) continue;
+    record("step (process CPU time, all threads)", cpu_ms);
     for (const auto& [name, ms] : times.stages) record("forward: " + name, ms);
     auto ms = [](Clock::duration d) {
       return std::chrono::duration<double, std::milli>(d).count();
@@ -126,7 +139,7 @@ int Run(int steps, int batch, int threads) {
 }  // namespace mugl
 
 int main(int argc, char** argv) {
-  int steps = 10, batch = 100, threads = 2;
+  int steps = 10, batch = 100, threads = 2, blas_threads = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--steps"))
       steps = std::atoi(argv[i + 1]);
@@ -134,8 +147,11 @@ int main(int argc, char** argv) {
       batch = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--threads"))
       threads = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--blas-threads"))
+      blas_threads = std::atoi(argv[i + 1]);
     else {
-      std::fprintf(stderr, "usage: %s [--steps N] [--batch B] [--threads T]\n",
+      std::fprintf(stderr, "usage: %s [--steps N] [--batch B] [--threads T] "
+                   "[--blas-threads N]\n",
                    argv[0]);
       return 2;
     }
@@ -144,5 +160,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "train_profile: --steps, --batch, --threads >= 1\n");
     return 2;
   }
-  return mugl::Run(steps, batch, threads);
+  return mugl::Run(steps, batch, threads, blas_threads);
 }

@@ -16,32 +16,61 @@ struct Dims {
   int outs;
 };
 
+// Images are at most this tall and wide (the encoder's are 48 x 6).
+constexpr int kMaxSide = 64;
+
+// Frame m's image, column by column (col[x * h + y] = img[y, x]), so that
+// consecutive output rows are consecutive in memory and the loops over
+// them vectorise.
+template <typename T>
+void Columns(const Dims& d, const T* img, T* col) {
+  for (int64_t y = 0; y < d.h; ++y) {
+    for (int64_t x = 0; x < d.w; ++x) col[x * d.h + y] = img[y * d.w + x];
+  }
+}
+
 template <typename T>
 void Forward(const Dims& d, const T* x, const T* wt, const T* b, T* out) {
   at::parallel_for(0, d.m, 64, [&](int64_t begin, int64_t end) {
+    T col[kMaxSide * kMaxSide];
+    T acc[kMaxSide];
     for (int64_t i = begin; i < end; ++i) {
-      const T* img = x + i * d.h * d.w;
+      Columns(d, x + i * d.h * d.w, col);
       for (int o = 0; o < d.outs; ++o) {
         const T* k = wt + o * kK * kK;
         T* dst = out + (o * d.m + i) * d.oh * d.ow;
-        for (int64_t r = 0; r < d.oh; ++r) {
-          for (int64_t c = 0; c < d.ow; ++c) {
-            T s = b[o];
-            for (int a = 0; a < kK; ++a) {
-              const T* row = img + (r + a) * d.w + c;
-              for (int e = 0; e < kK; ++e) s += k[a * kK + e] * row[e];
+        for (int64_t c = 0; c < d.ow; ++c) {
+          for (int64_t r = 0; r < d.oh; ++r) acc[r] = b[o];
+          for (int a = 0; a < kK; ++a) {
+            for (int e = 0; e < kK; ++e) {
+              const T w = k[a * kK + e];
+              const T* src = col + (c + e) * d.h + a;
+              for (int64_t r = 0; r < d.oh; ++r) acc[r] += w * src[r];
             }
-            dst[r * d.ow + c] = s;
           }
+          for (int64_t r = 0; r < d.oh; ++r) dst[r * d.ow + c] = acc[r];
         }
       }
     }
   });
 }
 
+// sum_r g[r] * s[r] with four independent partial sums (vectorisable
+// without reassociating one running sum).
+template <typename T>
+T Dot(const T* g, const T* s, int64_t n) {
+  T p[4] = {0, 0, 0, 0};
+  int64_t r = 0;
+  for (; r + 4 <= n; r += 4) {
+    for (int l = 0; l < 4; ++l) p[l] += g[r + l] * s[r + l];
+  }
+  for (; r < n; ++r) p[0] += g[r] * s[r];
+  return (p[0] + p[1]) + (p[2] + p[3]);
+}
+
 // Gradients of the weights (O, 25) and biases (O), summed over frames in
 // double per thread chunk, then over chunks in chunk order (deterministic
-// for a given thread count and input).
+// for a given input, whatever the thread count).
 template <typename T>
 void Backward(const Dims& d, const T* x, const T* g, T* gw, T* gb) {
   constexpr int64_t kChunk = 256;
@@ -49,28 +78,33 @@ void Backward(const Dims& d, const T* x, const T* g, T* gw, T* gb) {
   const int per = kMaxOut * (kK * kK + 1);
   std::vector<double> partial(static_cast<size_t>(chunks) * per, 0.0);
   at::parallel_for(0, chunks, 1, [&](int64_t cb, int64_t ce) {
+    T col[kMaxSide * kMaxSide];
+    T grow[kMaxSide];
     for (int64_t chunk = cb; chunk < ce; ++chunk) {
       double* acc = partial.data() + chunk * per;
       const int64_t end = std::min(d.m, (chunk + 1) * kChunk);
-      for (int o = 0; o < d.outs; ++o) {
-        T kw[kK * kK] = {};
-        T kb = 0;
-        for (int64_t i = chunk * kChunk; i < end; ++i) {
-          const T* img = x + i * d.h * d.w;
+      T kw[kMaxOut][kK * kK] = {};
+      T kb[kMaxOut] = {};
+      for (int64_t i = chunk * kChunk; i < end; ++i) {
+        Columns(d, x + i * d.h * d.w, col);
+        for (int o = 0; o < d.outs; ++o) {
           const T* go = g + (o * d.m + i) * d.oh * d.ow;
-          for (int64_t r = 0; r < d.oh; ++r) {
-            for (int64_t c = 0; c < d.ow; ++c) {
-              const T v = go[r * d.ow + c];
-              kb += v;
-              for (int a = 0; a < kK; ++a) {
-                const T* row = img + (r + a) * d.w + c;
-                for (int e = 0; e < kK; ++e) kw[a * kK + e] += v * row[e];
+          for (int64_t c = 0; c < d.ow; ++c) {
+            for (int64_t r = 0; r < d.oh; ++r) grow[r] = go[r * d.ow + c];
+            T sum = 0;
+            for (int64_t r = 0; r < d.oh; ++r) sum += grow[r];
+            kb[o] += sum;
+            for (int a = 0; a < kK; ++a) {
+              for (int e = 0; e < kK; ++e) {
+                kw[o][a * kK + e] += Dot(grow, col + (c + e) * d.h + a, d.oh);
               }
             }
           }
         }
-        for (int k = 0; k < kK * kK; ++k) acc[o * kK * kK + k] = kw[k];
-        acc[kMaxOut * kK * kK + o] = kb;
+      }
+      for (int o = 0; o < d.outs; ++o) {
+        for (int k = 0; k < kK * kK; ++k) acc[o * kK * kK + k] = kw[o][k];
+        acc[kMaxOut * kK * kK + o] = kb[o];
       }
     }
   });

@@ -17,8 +17,8 @@
 
 namespace mugl {
 
-// images (M, H, W), float or double, no gradient; weight (O, 1, 5, 5) and
-// bias (O), differentiable, O <= 4. Returns (O, M, H - 4, W - 4):
+// images (M, H, W), 5 <= H, W <= 64, float or double, no gradient; weight (O,
+// 1, 5, 5) and bias (O), differentiable, O <= 4. Returns (O, M, H - 4, W - 4):
 // out[o, m] = bias[o] + the valid cross-correlation of image m with
 // weight[o] (as torch::conv2d computes it).
 torch::Tensor FrameConv5x5(const torch::Tensor& images,
