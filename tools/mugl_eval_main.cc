@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
       nlohmann::json j = mugl::EvalReportToJson(*report);
       j["name"] = name;
       j["checkpoint"] = checkpoints[k];
+      if (k > 0) j["ratio_to_first"] = mugl::EvalRatioJson(*report, reports[0]);
       out.push_back(j);
     } else {
       std::cout << "== " << name << " (" << report->model_version << ")\n"
@@ -114,15 +115,11 @@ int main(int argc, char** argv) {
   if (json) {
     std::cout << (checkpoints.size() == 1 ? out[0] : out).dump(2) << "\n";
   } else if (reports.size() > 1) {
-    std::cout << "summary (mean+-std over classes):\n";
-    for (size_t k = 0; k < reports.size(); ++k) {
-      const std::string name = k < names.size() ? names[k] : checkpoints[k];
-      std::printf(
-          "  %-24s MMD-A %.4f+-%.4f  MMD-S %.4f+-%.4f  |length gap| "
-          "%.2f\n",
-          name.c_str(), reports[k].mmd_a_mean, reports[k].mmd_a_std,
-          reports[k].mmd_s_mean, reports[k].mmd_s_std, reports[k].length_gap);
+    std::vector<std::string> display;
+    for (size_t k = 0; k < checkpoints.size(); ++k) {
+      display.push_back(k < names.size() ? names[k] : checkpoints[k]);
     }
+    std::cout << mugl::EvalComparisonTable(reports, display);
   }
   std::vector<std::string> display;
   for (size_t k = 0; k < checkpoints.size(); ++k) {

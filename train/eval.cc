@@ -26,6 +26,21 @@ void MeanStd(const std::vector<double>& v, double* mean, double* stddev) {
   *stddev = std::sqrt(*stddev / v.size());
 }
 
+// Mean and standard deviation of the finite values of v (0, 0 if none).
+void FiniteMeanStd(const std::vector<double>& v, double* mean, double* stddev) {
+  std::vector<double> finite;
+  for (double x : v) {
+    if (std::isfinite(x)) finite.push_back(x);
+  }
+  MeanStd(finite, mean, stddev);
+}
+
+// a / b, or null when undefined.
+nlohmann::json Ratio(double a, double b) {
+  if (!std::isfinite(a) || !std::isfinite(b) || b == 0) return nullptr;
+  return a / b;
+}
+
 // A generated motion's joints (length x people x 24 x 3), padded to 64
 // frames by repeating the last one.
 void PadMotion(const Motion& m, std::vector<float>* out) {
@@ -38,6 +53,24 @@ void PadMotion(const Motion& m, std::vector<float>* out) {
 }
 
 }  // namespace
+
+MmdSummary SummarizeClasses(const std::vector<ClassEval>& classes, int people) {
+  std::vector<double> a, s, au, su;
+  for (const ClassEval& e : classes) {
+    if (people != 0 && e.num_people != people) continue;
+    a.push_back(e.mmd_a);
+    s.push_back(e.mmd_s);
+    au.push_back(e.mmd_a_unbiased);
+    su.push_back(e.mmd_s_unbiased);
+  }
+  MmdSummary m;
+  m.classes = static_cast<int>(a.size());
+  FiniteMeanStd(a, &m.mmd_a_mean, &m.mmd_a_std);
+  FiniteMeanStd(s, &m.mmd_s_mean, &m.mmd_s_std);
+  FiniteMeanStd(au, &m.mmd_a_unbiased_mean, &m.mmd_a_unbiased_std);
+  FiniteMeanStd(su, &m.mmd_s_unbiased_mean, &m.mmd_s_unbiased_std);
+  return m;
+}
 
 LengthStats ComputeLengthStats(std::vector<int> lengths) {
   LengthStats s;
@@ -99,7 +132,7 @@ absl::StatusOr<EvalReport> Evaluate(const Generator& generator,
   EvalReport report;
   report.model_version = manifest.model_version;
   report.checkpoint_sha256 = generator.content_checksum();
-  std::vector<double> mmd_a, mmd_s, gaps;
+  std::vector<double> gaps;
   for (int c : classes) {
     auto it = by_class.find(c);
     if (it == by_class.end()) {
@@ -146,19 +179,54 @@ absl::StatusOr<EvalReport> Evaluate(const Generator& generator,
                           MmdS(generated, n, real, n, kT, dim, bandwidths));
     e.mmd_a = a.value;
     e.mmd_s = s.value;
+    e.mmd_a_unbiased = a.value_unbiased;
+    e.mmd_s_unbiased = s.value_unbiased;
     e.real_length = ComputeLengthStats(real_lengths);
     e.generated_length = ComputeLengthStats(generated_lengths);
-    mmd_a.push_back(e.mmd_a);
-    mmd_s.push_back(e.mmd_s);
     gaps.push_back(std::abs(e.generated_length.mean - e.real_length.mean));
     report.classes.push_back(std::move(e));
   }
-  MeanStd(mmd_a, &report.mmd_a_mean, &report.mmd_a_std);
-  MeanStd(mmd_s, &report.mmd_s_mean, &report.mmd_s_std);
+  report.overall = SummarizeClasses(report.classes, 0);
+  report.one_person = SummarizeClasses(report.classes, 1);
+  report.two_person = SummarizeClasses(report.classes, 2);
+  report.mmd_a_mean = report.overall.mmd_a_mean;
+  report.mmd_a_std = report.overall.mmd_a_std;
+  report.mmd_s_mean = report.overall.mmd_s_mean;
+  report.mmd_s_std = report.overall.mmd_s_std;
   double unused;
   MeanStd(gaps, &report.length_gap, &unused);
   return report;
 }
+
+namespace {
+
+nlohmann::json Finite(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  return v;
+}
+
+nlohmann::json SummaryJson(const MmdSummary& m) {
+  auto pair = [](double mean, double stddev) {
+    return nlohmann::json{{"mean", mean}, {"std", stddev}};
+  };
+  return {
+      {"classes", m.classes},
+      {"mmd_a", pair(m.mmd_a_mean, m.mmd_a_std)},
+      {"mmd_s", pair(m.mmd_s_mean, m.mmd_s_std)},
+      {"mmd_a_unbiased", pair(m.mmd_a_unbiased_mean, m.mmd_a_unbiased_std)},
+      {"mmd_s_unbiased", pair(m.mmd_s_unbiased_mean, m.mmd_s_unbiased_std)}};
+}
+
+std::string SummaryLine(const std::string& label, const MmdSummary& m) {
+  return absl::StrFormat(
+      "%-11s (%3d classes): MMD-A %.4f+-%.4f  MMD-S %.4f+-%.4f  "
+      "unbiased: MMD-A %.4f+-%.4f  MMD-S %.4f+-%.4f\n",
+      label, m.classes, m.mmd_a_mean, m.mmd_a_std, m.mmd_s_mean, m.mmd_s_std,
+      m.mmd_a_unbiased_mean, m.mmd_a_unbiased_std, m.mmd_s_unbiased_mean,
+      m.mmd_s_unbiased_std);
+}
+
+}  // namespace
 
 nlohmann::json EvalReportToJson(const EvalReport& r) {
   auto lengths = [](const LengthStats& s) {
@@ -176,29 +244,54 @@ nlohmann::json EvalReportToJson(const EvalReport& r) {
                        {"count", e.count},
                        {"mmd_a", e.mmd_a},
                        {"mmd_s", e.mmd_s},
+                       {"mmd_a_unbiased", Finite(e.mmd_a_unbiased)},
+                       {"mmd_s_unbiased", Finite(e.mmd_s_unbiased)},
                        {"real_length", lengths(e.real_length)},
                        {"generated_length", lengths(e.generated_length)}});
   }
+  const nlohmann::json overall = SummaryJson(r.overall);
   return {{"model_version", r.model_version},
           {"checkpoint_sha256", r.checkpoint_sha256},
-          {"mmd_a", {{"mean", r.mmd_a_mean}, {"std", r.mmd_a_std}}},
-          {"mmd_s", {{"mean", r.mmd_s_mean}, {"std", r.mmd_s_std}}},
+          {"mmd_a", overall["mmd_a"]},
+          {"mmd_s", overall["mmd_s"]},
+          {"mmd_a_unbiased", overall["mmd_a_unbiased"]},
+          {"mmd_s_unbiased", overall["mmd_s_unbiased"]},
+          {"one_person", SummaryJson(r.one_person)},
+          {"two_person", SummaryJson(r.two_person)},
           {"length_gap", r.length_gap},
           {"classes", classes}};
 }
 
+nlohmann::json EvalRatioJson(const EvalReport& r, const EvalReport& first) {
+  auto four = [](const MmdSummary& a, const MmdSummary& b) {
+    return nlohmann::json{
+        {"mmd_a", Ratio(a.mmd_a_mean, b.mmd_a_mean)},
+        {"mmd_s", Ratio(a.mmd_s_mean, b.mmd_s_mean)},
+        {"mmd_a_unbiased", Ratio(a.mmd_a_unbiased_mean, b.mmd_a_unbiased_mean)},
+        {"mmd_s_unbiased",
+         Ratio(a.mmd_s_unbiased_mean, b.mmd_s_unbiased_mean)}};
+  };
+  nlohmann::json j = four(r.overall, first.overall);
+  j["one_person"] = four(r.one_person, first.one_person);
+  j["two_person"] = four(r.two_person, first.two_person);
+  j["length_gap"] = Ratio(r.length_gap, first.length_gap);
+  return j;
+}
+
 std::string EvalReportTable(const EvalReport& r) {
-  std::string out = absl::StrFormat("%-5s %-28s %2s %5s %8s %8s  %-22s %-22s\n",
-                                    "class", "name", "P", "n", "MMD-A", "MMD-S",
-                                    "length held-out", "length generated");
+  std::string out =
+      absl::StrFormat("%-5s %-28s %2s %5s %8s %8s %8s %8s  %-22s %-22s\n",
+                      "class", "name", "P", "n", "MMD-A", "MMD-S", "MMD-A_u",
+                      "MMD-S_u", "length held-out", "length generated");
   auto lengths = [](const LengthStats& s) {
     return absl::StrFormat("%5.1f+-%4.1f [%d..%d]", s.mean, s.stddev, s.min,
                            s.max);
   };
   for (const ClassEval& e : r.classes) {
     absl::StrAppendFormat(
-        &out, "%5d %-28.28s %2d %5d %8.4f %8.4f  %-22s %-22s\n", e.class_id,
-        e.name, e.num_people, e.count, e.mmd_a, e.mmd_s, lengths(e.real_length),
+        &out, "%5d %-28.28s %2d %5d %8.4f %8.4f %8.4f %8.4f  %-22s %-22s\n",
+        e.class_id, e.name, e.num_people, e.count, e.mmd_a, e.mmd_s,
+        e.mmd_a_unbiased, e.mmd_s_unbiased, lengths(e.real_length),
         lengths(e.generated_length));
   }
   absl::StrAppendFormat(
@@ -207,6 +300,70 @@ std::string EvalReportTable(const EvalReport& r) {
       "MMD-S %.4f+-%.4f  mean |length gap| %.2f frames\n",
       r.classes.size(), r.mmd_a_mean, r.mmd_a_std, r.mmd_s_mean, r.mmd_s_std,
       r.length_gap);
+  out += SummaryLine("all", r.overall);
+  out += SummaryLine("one-person", r.one_person);
+  out += SummaryLine("two-person", r.two_person);
+  return out;
+}
+
+std::string EvalComparisonTable(const std::vector<EvalReport>& reports,
+                                const std::vector<std::string>& names) {
+  if (reports.empty()) return "";
+  auto letter = [](size_t k) {
+    return absl::StrCat("(", std::string(1, static_cast<char>('a' + k % 26)),
+                        ")");
+  };
+  std::string out = "summary (mean over classes):\n";
+  for (size_t k = 0; k < reports.size(); ++k) {
+    absl::StrAppendFormat(
+        &out, "  %s %s\n", letter(k),
+        k < names.size() ? names[k] : reports[k].model_version);
+  }
+  absl::StrAppendFormat(&out, "%-20s %-8s", "classes", "measure");
+  for (size_t k = 0; k < reports.size(); ++k) {
+    absl::StrAppendFormat(&out, " %9s", letter(k));
+  }
+  for (size_t k = 1; k < reports.size(); ++k) {
+    absl::StrAppendFormat(&out, " %9s", letter(k) + "/" + letter(0));
+  }
+  out += "\n";
+  auto row = [&](const std::string& group, const std::string& measure,
+                 auto value) {
+    absl::StrAppendFormat(&out, "%-20s %-8s", group, measure);
+    for (const EvalReport& r : reports) {
+      absl::StrAppendFormat(&out, " %9.4f", value(r));
+    }
+    for (size_t k = 1; k < reports.size(); ++k) {
+      const nlohmann::json q = Ratio(value(reports[k]), value(reports[0]));
+      if (q.is_null()) {
+        absl::StrAppendFormat(&out, " %9s", "-");
+      } else {
+        absl::StrAppendFormat(&out, " %9.2f", q.get<double>());
+      }
+    }
+    out += "\n";
+  };
+  struct Group {
+    const char* label;
+    const MmdSummary EvalReport::*summary;
+  };
+  for (const Group& g : {Group{"all", &EvalReport::overall},
+                         Group{"one-person", &EvalReport::one_person},
+                         Group{"two-person", &EvalReport::two_person}}) {
+    const std::string label =
+        absl::StrCat(g.label, " (", (reports[0].*g.summary).classes, ")");
+    row(label, "MMD-A",
+        [&](const EvalReport& r) { return (r.*g.summary).mmd_a_mean; });
+    row(label, "MMD-S",
+        [&](const EvalReport& r) { return (r.*g.summary).mmd_s_mean; });
+    row(label, "MMD-A_u", [&](const EvalReport& r) {
+      return (r.*g.summary).mmd_a_unbiased_mean;
+    });
+    row(label, "MMD-S_u", [&](const EvalReport& r) {
+      return (r.*g.summary).mmd_s_unbiased_mean;
+    });
+  }
+  row("all", "len gap", [](const EvalReport& r) { return r.length_gap; });
   return out;
 }
 

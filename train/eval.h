@@ -10,7 +10,12 @@
 // the class only (person 1 for one-person classes: 72 values a frame; both
 // for two-person classes: 144); frames at and after the motion's length
 // repeat its last valid frame. Overall = mean (and standard deviation) over
-// the evaluated classes of the per-class values.
+// the evaluated classes of the per-class values; the same over the
+// one-person classes and over the two-person classes (the checkpoint
+// manifest's class_num_people, which also decides 72 or 144 values a frame).
+// Each MMD is given twice: the published (biased) estimator and the unbiased
+// one (mmd.h); a class's unbiased values are NaN when it has fewer than 2
+// samples, and such classes are left out of the unbiased means.
 //
 // Who may call it: mugl-eval, tests. Thread-safe (the Generator is).
 #ifndef MUGL_TRAIN_EVAL_H_
@@ -45,8 +50,21 @@ struct ClassEval {
   int num_people = 1;
   int count = 0;  // held-out samples = generated motions
   double mmd_a = 0, mmd_s = 0;
+  double mmd_a_unbiased = 0, mmd_s_unbiased = 0;  // NaN when count < 2
   LengthStats real_length, generated_length;
 };
+
+// Mean and standard deviation over a group of classes of the per-class
+// values (the unbiased ones over the classes where they are defined).
+struct MmdSummary {
+  int classes = 0;
+  double mmd_a_mean = 0, mmd_a_std = 0, mmd_s_mean = 0, mmd_s_std = 0;
+  double mmd_a_unbiased_mean = 0, mmd_a_unbiased_std = 0;
+  double mmd_s_unbiased_mean = 0, mmd_s_unbiased_std = 0;
+};
+
+// people 0: every class; 1 or 2: the classes with that many people.
+MmdSummary SummarizeClasses(const std::vector<ClassEval>& classes, int people);
 
 struct EvalReport {
   std::string model_version;
@@ -54,6 +72,8 @@ struct EvalReport {
   std::vector<ClassEval> classes;
   double mmd_a_mean = 0, mmd_a_std = 0, mmd_s_mean = 0, mmd_s_std = 0;
   double length_gap = 0;  // mean over classes of |mean gen - mean real|
+  MmdSummary overall;     // the four means above and the unbiased ones
+  MmdSummary one_person, two_person;
 };
 
 absl::StatusOr<EvalReport> Evaluate(const Generator& generator,
@@ -68,8 +88,22 @@ void DatasetPositions(const MotionDataset& data, int64_t i, int people,
 LengthStats ComputeLengthStats(std::vector<int> lengths);
 
 nlohmann::json EvalReportToJson(const EvalReport& report);
-// A fixed-width table: one row per class, then the overall means.
+// A fixed-width table: one row per class, then the overall means, and
+// those of the one-person and the two-person classes.
 std::string EvalReportTable(const EvalReport& report);
+
+// Each summary value of `report` divided by the first checkpoint's
+// (`first`): {"mmd_a": .., "mmd_s": .., "mmd_a_unbiased": ..,
+// "mmd_s_unbiased": .., "one_person": {the same four}, "two_person": {..}};
+// null where the first's value is 0 or either is undefined.
+nlohmann::json EvalRatioJson(const EvalReport& report, const EvalReport& first);
+
+// Several checkpoints side by side, labelled (a), (b), ...: one row per
+// group and measure (all, one-person, two-person classes; MMD-A, MMD-S and
+// their unbiased values; the length gap), one column per checkpoint, then
+// the ratio of each later one to (a): "(b)/(a)".
+std::string EvalComparisonTable(const std::vector<EvalReport>& reports,
+                                const std::vector<std::string>& names);
 
 }  // namespace mugl
 

@@ -19,21 +19,37 @@ torch::Tensor SquaredDistances(const torch::Tensor& a, const torch::Tensor& b) {
   return (aa.unsqueeze(2) + bb.unsqueeze(1) - 2.0 * ab).clamp_min(0.0);
 }
 
-// x (B, m, d), y (B, n, d): mmd for each bandwidth, averaged over B.
-std::vector<double> PerBandwidth(const torch::Tensor& x, const torch::Tensor& y,
-                                 const std::vector<double>& bandwidths) {
+// Sum over each (B, k, k) matrix's elements off the diagonal: (B,).
+torch::Tensor OffDiagonalSum(const torch::Tensor& k) {
+  return k.sum({1, 2}) - k.diagonal(0, 1, 2).sum(-1);
+}
+
+// x (B, m, d), y (B, n, d): the biased and the unbiased mmd for each
+// bandwidth, each averaged over B.
+void PerBandwidth(const torch::Tensor& x, const torch::Tensor& y,
+                  const std::vector<double>& bandwidths, MmdResult* r) {
   torch::NoGradGuard no_grad;
   const torch::Tensor dxx = SquaredDistances(x, x);
   const torch::Tensor dyy = SquaredDistances(y, y);
   const torch::Tensor dxy = SquaredDistances(x, y);
-  std::vector<double> out;
+  const double m = static_cast<double>(x.size(1));
+  const double n = static_cast<double>(y.size(1));
   for (double h : bandwidths) {
-    torch::Tensor v = torch::exp(dxx / -h).mean({1, 2}) +
-                      torch::exp(dyy / -h).mean({1, 2}) -
-                      2.0 * torch::exp(dxy / -h).mean({1, 2});
-    out.push_back(v.mean().item<double>());
+    const torch::Tensor kxx = torch::exp(dxx / -h);
+    const torch::Tensor kyy = torch::exp(dyy / -h);
+    const torch::Tensor kxy_mean = torch::exp(dxy / -h).mean({1, 2});
+    torch::Tensor v = kxx.mean({1, 2}) + kyy.mean({1, 2}) - 2.0 * kxy_mean;
+    r->per_bandwidth.push_back(v.mean().item<double>());
+    if (m < 2 || n < 2) {
+      r->per_bandwidth_unbiased.push_back(std::nan(""));
+      continue;
+    }
+    torch::Tensor u = OffDiagonalSum(kxx) / (m * (m - 1)) +
+                      OffDiagonalSum(kyy) / (n * (n - 1)) - 2.0 * kxy_mean;
+    r->per_bandwidth_unbiased.push_back(u.mean().item<double>());
   }
-  return out;
+  r->value = AggregateSweep(r->per_bandwidth);
+  r->value_unbiased = AggregateSweep(r->per_bandwidth_unbiased);
 }
 
 absl::Status CheckSizes(absl::Span<const float> x, int m,
@@ -69,6 +85,7 @@ double AggregateSweep(absl::Span<const double> per_bandwidth) {
   if (per_bandwidth.empty()) return 0.0;
   double running = 0.0, sum = 0.0;
   for (double v : per_bandwidth) {
+    if (std::isnan(v)) return std::nan("");
     if (v > running) running = v;
     sum += running;
   }
@@ -84,8 +101,7 @@ absl::StatusOr<MmdResult> MmdA(absl::Span<const float> x, int m,
     torch::Tensor a = AsDouble(x, m, frames, dim).transpose(0, 1).contiguous();
     torch::Tensor b = AsDouble(y, n, frames, dim).transpose(0, 1).contiguous();
     MmdResult r;
-    r.per_bandwidth = PerBandwidth(a, b, bandwidths);
-    r.value = AggregateSweep(r.per_bandwidth);
+    PerBandwidth(a, b, bandwidths, &r);
     return r;
   });
 }
@@ -98,8 +114,7 @@ absl::StatusOr<MmdResult> MmdS(absl::Span<const float> x, int m,
     torch::Tensor a = AsDouble(x, m, frames, dim).reshape({1, m, frames * dim});
     torch::Tensor b = AsDouble(y, n, frames, dim).reshape({1, n, frames * dim});
     MmdResult r;
-    r.per_bandwidth = PerBandwidth(a, b, bandwidths);
-    r.value = AggregateSweep(r.per_bandwidth);
+    PerBandwidth(a, b, bandwidths, &r);
     return r;
   });
 }

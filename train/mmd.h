@@ -11,6 +11,22 @@
 //   sweep: h = 10^j for j = -4 .. 9; r_j = max(r_{j-1}, value(h_j)) with
 //       r_{-5} = 0 (a running maximum); the result is the mean of the 14 r_j.
 //
+// Beside it, the unbiased estimator (Gretton et al. 2012, MMD^2_u):
+//   mmd_u(X, Y; h) = sum_{i != j} k(x_i, x_j) / (m (m - 1))
+//                  + sum_{i != j} k(y_i, y_j) / (n (n - 1))
+//                  - 2 mean over all m n pairs of k(x_i, y_j),
+// the diagonal (k(x_i, x_i) = 1) left out of the within-set terms, so two
+// samples of one distribution score about 0 at every bandwidth instead of
+// the biased estimator's 1/m + 1/n floor at small ones. It goes through the
+// same sweep: MMD-A_u(h) is the mean over frames of mmd_u, MMD-S_u(h) is
+// mmd_u of the flattened sequences, and the 14 values are aggregated by the
+// same running maximum starting at 0. A single bandwidth's mmd_u can be
+// slightly negative (sampling noise around 0); the running maximum treats it
+// as any value below the current maximum: it does not lower r_j, and below 0
+// it leaves r_j at the starting 0. So the aggregated unbiased value is >= 0,
+// and about 0 (not exactly) for two samples of one distribution. Needs at
+// least 2 sequences in each set; with fewer the unbiased values are NaN.
+//
 // Who may call it: evaluation, tests. Pure; thread-safe (LibTorch's
 // intra-op threads do the arithmetic, in double precision).
 #ifndef MUGL_TRAIN_MMD_H_
@@ -33,6 +49,9 @@ double AggregateSweep(absl::Span<const double> per_bandwidth);
 struct MmdResult {
   std::vector<double> per_bandwidth;  // before aggregation
   double value = 0;                   // AggregateSweep(per_bandwidth)
+  // The unbiased estimator, same bandwidths; NaN when m < 2 or n < 2.
+  std::vector<double> per_bandwidth_unbiased;
+  double value_unbiased = 0;  // AggregateSweep(per_bandwidth_unbiased)
 };
 
 // x: m sequences, y: n sequences, each frames x dim floats, row-major.

@@ -1,7 +1,5 @@
 // MMD as the published metric code computes it (checked against a direct
 // double loop of its formula), the sweep's aggregation, and the charts.
-#include "train/mmd.h"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -9,6 +7,7 @@
 #include <random>
 
 #include "train/eval.h"
+#include "train/mmd.h"
 #include "train/svg_plot.h"
 
 namespace mugl {
@@ -85,6 +84,110 @@ TEST(MmdTest, SweepIsTheMeanOfTheRunningMaximum) {
   const std::vector<double> v = {0.1, 0.3, 0.2, 0.5};
   EXPECT_DOUBLE_EQ(AggregateSweep(v), (0.1 + 0.3 + 0.3 + 0.5) / 4);
   EXPECT_DOUBLE_EQ(AggregateSweep(std::vector<double>{-1.0, -2.0}), 0.0);
+}
+
+// 1-D, m = n = 2, h = 1: x = {0, 1}, y = {0, 2}. Squared distances: within
+// x 1, within y 4; across 0, 4, 1, 1.
+TEST(MmdTest, UnbiasedHandComputed) {
+  const std::vector<float> x = {0, 1}, y = {0, 2};
+  const double e1 = std::exp(-1.0), e4 = std::exp(-4.0);
+  const double kxy = (1 + e4 + 2 * e1) / 4;
+  // Biased: all four pairs of each set, the diagonal's 1s included.
+  const double biased = (2 + 2 * e1) / 4 + (2 + 2 * e4) / 4 - 2 * kxy;
+  // Unbiased: the one off-diagonal pair of each set (counted twice / 2).
+  const double unbiased = e1 + e4 - 2 * kxy;
+  EXPECT_NEAR(biased, 0.5 - 0.5 * e1, 1e-15);
+  EXPECT_NEAR(unbiased, 0.5 * e4 - 0.5, 1e-15);  // negative
+  MmdResult s = *MmdS(x, 2, y, 2, 1, 1, {1.0});
+  EXPECT_NEAR(s.per_bandwidth[0], biased, 1e-12);
+  EXPECT_NEAR(s.per_bandwidth_unbiased[0], unbiased, 1e-12);
+  EXPECT_NEAR(s.value, biased, 1e-12);
+  // A negative value does not raise the running maximum from its start, 0.
+  EXPECT_EQ(s.value_unbiased, 0.0);
+  // MMD-A of one frame is the same number.
+  MmdResult a = *MmdA(x, 2, y, 2, 1, 1, {1.0});
+  EXPECT_NEAR(a.per_bandwidth_unbiased[0], unbiased, 1e-12);
+  // Fewer than two samples: undefined.
+  MmdResult one =
+      *MmdS(std::vector<float>{0}, 1, std::vector<float>{2}, 1, 1, 1, {1.0});
+  EXPECT_TRUE(std::isnan(one.per_bandwidth_unbiased[0]));
+  EXPECT_TRUE(std::isnan(one.value_unbiased));
+}
+
+// Two samples of one distribution: at the small bandwidths the biased
+// estimator sits on its 2/n floor and the unbiased one at 0; over the sweep
+// the unbiased value stays near 0.
+TEST(MmdTest, UnbiasedIsAboutZeroForOneDistribution) {
+  const int n = 40, frames = 3, dim = 6;
+  std::vector<float> x = Random(n * frames * dim, 0.0f, 3);
+  std::vector<float> y = Random(n * frames * dim, 0.0f, 4);
+  const std::vector<double> h = PublishedBandwidths();
+  for (bool sequence : {false, true}) {
+    MmdResult r = sequence ? *MmdS(x, n, y, n, frames, dim, h)
+                           : *MmdA(x, n, y, n, frames, dim, h);
+    EXPECT_NEAR(r.per_bandwidth[0], 2.0 / n, 1e-9) << sequence;
+    EXPECT_NEAR(r.per_bandwidth_unbiased[0], 0.0, 1e-9) << sequence;
+    for (size_t j = 0; j < h.size(); ++j) {
+      EXPECT_LT(std::abs(r.per_bandwidth_unbiased[j]), 0.02) << j;
+      // The estimators differ by the diagonal's share, always >= 0 here.
+      EXPECT_GE(r.per_bandwidth[j], r.per_bandwidth_unbiased[j] - 1e-12);
+    }
+    EXPECT_GT(r.value, 1.0 / n) << sequence;
+    EXPECT_LT(r.value_unbiased, 0.02) << sequence;
+    EXPECT_GE(r.value_unbiased, 0.0) << sequence;
+  }
+  // Shifted: both see the difference.
+  std::vector<float> z = Random(n * frames * dim, 1.0f, 5);
+  MmdResult far = *MmdA(x, n, z, n, frames, dim, h);
+  EXPECT_GT(far.value_unbiased, 0.1);
+}
+
+TEST(EvalSummaryTest, GroupsByPeopleAndRatios) {
+  auto cls = [](int id, int people, double a, double au) {
+    ClassEval e;
+    e.class_id = id;
+    e.num_people = people;
+    e.mmd_a = a;
+    e.mmd_s = a / 2;
+    e.mmd_a_unbiased = au;
+    e.mmd_s_unbiased = au / 2;
+    return e;
+  };
+  std::vector<ClassEval> classes = {cls(0, 1, 0.2, 0.1), cls(1, 1, 0.4, 0.3),
+                                    cls(50, 2, 0.6, std::nan(""))};
+  MmdSummary all = SummarizeClasses(classes, 0);
+  MmdSummary one = SummarizeClasses(classes, 1);
+  MmdSummary two = SummarizeClasses(classes, 2);
+  EXPECT_EQ(all.classes, 3);
+  EXPECT_EQ(one.classes, 2);
+  EXPECT_EQ(two.classes, 1);
+  EXPECT_NEAR(all.mmd_a_mean, 0.4, 1e-12);
+  EXPECT_NEAR(one.mmd_a_mean, 0.3, 1e-12);
+  EXPECT_NEAR(one.mmd_a_std, 0.1, 1e-12);
+  EXPECT_NEAR(one.mmd_s_unbiased_mean, 0.1, 1e-12);
+  EXPECT_NEAR(all.mmd_a_unbiased_mean, 0.2, 1e-12);  // the NaN left out
+  EXPECT_EQ(two.mmd_a_unbiased_mean, 0.0);
+  EvalReport a, b;
+  a.classes = classes;
+  a.overall = all;
+  a.one_person = one;
+  a.two_person = two;
+  b = a;
+  b.overall.mmd_a_mean *= 3;
+  b.one_person.mmd_s_unbiased_mean *= 2;
+  nlohmann::json q = EvalRatioJson(b, a);
+  EXPECT_NEAR(q["mmd_a"].get<double>(), 3.0, 1e-12);
+  EXPECT_NEAR(q["one_person"]["mmd_s_unbiased"].get<double>(), 2.0, 1e-12);
+  EXPECT_TRUE(q["two_person"]["mmd_a_unbiased"].is_null());  // 0 / 0
+  std::string table = EvalComparisonTable({a, b}, {"first", "second"});
+  EXPECT_THAT(table, ::testing::HasSubstr("(b)/(a)"));
+  EXPECT_THAT(table, ::testing::HasSubstr("one-person (2)"));
+  EXPECT_THAT(table, ::testing::HasSubstr("two-person (1)"));
+  EXPECT_THAT(table, ::testing::HasSubstr("3.00"));
+  nlohmann::json j = EvalReportToJson(a);
+  EXPECT_EQ(j["one_person"]["classes"], 2);
+  EXPECT_TRUE(j["classes"][2]["mmd_a_unbiased"].is_null());
+  EXPECT_NEAR(j["mmd_a_unbiased"]["mean"].get<double>(), 0.2, 1e-12);
 }
 
 TEST(LengthStatsTest, MeanSpreadAndRange) {
