@@ -129,6 +129,7 @@ mugl_add_test(model/worker_pool_test mugl_model)
 # train/: data sets, training, evaluation.
 mugl_add_test(train/dataset_test mugl_train)
 mugl_add_test(train/mmd_test mugl_train)
+mugl_add_test(train/eval_plots_test mugl_train)
 mugl_add_test(train/train_forward_test mugl_train)
 mugl_add_test(train/train_schedule_test mugl_train)
 mugl_add_test(train/trainer_test mugl_train)

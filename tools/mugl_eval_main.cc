@@ -7,6 +7,8 @@
 //   mugl-eval --checkpoint A --checkpoint B --name published --name trained
 //       --data d.heldout.h5 --json --svg-mmd mmd.svg
 //   mugl-eval --loss-log runs/a/train.jsonl --svg-loss loss.svg
+//   mugl-eval --loss-log a/train.jsonl --loss-name a --loss-log b/train.jsonl
+//       --loss-name b --loss-x minutes --loss-terms loss,l3d --svg-loss c.svg
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -38,7 +40,8 @@ int main(int argc, char** argv) {
       "Evaluates MUGL checkpoints against held-out data: MMD-A, MMD-S and "
       "lengths per class (see docs/training.md)."};
   std::vector<std::string> checkpoints, names;
-  std::string data_path, svg_mmd, svg_mmd_s, svg_loss, loss_log;
+  std::string data_path, svg_mmd, svg_mmd_s, svg_loss, loss_x = "epoch";
+  std::vector<std::string> loss_logs, loss_names, loss_terms;
   bool json = false;
   int threads = 2;
   mugl::EvalOptions options;
@@ -61,17 +64,58 @@ int main(int argc, char** argv) {
   app.add_option("--svg-mmd", svg_mmd, "Write an MMD-A-per-class chart here");
   app.add_option("--svg-mmd-s", svg_mmd_s,
                  "Write an MMD-S-per-class chart here");
-  app.add_option("--loss-log", loss_log, "A run's train.jsonl");
+  CLI::Option* loss_log_option = app.add_option(
+      "--loss-log", loss_logs, "A run's train.jsonl (repeat for several runs)");
+  CLI::Option* loss_name_option =
+      app.add_option("--loss-name", loss_names,
+                     "Legend name of the --loss-log just before it");
+  app.add_option("--loss-terms", loss_terms,
+                 "Loss terms to draw for each run (loss,l3d,l6d,leg,kl,root,"
+                 "seq; default loss; one run without this option and the two "
+                 "below: every term, as before)")
+      ->delimiter(',');
+  app.add_option("--loss-x", loss_x,
+                 "x axis of --svg-loss: epoch, or minutes of training "
+                 "(cumulative 'seconds' of the log)")
+      ->check(CLI::IsMember({"epoch", "minutes"}))
+      ->capture_default_str();
   app.add_option("--svg-loss", svg_loss,
-                 "Write the loss curve of --loss-log here");
+                 "Write the loss curves of the --loss-log runs here");
   CLI11_PARSE(app, argc, argv);
 
+  // Each --loss-name names the --loss-log given just before it.
+  std::vector<mugl::LossRun> runs;
+  {
+    size_t log_i = 0, name_i = 0;
+    bool named = false;
+    for (const CLI::Option* opt : app.parse_order()) {
+      if (opt == loss_log_option) {
+        runs.push_back({loss_logs[log_i++], ""});
+        named = false;
+      } else if (opt == loss_name_option) {
+        if (runs.empty() || named) {
+          return Fail("--loss-name",
+                      absl::InvalidArgumentError("must follow a --loss-log"));
+        }
+        runs.back().name = loss_names[name_i++];
+        named = true;
+      }
+    }
+  }
+
   if (!svg_loss.empty()) {
-    if (loss_log.empty()) {
+    if (runs.empty()) {
       return Fail("--svg-loss", absl::InvalidArgumentError("needs --loss-log"));
     }
-    absl::StatusOr<std::string> svg = mugl::LossCurveSvg(loss_log);
-    if (!svg.ok()) return Fail(loss_log, svg.status());
+    const bool as_before = runs.size() == 1 && runs[0].name.empty() &&
+                           loss_terms.empty() && loss_x == "epoch";
+    mugl::LossChartOptions chart;
+    chart.terms = loss_terms;
+    chart.minutes = loss_x == "minutes";
+    absl::StatusOr<std::string> svg = as_before
+                                          ? mugl::LossCurveSvg(runs[0].path)
+                                          : mugl::LossCurvesSvg(runs, chart);
+    if (!svg.ok()) return Fail("--svg-loss", svg.status());
     if (!WriteFile(svg_loss, *svg)) {
       return Fail(svg_loss, absl::InternalError("cannot write"));
     }

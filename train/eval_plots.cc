@@ -1,5 +1,6 @@
 #include "train/eval_plots.h"
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -14,7 +15,11 @@ absl::StatusOr<std::string> LossCurveSvg(const std::string& log_path) {
   if (!in) return absl::NotFoundError(absl::StrCat(log_path, ": cannot open"));
   const char* const keys[] = {"loss", "l3d", "l6d", "leg", "kl", "root", "seq"};
   std::vector<LineSeries> series;
-  for (const char* k : keys) series.push_back({k, {}, {}});
+  for (const char* k : keys) {
+    LineSeries s;
+    s.name = k;
+    series.push_back(std::move(s));
+  }
   std::string line;
   int number = 0;
   double x = 0;
@@ -38,6 +43,75 @@ absl::StatusOr<std::string> LossCurveSvg(const std::string& log_path) {
   ChartOptions o;
   o.title = absl::StrCat("Training loss per epoch (", log_path, ")");
   o.x_label = "epoch";
+  o.y_label = "mean over the epoch (log scale)";
+  o.log_y = true;
+  return LineChartSvg(series, o);
+}
+
+namespace {
+
+const char* const kLossKeys[] = {"loss", "l3d",  "l6d", "leg",
+                                 "kl",   "root", "seq"};
+
+}  // namespace
+
+absl::StatusOr<std::string> LossCurvesSvg(const std::vector<LossRun>& runs,
+                                          const LossChartOptions& options) {
+  std::vector<std::string> terms = options.terms;
+  if (terms.empty()) terms = {"loss"};
+  for (const std::string& t : terms) {
+    if (std::find(std::begin(kLossKeys), std::end(kLossKeys), t) ==
+        std::end(kLossKeys)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "unknown loss term '", t, "' (loss, l3d, l6d, leg, kl, root, seq)"));
+    }
+  }
+  static const char* const kDashes[] = {"",    "6,3",  "2,2", "8,3,2,3",
+                                        "1,3", "10,4", "4,4"};
+  std::vector<LineSeries> series;
+  for (size_t r = 0; r < runs.size(); ++r) {
+    std::ifstream in(runs[r].path);
+    if (!in) {
+      return absl::NotFoundError(absl::StrCat(runs[r].path, ": cannot open"));
+    }
+    const std::string name = runs[r].name.empty() ? runs[r].path : runs[r].name;
+    const size_t first = series.size();
+    for (size_t t = 0; t < terms.size(); ++t) {
+      LineSeries s;
+      s.name = terms.size() == 1 ? name : absl::StrCat(name, ": ", terms[t]);
+      s.color = static_cast<int>(r);
+      s.dash = kDashes[t % 7];
+      series.push_back(std::move(s));
+    }
+    std::string line;
+    int number = 0;
+    double x = 0, minutes = 0;
+    while (std::getline(in, line)) {
+      ++number;
+      if (line.empty()) continue;
+      nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+      if (j.is_discarded() || !j.is_object()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(runs[r].path, ":", number, ": not a JSON object"));
+      }
+      if (j.contains("seconds") && j["seconds"].is_number()) {
+        minutes += j["seconds"].get<double>() / 60.0;
+      }
+      x = j.contains("epoch") && j["epoch"].is_number()
+              ? j["epoch"].get<double>() + 1
+              : x + 1;
+      for (size_t t = 0; t < terms.size(); ++t) {
+        if (j.contains(terms[t]) && j[terms[t]].is_number()) {
+          series[first + t].x.push_back(options.minutes ? minutes : x);
+          series[first + t].y.push_back(j[terms[t]].get<double>());
+        }
+      }
+    }
+  }
+  ChartOptions o;
+  o.title = options.minutes ? "Training loss against training time"
+                            : "Training loss per epoch";
+  o.x_label = options.minutes ? "training time (minutes, cumulative)" : "epoch";
   o.y_label = "mean over the epoch (log scale)";
   o.log_y = true;
   return LineChartSvg(series, o);

@@ -174,10 +174,22 @@ std::string LineChartSvg(const std::vector<LineSeries>& series,
   absl::StrAppendFormat(
       &svg, "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">%s</text>\n",
       (kLeft + right) / 2, bottom + 36, SvgEscape(o.x_label));
-  std::vector<std::string> names;
+  std::string legend;
   for (size_t k = 0; k < series.size(); ++k) {
     const LineSeries& s = series[k];
-    names.push_back(s.name);
+    const char* color = kColors[(s.color >= 0 ? s.color : k) % 8];
+    const std::string dash =
+        s.dash.empty()
+            ? std::string()
+            : absl::StrCat(" stroke-dasharray=\"", SvgEscape(s.dash), "\"");
+    const int ly = kTop + 10 + static_cast<int>(k) * 20;
+    const int lx = o.width - kRight + 14;
+    absl::StrAppendFormat(&legend,
+                          "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%d\" "
+                          "stroke=\"%s\" stroke-width=\"2.5\"%s/>\n"
+                          "<text x=\"%d\" y=\"%d\">%s</text>\n",
+                          lx, ly - 4, lx + 16, ly - 4, color, dash, lx + 22, ly,
+                          SvgEscape(s.name));
     std::string points;
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       if (!usable(s.y[i]) || !std::isfinite(s.x[i])) continue;
@@ -185,11 +197,11 @@ std::string LineChartSvg(const std::vector<LineSeries>& series,
                             y.Map(s.y[i], bottom, kTop));
     }
     absl::StrAppendFormat(&svg,
-                          "<polyline fill=\"none\" stroke=\"%s\" "
+                          "<polyline fill=\"none\" stroke=\"%s\"%s "
                           "stroke-width=\"1.8\" points=\"%s\"/>\n",
-                          kColors[k % 8], points);
+                          color, dash, points);
   }
-  return svg + Legend(o, names) + "</svg>\n";
+  return svg + legend + "</svg>\n";
 }
 
 std::string BarChartSvg(const std::vector<std::string>& categories,

@@ -21,9 +21,12 @@ struct ChartOptions {
 struct LineSeries {
   std::string name;
   std::vector<double> x, y;
+  int color = -1;    // palette index; -1: the series' own index
+  std::string dash;  // SVG stroke-dasharray, e.g. "6,3"; empty: solid
 };
 
-// One polyline per series, with a legend. Non-finite points are skipped.
+// One polyline per series, with a legend (a short stroke in each series'
+// colour and dash). Non-finite points are skipped.
 std::string LineChartSvg(const std::vector<LineSeries>& series,
                          const ChartOptions& options);
 

@@ -1,5 +1,7 @@
 // MMD as the published metric code computes it (checked against a direct
 // double loop of its formula), the sweep's aggregation, and the charts.
+#include "train/mmd.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -7,7 +9,6 @@
 #include <random>
 
 #include "train/eval.h"
-#include "train/mmd.h"
 #include "train/svg_plot.h"
 
 namespace mugl {
@@ -203,8 +204,9 @@ TEST(SvgPlotTest, LineAndBarCharts) {
   ChartOptions o;
   o.title = "a < b & c";
   o.log_y = true;
-  std::string line = LineChartSvg(
-      {{"loss", {1, 2, 3}, {100, 10, 1}}, {"kl", {1, 2, 3}, {5, -1, 2}}}, o);
+  std::string line = LineChartSvg({{"loss", {1, 2, 3}, {100, 10, 1}, -1, ""},
+                                   {"kl", {1, 2, 3}, {5, -1, 2}, -1, ""}},
+                                  o);
   EXPECT_THAT(line, ::testing::StartsWith("<svg"));
   EXPECT_THAT(line, ::testing::HasSubstr("a &lt; b &amp; c"));
   EXPECT_EQ(std::count(line.begin(), line.end(), '\n') > 5, true);
