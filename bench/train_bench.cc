@@ -6,9 +6,10 @@
 //
 //   build/bench/train_bench --benchmark_counters_tabular=true
 //
-// The modules path is this project's estimate of the published Python
-// trainer's cost (there is no PyTorch for Python here to run it): the same
-// LibTorch kernels, called layer by layer as model/model.py calls them.
+// The modules path calls the same LibTorch kernels layer by layer as the
+// published model/model.py calls them. The published Python trainer itself
+// is timed by bench/train_peer_step.py; bench/train_vs_peer alternates it
+// with BM_TrainStepFast.
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 #include <unistd.h>
