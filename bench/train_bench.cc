@@ -17,6 +17,7 @@
 #include <cstdlib>
 
 #include "bench/train_step_setup.h"
+#include "train/allocator_tuning.h"
 
 namespace mugl {
 namespace {
@@ -120,6 +121,7 @@ BENCHMARK(BM_MixtureKl)->Unit(benchmark::kMillisecond)->UseRealTime();
 // Like mugl-train: passive OpenMP waits unless the caller chose a policy
 // (libgomp reads it only at start-up, hence the re-exec).
 int main(int argc, char** argv) {
+  mugl::TuneAllocatorForTraining();  // as mugl-train
   if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
     setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
     execv("/proc/self/exe", argv);

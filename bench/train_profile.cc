@@ -10,8 +10,8 @@
 //
 // Prints milliseconds per step, the median over the steps after one warm-up
 // step. For docs/training.md's per-stage profile.
-#include <torch/csrc/autograd/profiler_legacy.h>
 #include <time.h>
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "bench/train_step_setup.h"
+#include "train/allocator_tuning.h"
 #include "train/loss.h"
 #include "train/train_forward.h"
 
@@ -139,6 +140,7 @@ int Run(int steps, int batch, int threads, int blas_threads) {
 }  // namespace mugl
 
 int main(int argc, char** argv) {
+  mugl::TuneAllocatorForTraining();  // as mugl-train
   int steps = 10, batch = 100, threads = 2, blas_threads = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--steps"))
@@ -150,7 +152,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--blas-threads"))
       blas_threads = std::atoi(argv[i + 1]);
     else {
-      std::fprintf(stderr, "usage: %s [--steps N] [--batch B] [--threads T] "
+      std::fprintf(stderr,
+                   "usage: %s [--steps N] [--batch B] [--threads T] "
                    "[--blas-threads N]\n",
                    argv[0]);
       return 2;

@@ -27,6 +27,7 @@
 #include <string>
 
 #include "CLI/CLI.hpp"
+#include "train/allocator_tuning.h"
 #include "train/repository_publish.h"
 #include "train/train_options.h"
 #include "train/train_progress.h"
@@ -64,6 +65,7 @@ std::string FindResume(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mugl::TuneAllocatorForTraining();
   if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
     setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
     execv("/proc/self/exe", argv);  // returns only on failure: go on

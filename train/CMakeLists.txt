@@ -5,6 +5,7 @@
 # dependency rule").
 find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(mugl_train STATIC
+  allocator_tuning.cc   # glibc malloc settings for training processes
   dataset.cc            # the published HDF5 training layout
   dataset_distill.cc    # data sets generated from a checkpoint
   eval.cc               # MMD evaluation of a checkpoint against data
