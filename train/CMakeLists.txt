@@ -35,3 +35,6 @@ mugl_target_warnings(mugl_train)
 target_link_libraries(mugl_train PUBLIC mugl_model mugl_body ${HDF5_C_LIBRARIES}
   absl::status absl::statusor absl::strings absl::str_format absl::span
   nlohmann_json::nlohmann_json)
+# The kinematics' eight-frame kernels take square roots lane by lane; without
+# errno to set, GCC turns them into vector square roots.
+set_source_files_properties(train_kinematics.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -198,29 +198,38 @@ TEST(TrainKinematicsTest, MatchesTheReferenceAndItsGradient) {
 
 TEST(TrainKinematicsTest, DegenerateColumnsFollowTheClampedGradient) {
   // A zero first column and a second column parallel to the first: both
-  // norms are clamped to eps, as F.normalize does.
-  const std::vector<int> parents(kMuglParents, kMuglParents + 24);
-  torch::Tensor rot6d = torch::randn({1, 2, 288}, kDouble);
-  rot6d.index_put_({0, 0, torch::indexing::Slice(0, 6)},
-                   torch::tensor({0.0, 0.3, 0.0, 0.2, 0.0, 0.1}, kDouble));
-  rot6d.index_put_({0, 1, torch::indexing::Slice(6, 12)},
-                   torch::tensor({1.0, 2.0, 0.5, 1.0, 0.25, 0.5}, kDouble));
-  rot6d.requires_grad_();
-  torch::Tensor r2 = rot6d.detach().clone().requires_grad_();
-  torch::Tensor rest = torch::randn({1, 144}, kDouble);
-  torch::Tensor a =
-      ForwardKinematicsTorch(Rot6dToRotmatTorch(rot6d.reshape({4, 24, 6})),
-                             rest.reshape({1, 1, 2, 24, 3})
-                                 .expand({1, 2, 2, 24, 3})
-                                 .reshape({4, 24, 3}),
-                             parents)
-          .reshape({1, 2, 144});
-  torch::Tensor b = Rot6dForwardKinematics(r2, rest, parents);
-  ExpectClose(b, a, "positions");
-  torch::Tensor w = torch::randn_like(a);
-  (a * w).sum().backward();
-  (b * w).sum().backward();
-  ExpectClose(r2.grad(), rot6d.grad(), "gradient");
+  // norms are clamped to eps, as F.normalize does. In double (frames one
+  // by one) and float (eight frames at a time: 2 samples x 4 frames x 2
+  // people), the degenerate joints in different lanes.
+  for (const auto dtype : {kDouble, torch::kFloat32}) {
+    const std::vector<int> parents(kMuglParents, kMuglParents + 24);
+    torch::manual_seed(5);
+    torch::Tensor rot6d = torch::randn({2, 4, 288}, dtype);
+    rot6d.index_put_({0, 0, torch::indexing::Slice(0, 6)},
+                     torch::tensor({0.0, 0.3, 0.0, 0.2, 0.0, 0.1}, dtype));
+    rot6d.index_put_({0, 1, torch::indexing::Slice(6, 12)},
+                     torch::tensor({1.0, 2.0, 0.5, 1.0, 0.25, 0.5}, dtype));
+    rot6d.index_put_({1, 3, torch::indexing::Slice(150, 156)},
+                     torch::tensor({0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, dtype));
+    rot6d.requires_grad_();
+    torch::Tensor r2 = rot6d.detach().clone().requires_grad_();
+    torch::Tensor rest = torch::randn({2, 144}, dtype);
+    torch::Tensor a =
+        ForwardKinematicsTorch(Rot6dToRotmatTorch(rot6d.reshape({16, 24, 6})),
+                               rest.reshape({2, 1, 2, 24, 3})
+                                   .expand({2, 4, 2, 24, 3})
+                                   .reshape({16, 24, 3}),
+                               parents)
+            .reshape({2, 4, 144});
+    torch::Tensor b = Rot6dForwardKinematics(r2, rest, parents);
+    // Float gradients through a clamped norm are scaled by 1 / eps = 1e6.
+    const double tol = dtype == kDouble ? kTol : 1e-4;
+    ExpectClose(b, a, "positions", tol);
+    torch::Tensor w = torch::randn_like(a);
+    (a * w).sum().backward();
+    (b * w).sum().backward();
+    ExpectClose(r2.grad(), rot6d.grad(), "gradient", tol);
+  }
 }
 
 TEST(LossTest, FusedPoseTermsMatchThePublishedOperations) {
