@@ -70,15 +70,15 @@ torch::Tensor Conv1dK5Swish(torch::nn::Conv1dImpl& conv,
 }  // namespace
 
 torch::Tensor PointwiseBlock(BasicBlockImpl& b, const torch::Tensor& x) {
-  const int64_t out = b.conv1->weight.size(0);
-  // conv1 and shortcut.conv read the same input: one matrix product.
-  torch::Tensor both = Pointwise(
-      torch::cat({Matrix(b.conv1->weight), Matrix(b.shortcut->conv->weight)}),
-      torch::cat({b.conv1->bias, b.shortcut->conv->bias}), x);
-  torch::Tensor y = torch::silu(NormRows(*b.bn1, both.slice(0, 0, out)));
+  // conv1 and shortcut.conv read the same input; two products (one product
+  // of the stacked weights measured slower: its backward splits the
+  // gradient back with zero-filled copies).
+  torch::Tensor y = torch::silu(
+      NormRows(*b.bn1, Pointwise(b.conv1->weight, b.conv1->bias, x)));
   y = torch::silu(
       NormRows(*b.bn2, Pointwise(b.conv2->weight, b.conv2->bias, y)));
-  y = y + NormRows(*b.shortcut->bn, both.slice(0, out, 2 * out));
+  y = y + NormRows(*b.shortcut->bn, Pointwise(b.shortcut->conv->weight,
+                                              b.shortcut->conv->bias, x));
   return torch::silu(y);
 }
 
