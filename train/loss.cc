@@ -19,7 +19,74 @@ torch::Tensor MaskedMean(const torch::Tensor& error, const torch::Tensor& m) {
   return (error.abs() * m).sum() / (m.sum() + kMaskEps);
 }
 
+// MaskedMean's share of a global batch whose mask sums to `global_mask`.
+torch::Tensor MaskedShare(const torch::Tensor& error, const torch::Tensor& m,
+                          double global_mask) {
+  return (error.abs() * m).sum() / (global_mask + kMaskEps);
+}
+
+// The terms of one rank's shard of a global batch (LossDenominators); the
+// same formulas as MuglLoss below, with global denominators.
+LossTerms ShardLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
+                    const torch::Tensor& seq, const torch::Tensor& kl,
+                    const LossTargets& targets, const LossWeights& w,
+                    double kl_weight, const LossDenominators& g) {
+  const int64_t b = rot6d.size(0), t = rot6d.size(1);
+  LossTerms out;
+  const torch::Tensor& mask = targets.mask;
+  torch::Tensor positions =
+      PositionsFromRot6d(rot6d, targets.mean_pose, w.reference_kinematics);
+  torch::Tensor error3d = positions - targets.positions;
+  out.l3d = MaskedShare(error3d.slice(2, 0, 72), mask.slice(2, 0, 72),
+                        g.mask_person1) +
+            MaskedShare(error3d.slice(2, 72, 144), mask.slice(2, 72, 144),
+                        g.mask_person2);
+  torch::Tensor mask6 =
+      mask.unsqueeze(3).expand({b, t, 144, 2}).reshape({b, t, 288});
+  torch::Tensor error6 = (rot6d - targets.rot6d).abs();
+  out.l6d = (error6 * mask6).sum() /
+            (2.0 * (g.mask_person1 + g.mask_person2) + kMaskEps);
+  std::vector<int64_t> legs;
+  for (int p = 0; p < 2; ++p) {
+    for (int j : w.leg_joints) legs.push_back(p * kJoints + j);
+  }
+  torch::Tensor leg_index = torch::tensor(legs, torch::kInt64);
+  torch::Tensor leg_error =
+      (error6 * mask6).view({b, t, 48, 6}).index_select(2, leg_index);
+  torch::Tensor leg_mask = mask6.view({b, t, 48, 6}).index_select(2, leg_index);
+  torch::Tensor per_sample =
+      leg_error.sum({1, 2, 3}) / (leg_mask.sum({1, 2, 3}) + kMaskEps);
+  torch::Tensor is_leg = torch::zeros({b}, rot6d.options());
+  {
+    auto labels = targets.labels.accessor<int64_t, 1>();
+    auto flag = is_leg.accessor<float, 1>();
+    for (int64_t i = 0; i < b; ++i) {
+      for (int c : w.leg_classes) {
+        if (labels[i] == c) flag[i] = 1.0f;
+      }
+    }
+  }
+  out.leg = (per_sample * is_leg).sum() / g.samples;
+  out.root = MaskedShare(root - targets.root, mask.slice(2, 0, 6), g.mask_root);
+  out.seq = (seq - targets.seq).abs().sum() / (g.samples * t * seq.size(2));
+  out.kl = kl * (static_cast<double>(b) / g.samples);
+  out.total = w.local * (out.l3d + w.rot6d * out.l6d + w.leg * out.leg) +
+              kl_weight * out.kl + w.root * out.root + w.seq * out.seq;
+  return out;
+}
+
 }  // namespace
+
+LossDenominators LocalLossDenominators(const LossTargets& targets) {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor m = targets.mask.to(torch::kFloat64);
+  LossDenominators d;
+  d.mask_person1 = m.slice(2, 0, 72).sum().item<double>();
+  d.mask_person2 = m.slice(2, 72, 144).sum().item<double>();
+  d.mask_root = m.slice(2, 0, 6).sum().item<double>();
+  d.samples = static_cast<double>(targets.mask.size(0));
+  return d;
+}
 
 torch::Tensor PositionsFromRot6d(const torch::Tensor& rot6d,
                                  const torch::Tensor& mean_pose,
@@ -83,7 +150,10 @@ torch::Tensor MixtureKl(const torch::Tensor& z, const torch::Tensor& mean,
 LossTerms MuglLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
                    const torch::Tensor& seq, const torch::Tensor& kl,
                    const LossTargets& targets, const LossWeights& w,
-                   double kl_weight) {
+                   double kl_weight, const LossDenominators* global) {
+  if (global != nullptr) {
+    return ShardLoss(rot6d, root, seq, kl, targets, w, kl_weight, *global);
+  }
   const int64_t b = rot6d.size(0), t = rot6d.size(1);
   LossTerms out;
   const torch::Tensor& mask = targets.mask;

@@ -82,12 +82,28 @@ torch::Tensor MixtureKl(const torch::Tensor& z, const torch::Tensor& mean,
                         const torch::Tensor& prior_means,
                         const torch::Tensor& prior_vars);
 
+// Data-parallel training: the denominators of the loss's means over the
+// GLOBAL batch (every rank's LocalLossDenominators summed), data only, no
+// gradient. Given them, MuglLoss on one rank's shard returns that rank's
+// share: its numerators over the global denominators, so that the sum of
+// the ranks' terms (and of their gradients) is the loss of the whole batch.
+struct LossDenominators {
+  double mask_person1 = 0;  // sum of mask[..., 0:72]
+  double mask_person2 = 0;  // sum of mask[..., 72:144]
+  double mask_root = 0;     // sum of mask[..., 0:6]
+  double samples = 0;       // B
+};
+LossDenominators LocalLossDenominators(const LossTargets& targets);
+
 // The loss of predictions rot6d (B, 64, 288), root (B, 64, 6), seq
-// (B, 64, 1) and a KL value against `targets`.
+// (B, 64, 1) and a KL value against `targets`. `global` null: this batch is
+// the whole batch (the single-process loss, unchanged). Else `kl` is the
+// mean over this shard's B samples (as MixtureKl gives it) and is weighted
+// by B / global->samples; the other terms as LossDenominators says.
 LossTerms MuglLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
                    const torch::Tensor& seq, const torch::Tensor& kl,
                    const LossTargets& targets, const LossWeights& weights,
-                   double kl_weight);
+                   double kl_weight, const LossDenominators* global = nullptr);
 
 }  // namespace mugl
 
