@@ -7,13 +7,16 @@ namespace mugl {
 namespace {
 
 // BatchNorm2d's forward on the module's own parameters and buffers; x is
-// (N, C, ...) with the channels on axis 1.
-torch::Tensor Norm(torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x) {
+// (N, C, ...) with the channels on axis 1. With a `sync` in training mode,
+// over the global batch of all ranks (sync_batch_norm.h).
+torch::Tensor Norm(torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x,
+                   BatchNormSync* sync) {
   const bool training = bn.is_training();
   if (training) {
     torch::NoGradGuard no_grad;
     bn.num_batches_tracked.add_(1);
   }
+  if (training && sync != nullptr) return SyncBatchNorm2d(bn, x, *sync);
   return torch::batch_norm(
       x, bn.weight, bn.bias, bn.running_mean, bn.running_var, training,
       bn.options.momentum().value(), bn.options.eps(), /*cudnn_enabled=*/false);
@@ -21,8 +24,9 @@ torch::Tensor Norm(torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x) {
 
 // BatchNorm of a channel-major (C, M) activation: as (1, C, M), the same
 // statistics per channel as BatchNorm2d over (N, C, H, W) with M = N H W.
-torch::Tensor NormRows(torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x) {
-  return Norm(bn, x.unsqueeze(0)).squeeze(0);
+torch::Tensor NormRows(torch::nn::BatchNorm2dImpl& bn, const torch::Tensor& x,
+                       BatchNormSync* sync) {
+  return Norm(bn, x.unsqueeze(0), sync).squeeze(0);
 }
 
 // A one-channel 1 x 1 convolution: x * w + b.
@@ -69,27 +73,32 @@ torch::Tensor Conv1dK5Swish(torch::nn::Conv1dImpl& conv,
 
 }  // namespace
 
-torch::Tensor PointwiseBlock(BasicBlockImpl& b, const torch::Tensor& x) {
+torch::Tensor PointwiseBlock(BasicBlockImpl& b, const torch::Tensor& x,
+                             BatchNormSync* sync) {
   // conv1 and shortcut.conv read the same input; two products (one product
   // of the stacked weights measured slower: its backward splits the
   // gradient back with zero-filled copies).
   torch::Tensor y = torch::silu(
-      NormRows(*b.bn1, Pointwise(b.conv1->weight, b.conv1->bias, x)));
+      NormRows(*b.bn1, Pointwise(b.conv1->weight, b.conv1->bias, x), sync));
   y = torch::silu(
-      NormRows(*b.bn2, Pointwise(b.conv2->weight, b.conv2->bias, y)));
-  y = y + NormRows(*b.shortcut->bn, Pointwise(b.shortcut->conv->weight,
-                                              b.shortcut->conv->bias, x));
+      NormRows(*b.bn2, Pointwise(b.conv2->weight, b.conv2->bias, y), sync));
+  y = y +
+      NormRows(*b.shortcut->bn,
+               Pointwise(b.shortcut->conv->weight, b.shortcut->conv->bias, x),
+               sync);
   return torch::silu(y);
 }
 
-torch::Tensor OneChannelBlock1x1(BasicBlockImpl& b, const torch::Tensor& x) {
-  torch::Tensor y = torch::silu(Norm(*b.bn1, Scale(*b.conv1, x)));
-  y = torch::silu(Norm(*b.bn2, Scale(*b.conv2, y)));
-  y = y + Norm(*b.shortcut->bn, Scale(*b.shortcut->conv, x));
+torch::Tensor OneChannelBlock1x1(BasicBlockImpl& b, const torch::Tensor& x,
+                                 BatchNormSync* sync) {
+  torch::Tensor y = torch::silu(Norm(*b.bn1, Scale(*b.conv1, x), sync));
+  y = torch::silu(Norm(*b.bn2, Scale(*b.conv2, y), sync));
+  y = y + Norm(*b.shortcut->bn, Scale(*b.shortcut->conv, x), sync);
   return torch::silu(y);
 }
 
-torch::Tensor OneChannelBlock5x5(BasicBlockImpl& b, const torch::Tensor& x) {
+torch::Tensor OneChannelBlock5x5(BasicBlockImpl& b, const torch::Tensor& x,
+                                 BatchNormSync* sync) {
   const int64_t m = x.size(0), h = x.size(2), w = x.size(3);
   // conv1 and shortcut.conv read the same images: one two-output pass.
   torch::Tensor both =
@@ -101,21 +110,22 @@ torch::Tensor OneChannelBlock5x5(BasicBlockImpl& b, const torch::Tensor& x) {
   const int64_t oh = both.size(2), ow = both.size(3);
   torch::Tensor first = both.select(0, 0).reshape({1, 1, m * oh * ow});
   torch::Tensor skip = both.select(0, 1).reshape({1, 1, m * oh * ow});
-  torch::Tensor y = torch::silu(Norm(*b.bn1, first));
-  y = torch::silu(Norm(*b.bn2, Scale(*b.conv2, y)));
-  y = y + Norm(*b.shortcut->bn, skip);
+  torch::Tensor y = torch::silu(Norm(*b.bn1, first, sync));
+  y = torch::silu(Norm(*b.bn2, Scale(*b.conv2, y), sync));
+  y = y + Norm(*b.shortcut->bn, skip, sync);
   return torch::silu(y).view({m, 1, oh, ow});
 }
 
 EncoderOutput FastEncode(MuglNetImpl& net, const torch::Tensor& x,
                          const torch::Tensor& y, const torch::Tensor& v,
-                         const torch::Tensor& root, const torch::Tensor& seq) {
+                         const torch::Tensor& root, const torch::Tensor& seq,
+                         BatchNormSync* sync) {
   const int64_t n = x.size(0);
   torch::Tensor f;
   {
     ScopedStageTimer timer("encoder1 block (5x5, per frame)");
     f = OneChannelBlock5x5(*net.encoder1,
-                           x.reshape({n * NetDims::kFrames, 1, 48, 6}));
+                           x.reshape({n * NetDims::kFrames, 1, 48, 6}), sync);
   }
   torch::Tensor f_local;
   {
@@ -125,7 +135,9 @@ EncoderOutput FastEncode(MuglNetImpl& net, const torch::Tensor& x,
     torch::Tensor rows = ToRows(f.view({n, NetDims::kFrames, 88}));
     rows = PointwiseBlock(
         *net.encode_t2,
-        PointwiseBlock(*net.encode_t1, PointwiseBlock(*net.encode_t, rows)));
+        PointwiseBlock(*net.encode_t1,
+                       PointwiseBlock(*net.encode_t, rows, sync), sync),
+        sync);
     f_local = FromRows(rows, n).reshape({n, NetDims::kLatent});
   }
 
@@ -154,7 +166,8 @@ EncoderOutput FastEncode(MuglNetImpl& net, const torch::Tensor& x,
 }
 
 DecoderOutput FastDecode(MuglNetImpl& net, const torch::Tensor& z,
-                         const torch::Tensor& y, const torch::Tensor& v) {
+                         const torch::Tensor& y, const torch::Tensor& v,
+                         BatchNormSync* sync) {
   const int64_t n = z.size(0);
   DecoderOutput out;
   out.hidden = net.latent2hidden(torch::cat({z, y, v}, 1));
@@ -173,16 +186,17 @@ DecoderOutput FastDecode(MuglNetImpl& net, const torch::Tensor& z,
     ScopedStageTimer timer("decode_t blocks");
     local = PointwiseBlock(
         *net.decode_t2,
-        PointwiseBlock(
-            *net.decode_t1,
-            PointwiseBlock(*net.decode_t, ToRows(h4))));  // (64, N 88)
+        PointwiseBlock(*net.decode_t1,
+                       PointwiseBlock(*net.decode_t, ToRows(h4), sync), sync),
+        sync);  // (64, N 88)
   }
   {
     ScopedStageTimer timer("conv1 block (1x1, per frame)");
     // Element-wise with one-channel statistics: any layout will do.
-    local = OneChannelBlock1x1(*net.conv1, local.unsqueeze(0).unsqueeze(0))
-                .squeeze(0)
-                .squeeze(0);
+    local =
+        OneChannelBlock1x1(*net.conv1, local.unsqueeze(0).unsqueeze(0), sync)
+            .squeeze(0)
+            .squeeze(0);
   }
   {
     ScopedStageTimer timer("decoder linear");

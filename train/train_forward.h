@@ -21,7 +21,10 @@
 // buffers (on the same channels, whatever the layout): in training mode it
 // normalises with batch statistics and updates running_mean, running_var
 // (unbiased) and num_batches_tracked exactly as BatchNorm2d does; in eval
-// mode it uses the running statistics.
+// mode it uses the running statistics. Given a BatchNormSync (data-parallel
+// training, sync_batch_norm.h), every BatchNorm in training mode uses the
+// statistics of the global batch of all ranks instead; without one
+// (nullptr), the results are unchanged bit for bit.
 //
 // Who may call it: the trainer, benchmarks and tests. Not synchronised (in
 // training mode it updates the BatchNorm buffers). Throws c10::Error on bad
@@ -32,25 +35,31 @@
 #include <torch/torch.h>
 
 #include "model/mugl_net.h"
+#include "train/sync_batch_norm.h"
 
 namespace mugl {
 
 // As MuglNetImpl::Encode.
 EncoderOutput FastEncode(MuglNetImpl& net, const torch::Tensor& x,
                          const torch::Tensor& y, const torch::Tensor& v,
-                         const torch::Tensor& root, const torch::Tensor& seq);
+                         const torch::Tensor& root, const torch::Tensor& seq,
+                         BatchNormSync* sync = nullptr);
 
 // As MuglNetImpl::Decode.
 DecoderOutput FastDecode(MuglNetImpl& net, const torch::Tensor& z,
-                         const torch::Tensor& y, const torch::Tensor& v);
+                         const torch::Tensor& y, const torch::Tensor& v,
+                         BatchNormSync* sync = nullptr);
 
 // A BasicBlock(C, O, 1) on a channel-major (C, M) activation: (O, M).
-torch::Tensor PointwiseBlock(BasicBlockImpl& block, const torch::Tensor& x);
+torch::Tensor PointwiseBlock(BasicBlockImpl& block, const torch::Tensor& x,
+                             BatchNormSync* sync = nullptr);
 
 // The one-channel blocks on their own: x (M, 1, 44, 2) for a 1 x 1 block,
 // (M, 1, 48, 6) for a 5 x 5 one (whose input must not need a gradient).
-torch::Tensor OneChannelBlock1x1(BasicBlockImpl& block, const torch::Tensor& x);
-torch::Tensor OneChannelBlock5x5(BasicBlockImpl& block, const torch::Tensor& x);
+torch::Tensor OneChannelBlock1x1(BasicBlockImpl& block, const torch::Tensor& x,
+                                 BatchNormSync* sync = nullptr);
+torch::Tensor OneChannelBlock5x5(BasicBlockImpl& block, const torch::Tensor& x,
+                                 BatchNormSync* sync = nullptr);
 
 }  // namespace mugl
 
