@@ -8,8 +8,13 @@
 //   mugl-train --data d.h5 --out-dir runs/b --repository /models --model mugl
 //       # final.mugl also becomes the next version of /models/mugl
 //
-// Ctrl-C saves a checkpoint (with its .state sidecar) and exits; a second
-// Ctrl-C exits at once. See docs/training.md.
+// Ctrl-C (or SIGTERM) saves a checkpoint (with its .state sidecar) and
+// exits; a second one exits at once. See docs/training.md.
+//
+// Data-parallel: run N copies with torchrun's environment (MASTER_ADDR,
+// MASTER_PORT, WORLD_SIZE, RANK; docs/training.md, "Distributed training"),
+//   torchrun --nproc-per-node 2 --no-python build/tools/mugl-train --data ...
+// Rank 0 prints the progress and writes; the other ranks print only errors.
 //
 // OpenMP threads that spin while waiting ruin throughput on a shared
 // machine (a descheduled thread keeps the others spinning), so unless
@@ -28,6 +33,7 @@
 
 #include "CLI/CLI.hpp"
 #include "train/allocator_tuning.h"
+#include "train/distributed.h"
 #include "train/repository_publish.h"
 #include "train/train_options.h"
 #include "train/train_progress.h"
@@ -37,9 +43,9 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
-void OnSigint(int) {
+void OnStopSignal(int signal) {
   g_stop.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process
+  std::signal(signal, SIG_DFL);  // a second one ends the process
 }
 
 int TerminalWidth() {
@@ -70,12 +76,22 @@ int main(int argc, char** argv) {
     setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
     execv("/proc/self/exe", argv);  // returns only on failure: go on
   }
+  absl::StatusOr<mugl::DistributedEnv> env = mugl::ReadDistributedEnv();
+  if (!env.ok()) {
+    std::cerr << "mugl-train: " << env.status().message() << "\n";
+    return 1;
+  }
+  // Errors of rank r > 0 say which rank they come from.
+  const std::string me =
+      env->distributed() && env->rank > 0
+          ? "mugl-train (rank " + std::to_string(env->rank) + "): "
+          : "mugl-train: ";
   mugl::TrainOptions o;
   const std::string resume = FindResume(argc, argv);
   if (!resume.empty()) {
     absl::StatusOr<mugl::TrainOptions> saved = mugl::ReadResumeOptions(resume);
     if (!saved.ok()) {
-      std::cerr << "mugl-train: --resume: " << saved.status().message() << "\n";
+      std::cerr << me << "--resume: " << saved.status().message() << "\n";
       return 1;
     }
     o = *saved;
@@ -164,23 +180,59 @@ int main(int argc, char** argv) {
   app.add_option("--model", model,
                  "Model name in --repository ([A-Za-z0-9._-], 1-128 bytes)");
   app.add_flag("--quiet", quiet, "No progress output");
+  mugl::DistributedTimeouts timeouts;
+  app.add_option("--dist-connect-timeout", timeouts.connect_seconds,
+                 "Data-parallel (WORLD_SIZE > 1): seconds to reach the "
+                 "rendezvous and for every rank to arrive")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--dist-timeout", timeouts.collective_seconds,
+                 "Data-parallel: seconds one collective (a step's "
+                 "all-reduce, a checkpoint's agreement) may wait for a peer")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   if (absl::Status target = mugl::ValidatePublishTarget(repository, model);
       !target.ok()) {
-    std::cerr << "mugl-train: " << target.message() << "\n";
+    std::cerr << me << target.message() << "\n";
     return 1;
+  }
+  const bool lead = env->rank == 0;  // prints progress, writes, publishes
+  if (!lead) quiet = true;
+  if (env->distributed() && o.forward != "fast") {
+    std::cerr << me << "--forward " << o.forward
+              << " is not supported with WORLD_SIZE > 1: use --forward fast\n";
+    return 1;
+  }
+  std::signal(SIGINT, OnStopSignal);
+  std::signal(SIGTERM, OnStopSignal);
+  std::unique_ptr<mugl::ProcessGroup> group;
+  if (env->distributed()) {
+    absl::StatusOr<std::unique_ptr<mugl::ProcessGroup>> connected =
+        mugl::ProcessGroup::Connect(*env, timeouts);
+    if (!connected.ok()) {
+      std::cerr << me << connected.status().message() << "\n";
+      return 1;
+    }
+    group = std::move(*connected);
   }
 
   absl::StatusOr<std::unique_ptr<mugl::Trainer>> trainer =
-      mugl::Trainer::Create(o);
+      mugl::Trainer::Create(o, group.get());
   if (!trainer.ok()) {
-    std::cerr << "mugl-train: " << trainer.status().message() << "\n";
+    std::cerr << me << trainer.status().message() << "\n";
     return 1;
   }
-  std::signal(SIGINT, OnSigint);
   const bool tty = isatty(STDERR_FILENO) && !quiet;
-  std::cerr << "mugl-train: " << (*trainer)->data_size() << " samples, "
-            << o.threads << " threads, writing to " << o.out_dir << "\n";
+  if (lead) {
+    std::cerr << "mugl-train: " << (*trainer)->data_size() << " samples, "
+              << o.threads << " threads";
+    if (env->distributed()) {
+      std::cerr << " per rank, " << env->world_size << " ranks (global batch "
+                << o.batch_size << ")";
+    }
+    std::cerr << ", writing to " << o.out_dir << "\n";
+  }
   auto last_print = std::chrono::steady_clock::now();
   auto on_step = [&](const mugl::StepReport& r) {
     if (quiet) return;
@@ -200,9 +252,10 @@ int main(int argc, char** argv) {
       (*trainer)->Run(&g_stop, on_step);
   if (tty) std::cerr << "\n";
   if (!summary.ok()) {
-    std::cerr << "mugl-train: " << summary.status().message() << "\n";
+    std::cerr << me << summary.status().message() << "\n";
     return 1;
   }
+  if (!lead) return 0;
   std::cout << summary->last_checkpoint << "\n";
   std::cerr << "mugl-train: " << (summary->stopped_early ? "stopped" : "done")
             << " after " << summary->epochs_done << " epochs, "
@@ -211,7 +264,9 @@ int main(int argc, char** argv) {
             << " samples/s); checkpoint " << summary->last_checkpoint << "\n";
   if (summary->stopped_early) {
     std::cerr << "mugl-train: continue with --resume "
-              << summary->last_checkpoint << "\n";
+              << summary->last_checkpoint
+              << (env->distributed() ? " (with any number of ranks)" : "")
+              << "\n";
     if (!repository.empty()) {
       std::cerr << "mugl-train: not added to " << repository
                 << " (the run stopped early; the resumed run adds its final "

@@ -29,6 +29,9 @@ std::string FormatProgress(const StepReport& r, int width) {
       r.epoch + 1, r.epochs, bar, r.step, r.steps_per_epoch, r.loss.total,
       r.loss.l3d, r.loss.l6d, r.loss.leg, r.loss.kl, r.loss.root, r.loss.seq,
       r.samples_per_second, FormatDuration(r.eta_seconds));
+  if (r.world_size > 1) {
+    line = absl::StrFormat("[%d ranks] ", r.world_size) + line;
+  }
   if (width > 0 && static_cast<int>(line.size()) > width) line.resize(width);
   return line;
 }

@@ -1,5 +1,6 @@
 // The one-line progress bar of mugl-train: epoch, step, loss terms,
-// samples/s and ETA, fitted to a terminal width. Pure; thread-safe.
+// samples/s and ETA (data-parallel: prefixed with "[W ranks]"), fitted to
+// a terminal width. Pure; thread-safe.
 #ifndef MUGL_TRAIN_TRAIN_PROGRESS_H_
 #define MUGL_TRAIN_TRAIN_PROGRESS_H_
 

@@ -8,9 +8,11 @@
 #include <cmath>
 #include <ctime>
 #include <fstream>
+#include <stdexcept>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "model/checkpoint.h"
 #include "model/mugl_net.h"
 #include "model/random_checkpoint.h"
@@ -18,7 +20,9 @@
 #include "motion/sha256.h"
 #include "motion/status_macros.h"
 #include "train/dataset.h"
+#include "train/distributed.h"
 #include "train/loss.h"
+#include "train/rank_agreement.h"
 #include "train/train_adam.h"
 #include "train/train_forward.h"
 #include "train/train_sampler.h"
@@ -96,6 +100,51 @@ torch::Tensor FromVector(std::vector<float>& v, std::vector<int64_t> shape) {
   return torch::from_blob(v.data(), shape, torch::kFloat32);
 }
 
+// The synchronised BatchNorm's all-reduce over a ProcessGroup; a failure
+// is thrown (and caught by the training step's RunTorchGuarded).
+class GroupBatchNormSync : public BatchNormSync {
+ public:
+  explicit GroupBatchNormSync(ProcessGroup* group) : group_(group) {}
+  void AllReduceSum(torch::Tensor& t) override {
+    absl::Status s = group_->AllReduceSum(t, "the BatchNorm all-reduce");
+    if (!s.ok()) throw std::runtime_error(std::string(s.message()));
+  }
+
+ private:
+  ProcessGroup* group_;
+};
+
+// A file's size and modification time, to notice that it changed.
+struct FileStamp {
+  int64_t size = -1;
+  int64_t mtime_ns = -1;
+  bool operator==(const FileStamp& o) const {
+    return size == o.size && mtime_ns == o.mtime_ns;
+  }
+};
+
+FileStamp StampOf(const std::string& path) {
+  struct stat info;
+  FileStamp stamp;
+  if (stat(path.c_str(), &info) == 0) {
+    stamp.size = info.st_size;
+    stamp.mtime_ns = static_cast<int64_t>(info.st_mtim.tv_sec) * 1000000000 +
+                     info.st_mtim.tv_nsec;
+  }
+  return stamp;
+}
+
+// The command-line flag of a TrainOptions JSON key.
+std::string FlagOf(const std::string& key) {
+  if (key == "data_path") return "--data";
+  if (key == "kl_stop") return "--kl-max";
+  std::string flag = "--" + key;
+  for (char& c : flag) {
+    if (c == '_') c = '-';
+  }
+  return flag;
+}
+
 }  // namespace
 
 std::string TrainStatePath(const std::string& checkpoint_path) {
@@ -106,6 +155,7 @@ struct Trainer::Impl {
   TrainOptions options;
   MotionDataset data;
   std::string data_sha256;
+  FileStamp data_stamp;
   std::vector<float> root_target;  // N x 64 x 6
   std::vector<float> positions;    // N x 64 x 144
   torch::Tensor t_rot6d, t_mask, t_labels, t_root, t_seq, t_mean_pose,
@@ -115,6 +165,12 @@ struct Trainer::Impl {
   std::unique_ptr<AdamOptimizer> adam;
   LossWeights weights;
   nlohmann::json init_info = nlohmann::json::object();
+  // Data-parallel: the group (null: one process), this rank, the ranks.
+  ProcessGroup* group = nullptr;
+  int rank = 0;
+  int world = 1;
+  std::unique_ptr<GroupBatchNormSync> bn_sync;
+  std::string resume_sha256;  // the checkpoint resumed from, if any
 
   // The run's position: the next step to take.
   int epoch = 0;
@@ -127,8 +183,21 @@ struct Trainer::Impl {
   absl::Status Initialise();
   absl::Status RestoreFrom(const std::string& path);
   absl::StatusOr<std::string> Save(const std::string& name);
-  LossValues TrainStep(const std::vector<int64_t>& order, int64_t begin,
-                       int64_t count, double lr, double kl_weight);
+  // Checks the data file, then saves (rank 0 writes), agreed by all ranks.
+  absl::StatusOr<std::string> SaveChecked(const std::string& name);
+  // Error if the data file changed since it was read (size or mtime, then
+  // the hash); agreed by all ranks.
+  absl::Status CheckDataUnchanged();
+  absl::StatusOr<LossValues> TrainStep(const std::vector<int64_t>& order,
+                                       int64_t begin, int64_t count, double lr,
+                                       double kl_weight);
+  // Data-parallel start: every rank's options and inputs agree, then rank
+  // 0's parameters and buffers everywhere.
+  absl::Status AgreeAtStart();
+  // Everything of Create on this rank alone.
+  absl::Status Setup(const TrainOptions& options, ProcessGroup* group);
+  // The sum over ranks of every parameter's gradient, in one buffer.
+  absl::Status AllReduceGradients();
   std::string VersionString() const {
     return absl::StrCat(options.model_version, "-e", epoch, "-s", global_step);
   }
@@ -145,6 +214,7 @@ absl::Status Trainer::Impl::PrepareData() {
     return absl::InvalidArgumentError(
         absl::StrCat(options.data_path, ": no samples"));
   }
+  data_stamp = StampOf(options.data_path);
   MUGL_ASSIGN_OR_RETURN(data_sha256, Sha256FileHex(options.data_path));
   const int64_t n = data.size;
   // The encoder's and the loss's root targets: person 1's root, and person
@@ -233,6 +303,7 @@ absl::Status Trainer::Impl::RestoreFrom(const std::string& path) {
                      " is not the data file the run was trained on"));
   }
   manifest = main.manifest;
+  resume_sha256 = ContentChecksum(main);
   MUGL_RETURN_IF_ERROR(net->LoadStateDict(main.weights));
   MUGL_RETURN_IF_ERROR(adam->ImportState(state.weights));
   epoch = s.at("epoch").get<int>();
@@ -246,6 +317,7 @@ absl::Status Trainer::Impl::RestoreFrom(const std::string& path) {
 
 absl::StatusOr<std::string> Trainer::Impl::Save(const std::string& name) {
   const std::string path = absl::StrCat(options.out_dir, "/", name);
+  if (rank != 0) return path;  // only rank 0 writes
   Checkpoint c;
   c.manifest = manifest;
   c.manifest.model_version = VersionString();
@@ -259,7 +331,8 @@ absl::StatusOr<std::string> Trainer::Impl::Save(const std::string& name) {
                {"step", step},
                {"global_step", global_step},
                {"data_samples", data.size},
-               {"threads", options.threads}};
+               {"threads", options.threads},
+               {"world_size", world}};
   p.details.update(init_info);
   MUGL_RETURN_IF_ERROR(RunTorchGuarded("exporting the weights", [&]() {
     c.weights = net->ExportStateDict();
@@ -287,12 +360,14 @@ absl::StatusOr<std::string> Trainer::Impl::Save(const std::string& name) {
   return path;
 }
 
-LossValues Trainer::Impl::TrainStep(const std::vector<int64_t>& order,
-                                    int64_t begin, int64_t count, double lr,
-                                    double kl_weight) {
+absl::StatusOr<LossValues> Trainer::Impl::TrainStep(
+    const std::vector<int64_t>& order, int64_t begin, int64_t count, double lr,
+    double kl_weight) {
+  // This rank's shard of the global batch [begin, begin + count).
+  const int64_t lo = count * rank / world, hi = count * (rank + 1) / world;
   torch::Tensor index =
-      torch::from_blob(const_cast<int64_t*>(order.data() + begin), {count},
-                       torch::kInt64)
+      torch::from_blob(const_cast<int64_t*>(order.data() + begin + lo),
+                       {hi - lo}, torch::kInt64)
           .clone();
   LossTargets t;
   t.rot6d = t_rot6d.index_select(0, index);
@@ -308,20 +383,45 @@ LossValues Trainer::Impl::TrainStep(const std::vector<int64_t>& order,
   torch::Tensor v = t.rot6d.select(1, 0).slice(1, 0, 6).contiguous();
 
   const bool fast = options.forward == "fast";
-  EncoderOutput enc = fast ? FastEncode(*net, t.rot6d, y, v, t.root, t.seq)
-                           : net->Encode(t.rot6d, y, v, t.root, t.seq);
+  BatchNormSync* sync = bn_sync.get();
+  EncoderOutput enc = fast
+                          ? FastEncode(*net, t.rot6d, y, v, t.root, t.seq, sync)
+                          : net->Encode(t.rot6d, y, v, t.root, t.seq);
   at::Generator generator = at::make_generator<at::CPUGeneratorImpl>(
       MixSeed(options.seed, static_cast<uint64_t>(global_step)));
+  // The global batch's noise; this rank's rows of it.
   torch::Tensor noise =
-      torch::randn(enc.mean.sizes(), generator, torch::kFloat32);
+      group == nullptr
+          ? torch::randn(enc.mean.sizes(), generator, torch::kFloat32)
+          : torch::randn({count, enc.mean.size(1)}, generator, torch::kFloat32)
+                .slice(0, lo, hi);
   torch::Tensor z = enc.mean + enc.variance.sqrt() * noise;
   torch::Tensor kl = MixtureKl(z, enc.mean, enc.variance, net->PriorMeans(),
                                net->PriorVariances());
-  DecoderOutput dec = fast ? FastDecode(*net, z, y, v) : net->Decode(z, y, v);
-  LossTerms terms =
-      MuglLoss(dec.rot6d, dec.root, dec.seq, kl, t, weights, kl_weight);
+  DecoderOutput dec =
+      fast ? FastDecode(*net, z, y, v, sync) : net->Decode(z, y, v);
+  LossTerms terms;
+  if (group == nullptr) {
+    terms = MuglLoss(dec.rot6d, dec.root, dec.seq, kl, t, weights, kl_weight);
+  } else {
+    // The global batch's denominators, then this rank's share of the loss.
+    const LossDenominators local = LocalLossDenominators(t);
+    torch::Tensor d = torch::tensor({local.mask_person1, local.mask_person2,
+                                     local.mask_root, local.samples},
+                                    torch::kFloat64);
+    MUGL_RETURN_IF_ERROR(
+        group->AllReduceSum(d, "the loss denominators' all-reduce"));
+    LossDenominators global;
+    global.mask_person1 = d[0].item<double>();
+    global.mask_person2 = d[1].item<double>();
+    global.mask_root = d[2].item<double>();
+    global.samples = d[3].item<double>();
+    terms = MuglLoss(dec.rot6d, dec.root, dec.seq, kl, t, weights, kl_weight,
+                     &global);
+  }
   adam->ZeroGrad();
   terms.total.backward();
+  if (group != nullptr) MUGL_RETURN_IF_ERROR(AllReduceGradients());
   adam->Step(lr);
   LossValues v_out;
   v_out.total = terms.total.item<double>();
@@ -334,14 +434,142 @@ LossValues Trainer::Impl::TrainStep(const std::vector<int64_t>& order,
   return v_out;
 }
 
+absl::Status Trainer::Impl::AllReduceGradients() {
+  std::vector<torch::Tensor> grads;
+  for (const torch::Tensor& p : net->parameters(/*recurse=*/true)) {
+    if (p.requires_grad() && p.grad().defined()) grads.push_back(p.grad());
+  }
+  if (grads.empty()) return absl::OkStatus();
+  std::vector<torch::Tensor> flat;
+  for (const torch::Tensor& g : grads) flat.push_back(g.reshape({-1}));
+  torch::Tensor buffer = torch::cat(flat);
+  MUGL_RETURN_IF_ERROR(group->AllReduceSum(buffer, "the gradient all-reduce"));
+  int64_t offset = 0;
+  for (torch::Tensor& g : grads) {
+    const int64_t n = g.numel();
+    g.copy_(buffer.slice(0, offset, offset + n).view(g.sizes()));
+    offset += n;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::Impl::AgreeAtStart() {
+  RankFacts facts;
+  facts.emplace_back("WORLD_SIZE", absl::StrCat(world));
+  const nlohmann::json o = TrainOptionsToJson(options);
+  for (const auto& [key, value] : o.items()) {
+    // Per rank: its threads, its paths (files are compared by content).
+    if (key == "threads" || key == "out_dir" || key == "data_path" ||
+        key == "init_checkpoint" || key == "manifest_from" || key == "resume") {
+      continue;
+    }
+    facts.emplace_back(FlagOf(key), value.is_string() ? value.get<std::string>()
+                                                      : value.dump());
+  }
+  facts.emplace_back("the data file (SHA-256, samples)",
+                     absl::StrCat(data_sha256, ", ", data.size));
+  std::string start;
+  if (!options.resume.empty()) {
+    start = absl::StrCat("--resume of checkpoint ", resume_sha256,
+                         " at global step ", global_step);
+  } else if (!options.init_checkpoint.empty()) {
+    start = absl::StrCat("--init-checkpoint ",
+                         init_info.value("init_checkpoint_sha256", ""));
+  } else {
+    start = absl::StrCat("random weights of seed ", options.seed);
+  }
+  facts.emplace_back("the starting point (checkpoint content)", start);
+  facts.emplace_back(
+      "the manifest (classes)",
+      Sha256Hex(absl::StrJoin(manifest.class_names, "\n")).substr(0, 16));
+  MUGL_RETURN_IF_ERROR(CheckRanksAgree(*group, facts));
+  // Rank 0's parameters and buffers on every rank (equal anyway: the same
+  // seed or checkpoint).
+  for (torch::Tensor& p : net->parameters(/*recurse=*/true)) {
+    torch::Tensor data = p.detach();
+    MUGL_RETURN_IF_ERROR(
+        group->Broadcast(data, 0, "the parameters' broadcast"));
+  }
+  for (torch::Tensor& b : net->buffers(/*recurse=*/true)) {
+    torch::Tensor data = b.detach();
+    MUGL_RETURN_IF_ERROR(group->Broadcast(data, 0, "the buffers' broadcast"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::Impl::CheckDataUnchanged() {
+  absl::Status mine = [&]() -> absl::Status {
+    const FileStamp now = StampOf(options.data_path);
+    if (now == data_stamp) return absl::OkStatus();
+    if (now.size < 0) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "the data file ", options.data_path,
+          " disappeared during the run; nothing saved (resume from the last "
+          "checkpoint with the original file)"));
+    }
+    absl::StatusOr<std::string> sha = Sha256FileHex(options.data_path);
+    if (sha.ok() && *sha == data_sha256) {
+      data_stamp = now;  // touched, not changed
+      return absl::OkStatus();
+    }
+    return absl::FailedPreconditionError(absl::StrCat(
+        "the data file ", options.data_path, " changed during the run (size ",
+        data_stamp.size, " -> ", now.size,
+        " bytes, SHA-256 differs); nothing saved (resume from the last "
+        "checkpoint with the original file)"));
+  }();
+  if (group == nullptr) return mine;
+  return AgreeOnStatus(*group, mine, "the data file check");
+}
+
+absl::StatusOr<std::string> Trainer::Impl::SaveChecked(
+    const std::string& name) {
+  MUGL_RETURN_IF_ERROR(CheckDataUnchanged());
+  absl::StatusOr<std::string> path = Save(name);
+  if (group == nullptr) return path;
+  MUGL_RETURN_IF_ERROR(
+      AgreeOnStatus(*group, path.status(), "saving a checkpoint"));
+  return path;
+}
+
 absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(
-    const TrainOptions& options) {
-  MUGL_RETURN_IF_ERROR(ValidateTrainOptions(options));
+    const TrainOptions& options, ProcessGroup* group) {
   auto impl = std::make_unique<Impl>();
+  absl::Status ready = impl->Setup(options, group);
+  if (group != nullptr) {
+    // One rank's failure is every rank's, before anything is written.
+    MUGL_RETURN_IF_ERROR(AgreeOnStatus(*group, ready, "the start-up"));
+    MUGL_RETURN_IF_ERROR(impl->AgreeAtStart());
+  }
+  MUGL_RETURN_IF_ERROR(ready);
+  return std::unique_ptr<Trainer>(new Trainer(std::move(impl)));
+}
+
+absl::Status Trainer::Impl::Setup(const TrainOptions& o, ProcessGroup* g) {
+  Impl* impl = this;
+  const TrainOptions& options = o;
   impl->options = options;
+  if (g != nullptr) {
+    impl->group = g;
+    impl->rank = g->rank();
+    impl->world = g->world_size();
+    impl->bn_sync = std::make_unique<GroupBatchNormSync>(g);
+    if (options.forward != "fast") {
+      return absl::InvalidArgumentError(
+          "--forward modules: not supported with WORLD_SIZE > 1 (its "
+          "BatchNorm modules would use each rank's own batch statistics); "
+          "use --forward fast");
+    }
+    if (options.batch_size < impl->world) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--batch-size ", options.batch_size, " is smaller than WORLD_SIZE=",
+          impl->world, " (it is the global batch, split over the ranks)"));
+    }
+  }
+  MUGL_RETURN_IF_ERROR(ValidateTrainOptions(options));
   at::set_num_threads(options.threads);
   openblas_set_num_threads(options.threads);
-  MUGL_RETURN_IF_ERROR(EnsureDir(options.out_dir));
+  if (impl->rank == 0) MUGL_RETURN_IF_ERROR(EnsureDir(options.out_dir));
   MUGL_RETURN_IF_ERROR(impl->PrepareData());
   impl->weights.local = options.w_local;
   impl->weights.rot6d = options.w_6d;
@@ -370,7 +598,26 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(
   if (!options.resume.empty()) {
     MUGL_RETURN_IF_ERROR(impl->RestoreFrom(options.resume));
   }
-  return std::unique_ptr<Trainer>(new Trainer(std::move(impl)));
+  if (g != nullptr) {
+    // Every shard of every batch must hold a sample: the last batch of an
+    // epoch (the same size in every epoch) has total % batch samples.
+    const int64_t total = static_cast<int64_t>(
+        EpochOrder(
+            impl->data.labels,
+            options.balance == "none" ? Balance::kNone : Balance::kOversample,
+            options.seed, 0)
+            .size());
+    const int64_t last = total % options.batch_size;
+    if (last != 0 && last < impl->world) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("an epoch's last batch has ", last, " samples (", total,
+                       " per epoch, --batch-size ", options.batch_size,
+                       "), fewer than WORLD_SIZE=", impl->world,
+                       ": choose a --batch-size that leaves none or at least ",
+                       impl->world));
+    }
+  }
+  return absl::OkStatus();
 }
 
 absl::StatusOr<TrainSummary> Trainer::Run(
@@ -383,19 +630,33 @@ absl::StatusOr<TrainSummary> Trainer::Run(
   KlSchedule kl_schedule{o.kl_start, o.kl_stop, o.kl_cycles, o.kl_ratio};
   LrSchedule lr_schedule{o.lr, o.lr_decay_after, o.lr_step, o.lr_gamma};
   const std::string log_path = absl::StrCat(o.out_dir, "/train.jsonl");
-  std::ofstream log(log_path, std::ios::app);
-  if (!log) {
-    return absl::InternalError(absl::StrCat("cannot open ", log_path));
+  std::ofstream log;  // rank 0's
+  if (m.rank == 0) {
+    log.open(log_path, std::ios::app);
+    if (!log) {
+      absl::Status s =
+          absl::InternalError(absl::StrCat("cannot open ", log_path));
+      if (m.group == nullptr) return s;
+      MUGL_RETURN_IF_ERROR(AgreeOnStatus(*m.group, s, "opening the log"));
+    }
   }
+  if (m.group != nullptr) {
+    MUGL_RETURN_IF_ERROR(
+        AgreeOnStatus(*m.group, absl::OkStatus(), "opening the log"));
+  }
+  // Data-parallel: whether any rank asked to stop, all-reduced with each
+  // step's losses (and once before the first step).
+  bool group_stop = false, group_stop_known = false;
+  auto local_stop = [&]() { return stop != nullptr && stop->load(); };
   TrainSummary summary;
   const Clock::time_point started = Clock::now();
   Clock::time_point epoch_started = started;
   int64_t steps_this_run = 0, samples_this_run = 0;
 
   auto stopped = [&]() -> absl::StatusOr<TrainSummary> {
-    MUGL_ASSIGN_OR_RETURN(
-        summary.last_checkpoint,
-        m.Save(absl::StrFormat("stopped-e%04d-s%06d.mugl", m.epoch, m.step)));
+    MUGL_ASSIGN_OR_RETURN(summary.last_checkpoint,
+                          m.SaveChecked(absl::StrFormat(
+                              "stopped-e%04d-s%06d.mugl", m.epoch, m.step)));
     summary.stopped_early = true;
     summary.epochs_done = m.epoch;
     summary.global_step = m.global_step;
@@ -411,8 +672,19 @@ absl::StatusOr<TrainSummary> Trainer::Run(
         CyclicalKlWeights(static_cast<int>(steps), kl_schedule);
     const double lr = LearningRate(m.epoch, lr_schedule);
     while (m.step < steps) {
-      if ((stop != nullptr && stop->load()) ||
-          (o.max_steps >= 0 && steps_this_run >= o.max_steps)) {
+      bool stop_now = local_stop();
+      if (m.group != nullptr) {
+        if (!group_stop_known) {
+          torch::Tensor flag =
+              torch::full({1}, stop_now ? 1.0 : 0.0, torch::kFloat64);
+          MUGL_RETURN_IF_ERROR(
+              m.group->AllReduceSum(flag, "the stop flag's all-reduce"));
+          group_stop = flag.item<double>() > 0;
+        }
+        stop_now = group_stop;
+        group_stop_known = false;
+      }
+      if (stop_now || (o.max_steps >= 0 && steps_this_run >= o.max_steps)) {
         summary.samples_per_second =
             samples_this_run /
             std::max(
@@ -427,6 +699,25 @@ absl::StatusOr<TrainSummary> Trainer::Run(
           RunTorchGuarded("training step", [&]() -> absl::StatusOr<LossValues> {
             return m.TrainStep(order, begin, count, lr, kl_weights[m.step]);
           }));
+      if (m.group != nullptr) {
+        // The global batch's losses (the sum of the ranks' shares) and
+        // whether any rank asked to stop.
+        torch::Tensor sum = torch::tensor(
+            {values.total, values.l3d, values.l6d, values.leg, values.kl,
+             values.root, values.seq, local_stop() ? 1.0 : 0.0},
+            torch::kFloat64);
+        MUGL_RETURN_IF_ERROR(
+            m.group->AllReduceSum(sum, "the step's loss all-reduce"));
+        values.total = sum[0].item<double>();
+        values.l3d = sum[1].item<double>();
+        values.l6d = sum[2].item<double>();
+        values.leg = sum[3].item<double>();
+        values.kl = sum[4].item<double>();
+        values.root = sum[5].item<double>();
+        values.seq = sum[6].item<double>();
+        group_stop = sum[7].item<double>() > 0;
+        group_stop_known = true;
+      }
       if (!std::isfinite(values.total)) {
         return absl::InternalError(
             absl::StrCat("the loss is not finite at epoch ", m.epoch, " step ",
@@ -455,10 +746,12 @@ absl::StatusOr<TrainSummary> Trainer::Run(
             (steps - m.step) +
             static_cast<int64_t>(o.epochs - m.epoch - 1) * steps;
         r.eta_seconds = elapsed / steps_this_run * remaining;
+        r.world_size = m.world;
         on_step(r);
       }
     }
     // The epoch is done: its means, one log line, maybe a checkpoint.
+    MUGL_RETURN_IF_ERROR(m.CheckDataUnchanged());
     const double n =
         static_cast<double>(std::max<int64_t>(1, m.samples_in_epoch));
     LossValues mean;
@@ -474,8 +767,10 @@ absl::StatusOr<TrainSummary> Trainer::Run(
     line["lr"] = lr;
     line["seconds"] = seconds;
     line["samples_per_second"] = m.samples_in_epoch / std::max(1e-9, seconds);
-    log << line.dump() << "\n";
-    log.flush();
+    if (m.rank == 0) {
+      log << line.dump() << "\n";
+      log.flush();
+    }
     summary.last_epoch = mean;
     ++m.epoch;
     m.step = 0;
@@ -485,10 +780,10 @@ absl::StatusOr<TrainSummary> Trainer::Run(
     if (m.epoch < o.epochs && o.save_every > 0 && m.epoch % o.save_every == 0) {
       MUGL_ASSIGN_OR_RETURN(
           summary.last_checkpoint,
-          m.Save(absl::StrFormat("epoch-%04d.mugl", m.epoch)));
+          m.SaveChecked(absl::StrFormat("epoch-%04d.mugl", m.epoch)));
     }
   }
-  MUGL_ASSIGN_OR_RETURN(summary.last_checkpoint, m.Save("final.mugl"));
+  MUGL_ASSIGN_OR_RETURN(summary.last_checkpoint, m.SaveChecked("final.mugl"));
   summary.epochs_done = m.epoch;
   summary.global_step = m.global_step;
   summary.samples_per_second =

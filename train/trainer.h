@@ -15,6 +15,19 @@
 // order comes from (seed, epoch), the reparameterisation noise from (seed,
 // global step), so a resumed run repeats an uninterrupted one bit for bit.
 //
+// Data-parallel (given a ProcessGroup of W ranks, distributed.h): every rank
+// runs a Trainer on the whole data file with the same options; batch_size is
+// the global batch, of which rank r takes the contiguous shard [r*n/W,
+// (r+1)*n/W) of each batch of n; the noise of a sample is the one a single
+// process gives it; the loss is each rank's numerators over the global
+// denominators (loss.h, LossDenominators) and the gradients are summed over
+// the ranks; BatchNorm uses the global batch's statistics
+// (sync_batch_norm.h). So W ranks follow one process's run up to the order
+// of floating-point sums. At the start the ranks check that they agree
+// (rank_agreement.h) and take rank 0's parameters; a stop on any rank stops
+// all after the same step; only rank 0 writes (checkpoints, sidecars,
+// train.jsonl). The state is independent of W: a run may resume with any W.
+//
 // Who may call it: mugl-train, benchmarks and tests. A Trainer is not
 // synchronised: one thread drives Run; `stop` may be set from any thread or
 // a signal handler. It sets LibTorch's global thread count. No LibTorch
@@ -34,6 +47,8 @@
 
 namespace mugl {
 
+class ProcessGroup;  // distributed.h
+
 struct LossValues {
   double total = 0, l3d = 0, l6d = 0, leg = 0, kl = 0, root = 0, seq = 0;
 };
@@ -50,6 +65,7 @@ struct StepReport {
   LossValues loss;                // this step's
   double samples_per_second = 0;  // this invocation so far
   double eta_seconds = 0;         // to the end of the run
+  int world_size = 1;             // ranks training together
 };
 
 struct TrainSummary {
@@ -64,9 +80,11 @@ struct TrainSummary {
 class Trainer {
  public:
   // Reads the data (and a checkpoint to start or resume from), checks the
-  // options. Errors name the flag or file at fault.
+  // options. Errors name the flag or file at fault. `group` (may be null:
+  // one process) must outlive the Trainer; every rank calls Create, and an
+  // error on any rank is every rank's ("rank 1: ...").
   static absl::StatusOr<std::unique_ptr<Trainer>> Create(
-      const TrainOptions& options);
+      const TrainOptions& options, ProcessGroup* group = nullptr);
   ~Trainer();
 
   // The options in force (after --resume restored the run's own).
@@ -74,7 +92,10 @@ class Trainer {
   int64_t data_size() const;
 
   // Trains to the end (or until *stop is true or max_steps steps ran, then
-  // saves a stopped-... checkpoint). `on_step` may be empty.
+  // saves a stopped-... checkpoint). `on_step` may be empty. Data-parallel:
+  // *stop on any rank stops every rank after the same step; the reports
+  // and the summary are the group's (global losses and samples/s) on every
+  // rank.
   absl::StatusOr<TrainSummary> Run(
       const std::atomic<bool>* stop,
       const std::function<void(const StepReport&)>& on_step);
