@@ -133,6 +133,8 @@ mugl_add_test(train/eval_plots_test mugl_train)
 mugl_add_test(train/train_forward_test mugl_train)
 mugl_add_test(train/train_schedule_test mugl_train)
 mugl_add_test(train/trainer_test mugl_train)
+mugl_add_test(train/distributed_test mugl_train)
+mugl_add_test(train/distributed_train_test mugl_train)
 mugl_add_test(train/repository_publish_test mugl_train)
 mugl_add_test(train/smplx_manifest_test mugl_train)
 mugl_add_test(train/smplx_motion_file_test mugl_train)
@@ -143,6 +145,7 @@ mugl_add_test(train/smplx_round_trip_test mugl_train mugl_export
               mugl_body_test_support)
 add_dependencies(smplx_round_trip_test mugl-dataset)
 add_dependencies(repository_publish_test mugl-train)
+add_dependencies(distributed_train_test mugl-train)
 
 # fuzz/: every kept crash input replayed through its parser.
 mugl_add_test(fuzz/regression_test mugl_train mugl_server)
