@@ -403,5 +403,36 @@ TEST(DistributedTrainTest, AStopOnRank1StopsBothAndTheRunResumesInOneProcess) {
   EXPECT_EQ(f.manifest.provenance.details["epoch"], epoch + 1);
 }
 
+TEST(DistributedTrainTest, ADataFileChangedDuringTheRunStopsItAndSavesNothing) {
+  const std::string out = Dir("changed");
+  const std::string data = Dir("changed.h5");
+  ASSERT_EQ(system(("cp " + DataFile() + " " + data).c_str()), 0);
+  const std::vector<std::string> args = Common(
+      data, out,
+      {{"--epochs", "400"}, {"--save-every", "1"}, {"--dist-timeout", "20"}});
+  const int port = FreePort();
+  Process a = Spawn(args, RankEnv(0, 2, port), Dir("changed-rank0.log"));
+  Process b = Spawn(args, RankEnv(1, 2, port), Dir("changed-rank1.log"));
+  ASSERT_TRUE(WaitForLine(out + "/train.jsonl", 60)) << Read(a.log);
+  // Another data set of the same size in its place.
+  const std::string other = MakeData("changed-other.h5", 7);
+  ASSERT_EQ(rename(other.c_str(), data.c_str()), 0);
+  const int ca = Wait(a, 60), cb = Wait(b, 60);
+  EXPECT_EQ(ca, 1) << Read(a.log);
+  EXPECT_EQ(cb, 1) << Read(b.log);
+  EXPECT_NE(
+      Read(a.log).find("the data file " + data + " changed during the run"),
+      std::string::npos)
+      << Read(a.log);
+  // The epochs logged each have their checkpoint; none after the change.
+  std::istringstream log(Read(out + "/train.jsonl"));
+  int epochs = 0;
+  for (std::string line; std::getline(log, line);) ++epochs;
+  char next[64];
+  snprintf(next, sizeof(next), "/epoch-%04d.mugl", epochs + 1);
+  EXPECT_FALSE(Exists(out + next));
+  EXPECT_FALSE(Exists(out + "/final.mugl"));
+}
+
 }  // namespace
 }  // namespace mugl
