@@ -2,7 +2,9 @@
 #
 # mugl-server image: built with the project's own scripts on Debian 12, run
 # from a slim Debian 12 stage that holds only the server, the client (for the
-# health check and admin calls) and the shared libraries they load.
+# health check and admin calls), mugl-train (the distributed training Job of
+# deploy/k8s/training runs it with command: mugl-train) and the shared
+# libraries they load.
 #
 #   scripts/fetch-weights        # optional: bakes the published weights in
 #   docker build -f deploy/docker/Dockerfile -t mugl-serve:dev .
@@ -40,7 +42,8 @@ RUN MUGL_BUILD_JOBS="${MUGL_BUILD_JOBS:-$(nproc)}" bash scripts/build
 # Weights: import the release when it is in the context, else take an
 # imported checkpoint; scripts/fetch-weights does both (and verifies).
 RUN mkdir -p /out/bin /out/models \
- && cp build/server/mugl-server build/client/cli/mugl-client /out/bin/ \
+ && cp build/server/mugl-server build/client/cli/mugl-client \
+      build/tools/mugl-train /out/bin/ \
  && if [ -f weights/release/model_199.pt ] || [ -f weights/mugl-official-199.mugl ]; then \
       MUGL_OFFICIAL_DIR=weights/release bash scripts/fetch-weights \
       && cp weights/mugl-official-199.mugl /out/models/; \
@@ -48,13 +51,14 @@ RUN mkdir -p /out/bin /out/models \
       echo "no published weights in the build context: mount them at /models"; \
     fi \
  && bash deploy/docker/runtime-packages /out/bin/mugl-server /out/bin/mugl-client \
+      /out/bin/mugl-train \
       > /out/runtime-packages.txt \
  && cat /out/runtime-packages.txt
 
 # ---------------------------------------------------------------------------
 FROM ${RUNTIME_IMAGE} AS runtime
 SHELL ["/bin/bash", "-o", "pipefail", "-c"]
-# Only the packages that own the libraries the two programs load (found by
+# Only the packages that own the libraries the three programs load (found by
 # deploy/docker/runtime-packages from their ELF NEEDED entries in the build
 # stage), and LibTorch's BLAS pointed at OpenBLAS as scripts/setup does.
 COPY --from=build /out/runtime-packages.txt /tmp/runtime-packages.txt

@@ -93,6 +93,7 @@ mutate configmap-drift k8s deploy/nginx/mugl.conf.template 's/keepalive 64;/keep
 mutate k8s-repository-writable k8s deploy/k8s/base/server-deployment.yaml 's/^\(\s*\)readOnly: true$/\1readOnly: false/' "model repository .* read-only volume"
 mutate k8s-no-poll-interval k8s deploy/k8s/base/server-deployment.yaml '/--model_repository_poll_interval_s=/d' "poll_interval_s set"
 mutate compose-repository-writable compose deploy/compose/compose.yaml 's/^        read_only: true$/        read_only: false/' "model repository .* read-only mount"
+mutate k8s-training-parallelism k8s deploy/k8s/training/train-job.yaml "s/^  parallelism: 2/  parallelism: 3/" "parallelism 3 = completions"
 mutate dashboard-metric grafana deploy/grafana/dashboards/mugl.json 's/mugl_queued_motions/mugl_queue_depth/' "mugl_queue_depth"
 
 # --- 3. yamllint, shellcheck -------------------------------------------------

@@ -523,6 +523,48 @@ function checkK8sRules(objects, name) {
   }
 }
 
+// The data-parallel training Job: an Indexed Job of WORLD_SIZE pods, rank =
+// completion index, rank 0 reachable through the headless Service.
+function checkTrainingRules(objects, name) {
+  const where = `k8s ${name}`;
+  const job = objects.find((o) => o.kind === "Job");
+  if (!check(job, where, "has a Job")) return;
+  const spec = job.spec;
+  const pod = spec.template.spec;
+  const c = pod.containers.find((x) => x.name === "mugl-train");
+  if (!check(c, where, "has the mugl-train container")) return;
+  const env = Object.fromEntries((c.env ?? []).map((e) => [e.name, e]));
+  const world = Number(env.WORLD_SIZE?.value);
+  check(spec.completionMode === "Indexed", where, "the Job is Indexed (completion index = RANK)");
+  check(world >= 2 && spec.parallelism === world && spec.completions === world, where,
+        `parallelism ${spec.parallelism} = completions ${spec.completions} = WORLD_SIZE ${env.WORLD_SIZE?.value}`);
+  check(env.RANK?.valueFrom?.fieldRef?.fieldPath === "metadata.annotations['batch.kubernetes.io/job-completion-index']" ||
+        env.RANK?.value === "$(JOB_COMPLETION_INDEX)", where, "RANK is the Job completion index");
+  const svc = objects.find((o) => o.kind === "Service" && o.metadata.name === pod.subdomain);
+  check(svc?.spec.clusterIP === "None", where, `the pods' subdomain ${pod.subdomain} is a headless Service in the set`);
+  check(svc && Object.entries(svc.spec.selector ?? {}).every(([k, v]) => spec.template.metadata.labels?.[k] === v), where,
+        "the Service selects the Job's pods");
+  check(env.MASTER_ADDR?.value === `${job.metadata.name}-0.${pod.subdomain}`, where,
+        `MASTER_ADDR ${env.MASTER_ADDR?.value} is rank 0's pod, ${job.metadata.name}-0.${pod.subdomain}`);
+  const port = Number(env.MASTER_PORT?.value);
+  check(port > 0 && svc?.spec.ports.some((p) => p.port === port), where, `the Service carries MASTER_PORT ${port}`);
+  check(pod.restartPolicy === "Never" && spec.backoffLimit === 0, where,
+        "restartPolicy Never, backoffLimit 0 (a rank restarted alone could not rejoin its run)");
+  const args = c.args ?? [];
+  const value = (f) => args.find((x) => x.startsWith(`--${f}=`))?.slice(f.length + 3);
+  check(value("repository") && value("model"), where, "rank 0 publishes the final checkpoint (--repository, --model)");
+  for (const f of ["data", "out-dir", "repository"]) {
+    const p = value(f);
+    const m = c.volumeMounts.find((v) => within(p, v.mountPath));
+    const vol = pod.volumes.find((v) => v.name === m?.name);
+    check(m && !m.readOnly && vol?.persistentVolumeClaim, where, `--${f} ${p} is on a shared writable volume (${m?.mountPath})`);
+  }
+  const threads = Number(value("threads"));
+  check(cpuCores(c.resources.requests.cpu) === threads, where, `requests.cpu ${c.resources.requests.cpu} = --threads ${threads}`);
+  check(pod.securityContext.runAsNonRoot && c.securityContext.readOnlyRootFilesystem, where, "non-root, read-only root filesystem");
+  check(/:[^/]+$/.test(c.image) && !c.image.endsWith(":latest"), where, `image ${c.image} has a pinned tag`);
+}
+
 function canonical(v) {
   if (Array.isArray(v)) return v.map(canonical);
   if (isPlainObject(v)) return Object.fromEntries(Object.keys(v).sort().map((k) => [k, canonical(v[k])]));
@@ -563,6 +605,32 @@ async function checkKubernetes() {
       for (const o of theirs) if (mine.get(resId(o)) !== JSON.stringify(canonical(o))) diff.push(resId(o));
       if (theirs.length !== objects.length) diff.push(`${theirs.length} objects vs ${objects.length}`);
       check(diff.length === 0, `k8s ${name}`, `same objects as \`${kustomize}\`${diff.length ? ": differ: " + diff.join(", ") : ""}`);
+    }
+  }
+  // The distributed training Job (deploy/k8s/training): rendered,
+  // validated, and its own rules.
+  const training = path.join(k8s, "training");
+  if (fs.existsSync(training)) {
+    const name = rel(training);
+    let objects;
+    try {
+      objects = renderKustomization(training);
+      pass(`k8s ${name}`, `rendered ${objects.length} objects`);
+      for (const o of objects) await validateK8sObject(o, `k8s ${name} ${o.kind}/${o.metadata?.name}`);
+      checkTrainingRules(objects, name);
+    } catch (e) {
+      fail(`k8s ${name}`, `render: ${e.message}`);
+    }
+    if (kustomize && objects) {
+      try {
+        const theirs = YAML.parseAllDocuments(execSync(`${kustomize} ${JSON.stringify(training)}`, { encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] }))
+          .map((d) => d.toJS()).filter(Boolean);
+        const mine = new Map(objects.map((o) => [resId(o), JSON.stringify(canonical(o))]));
+        const diff = theirs.filter((o) => mine.get(resId(o)) !== JSON.stringify(canonical(o))).map(resId);
+        check(diff.length === 0 && theirs.length === objects.length, `k8s ${name}`, `same objects as \`${kustomize}\`${diff.length ? ": differ: " + diff.join(", ") : ""}`);
+      } catch (e) {
+        fail(`k8s ${name}`, `${kustomize}: ${String(e.stderr ?? e.message).trim()}`);
+      }
     }
   }
   // The gateway's nginx configuration is the shared template.
