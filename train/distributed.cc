@@ -150,7 +150,7 @@ absl::StatusOr<DistributedEnv> ReadDistributedEnv(
     env.agent_store = a == "true" || a == "1";
   }
   if (const char* restart = get("TORCHELASTIC_RESTART_COUNT")) {
-    env.store_prefix = absl::StrCat("mugl/", restart, "/");
+    env.store_prefix = absl::StrCat("mugl/", restart);  // PrefixStore adds "/"
   }
   return env;
 }
@@ -294,7 +294,7 @@ absl::StatusOr<std::unique_ptr<ProcessGroup>> ProcessGroup::Connect(
     }
     options->threads = 2;
     auto gloo_store =
-        c10::make_intrusive<c10d::PrefixStore>("gloo/", impl->store);
+        c10::make_intrusive<c10d::PrefixStore>("gloo", impl->store);
     impl->gloo = c10::make_intrusive<c10d::ProcessGroupGloo>(
         gloo_store, env.rank, env.world_size, options);
     // Collectives from now on: their own timeout.

@@ -36,7 +36,7 @@ struct DistributedEnv {
   int master_port = 0;
   bool agent_store = false;  // TORCHELASTIC_USE_AGENT_STORE=True: the store
                              // is torchrun's, every rank is a client
-  std::string store_prefix = "mugl/";  // + TORCHELASTIC_RESTART_COUNT "/"
+  std::string store_prefix = "mugl";  // + "/" TORCHELASTIC_RESTART_COUNT
   bool distributed() const { return world_size > 1; }
 };
 

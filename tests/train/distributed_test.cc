@@ -14,6 +14,7 @@
 #include <chrono>
 #include <map>
 #include <thread>
+#include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
 #include "train/loss.h"
 #include "train/rank_agreement.h"
@@ -57,7 +58,7 @@ TEST(DistributedEnvTest, ReadsTorchrunsVariablesAndNamesTheBadOne) {
   EXPECT_EQ(e->local_rank, 1);
   EXPECT_EQ(e->master_port, 29500);
   EXPECT_TRUE(e->agent_store);
-  EXPECT_EQ(e->store_prefix, "mugl/3/");
+  EXPECT_EQ(e->store_prefix, "mugl/3");
 
   EXPECT_EQ(ErrorOf({{"WORLD_SIZE", "abc"}}), "WORLD_SIZE=abc is not a number");
   EXPECT_EQ(ErrorOf({{"WORLD_SIZE", "0"}}), "WORLD_SIZE=0 must be at least 1");
@@ -284,6 +285,44 @@ TEST(ProcessGroupTest, TwoRanksOnLoopbackReduceBroadcastAndGather) {
     EXPECT_EQ(broadcast[r], 20.0f);
     EXPECT_EQ(gathered[r], (std::vector<std::string>{"zero", "the first"}));
   }
+}
+
+// As under torchrun (TORCHELASTIC_USE_AGENT_STORE=True): the store is
+// someone else's (the agent's), every rank is a client of it.
+TEST(ProcessGroupTest, UnderTorchrunsAgentStoreEveryRankIsAClient) {
+  const int port = FreePort();
+  c10d::TCPStoreOptions o;
+  o.port = static_cast<uint16_t>(port);
+  o.isServer = true;
+  o.waitWorkers = false;
+  auto agent = c10::make_intrusive<c10d::TCPStore>("127.0.0.1", o);
+  DistributedTimeouts timeouts;
+  timeouts.connect_seconds = 20;
+  timeouts.collective_seconds = 20;
+  double sums[2] = {0, 0};
+  std::string errors[2];
+  auto rank = [&](int r) {
+    DistributedEnv e = Loopback(r, 2, port);
+    e.agent_store = true;
+    e.store_prefix = "mugl/1";  // TORCHELASTIC_RESTART_COUNT=1
+    auto g = ProcessGroup::Connect(e, timeouts);
+    if (!g.ok()) {
+      errors[r] = std::string(g.status().message());
+      return;
+    }
+    torch::Tensor t = torch::full({1}, 1.5 * (r + 1), torch::kFloat64);
+    absl::Status s = (*g)->AllReduceSum(t, "a test all-reduce");
+    errors[r] = s.ok() ? "" : std::string(s.message());
+    sums[r] = t.item<double>();
+  };
+  std::thread t0(rank, 0), t1(rank, 1);
+  t0.join();
+  t1.join();
+  for (int r = 0; r < 2; ++r) {
+    EXPECT_EQ(errors[r], "") << r;
+    EXPECT_EQ(sums[r], 4.5) << r;
+  }
+  EXPECT_TRUE(agent->check({"mugl/1/arrived/0", "mugl/1/arrived/1"}));
 }
 
 TEST(ProcessGroupTest, ARankThatNeverArrivesIsNamedWithinTheTimeout) {
