@@ -280,8 +280,10 @@ absl::StatusOr<std::unique_ptr<ProcessGroup>> ProcessGroup::Connect(
   }
   // 3. Gloo over it.
   try {
+    // Gloo's context timeout bounds every collective (and the pairs'
+    // connecting, quick now that every rank arrived).
     auto options = c10d::ProcessGroupGloo::Options::create(
-        Millis(timeouts.connect_seconds));
+        Millis(timeouts.collective_seconds));
     if (const char* ifname = std::getenv("GLOO_SOCKET_IFNAME");
         ifname != nullptr && *ifname != '\0') {
       options->devices.push_back(
@@ -297,8 +299,6 @@ absl::StatusOr<std::unique_ptr<ProcessGroup>> ProcessGroup::Connect(
         c10::make_intrusive<c10d::PrefixStore>("gloo", impl->store);
     impl->gloo = c10::make_intrusive<c10d::ProcessGroupGloo>(
         gloo_store, env.rank, env.world_size, options);
-    // Collectives from now on: their own timeout.
-    impl->gloo->getOptions()->timeout = Millis(timeouts.collective_seconds);
   } catch (const std::exception& e) {
     const std::string m = CleanMessage(e);
     if (IsLostPeer(m)) {
@@ -307,7 +307,7 @@ absl::StatusOr<std::unique_ptr<ProcessGroup>> ProcessGroup::Connect(
     }
     return absl::DeadlineExceededError(
         absl::StrCat("the ranks could not connect to each other within ",
-                     Seconds(timeouts.connect_seconds), ": ", m));
+                     Seconds(timeouts.collective_seconds), ": ", m));
   }
   return std::unique_ptr<ProcessGroup>(new ProcessGroup(std::move(impl)));
 }

@@ -48,10 +48,10 @@ absl::StatusOr<DistributedEnv> ReadDistributedEnv(
 absl::StatusOr<DistributedEnv> ReadDistributedEnv();  // the process's own
 
 struct DistributedTimeouts {
-  // Connecting: reaching the store, every rank arriving, gloo's pairs.
+  // Connecting: reaching the store, every rank arriving.
   double connect_seconds = 120;
-  // One collective (a peer that hangs, not one that dies: a dead peer's
-  // closed connection is noticed at once).
+  // One collective, and gloo's pairs connecting (a peer that hangs, not one
+  // that dies: a dead peer's closed connection is noticed at once).
   double collective_seconds = 300;
 };
 

@@ -3,8 +3,9 @@
 // MASTER_PORT): two ranks with a global batch of 8 (4 each) end where one
 // process with 8 does, BatchNorm running statistics included; only rank 0
 // writes; ranks that disagree, a rank that never arrives, a rank killed
-// mid-run and a stop asked on rank 1 all end every rank cleanly, bounded in
-// time; a stopped two-rank run resumes in one process.
+// mid-run, a rank that hangs, a data file replaced mid-run and a stop asked
+// on rank 1 all end every rank cleanly, bounded in time; a stopped two-rank
+// run resumes in one process.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -368,6 +369,28 @@ TEST(DistributedTrainTest, ARankKilledMidRunEndsTheOtherWithAnError) {
   EXPECT_TRUE(log.find("lost the connection to a peer") != std::string::npos ||
               log.find("did not reach") != std::string::npos)
       << log;
+}
+
+TEST(DistributedTrainTest, ARankThatHangsEndsTheOtherAfterDistTimeout) {
+  const std::string out = Dir("hung");
+  const std::vector<std::string> args =
+      Common(DataFile(), out, {{"--epochs", "400"}, {"--dist-timeout", "3"}});
+  const int port = FreePort();
+  Process a = Spawn(args, RankEnv(0, 2, port), Dir("hung-rank0.log"));
+  Process b = Spawn(args, RankEnv(1, 2, port), Dir("hung-rank1.log"));
+  ASSERT_TRUE(WaitForLine(out + "/train.jsonl", 60)) << Read(a.log);
+  kill(b.pid, SIGSTOP);  // alive, connections open, never answering
+  const Clock::time_point start = Clock::now();
+  const int code = Wait(a, 30);
+  const double waited =
+      std::chrono::duration<double>(Clock::now() - start).count();
+  kill(b.pid, SIGKILL);
+  Wait(b, 5);
+  EXPECT_EQ(code, 1) << Read(a.log);
+  EXPECT_LT(waited, 15);
+  EXPECT_NE(Read(a.log).find("did not reach"), std::string::npos)
+      << Read(a.log);
+  EXPECT_NE(Read(a.log).find("within 3 s"), std::string::npos) << Read(a.log);
 }
 
 TEST(DistributedTrainTest, AStopOnRank1StopsBothAndTheRunResumesInOneProcess) {
