@@ -36,27 +36,7 @@ LossTerms ShardLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
   const torch::Tensor& mask = targets.mask;
   torch::Tensor positions =
       PositionsFromRot6d(rot6d, targets.mean_pose, w.reference_kinematics);
-  torch::Tensor error3d = positions - targets.positions;
-  out.l3d = MaskedShare(error3d.slice(2, 0, 72), mask.slice(2, 0, 72),
-                        g.mask_person1) +
-            MaskedShare(error3d.slice(2, 72, 144), mask.slice(2, 72, 144),
-                        g.mask_person2);
-  torch::Tensor mask6 =
-      mask.unsqueeze(3).expand({b, t, 144, 2}).reshape({b, t, 288});
-  torch::Tensor error6 = (rot6d - targets.rot6d).abs();
-  out.l6d = (error6 * mask6).sum() /
-            (2.0 * (g.mask_person1 + g.mask_person2) + kMaskEps);
-  std::vector<int64_t> legs;
-  for (int p = 0; p < 2; ++p) {
-    for (int j : w.leg_joints) legs.push_back(p * kJoints + j);
-  }
-  torch::Tensor leg_index = torch::tensor(legs, torch::kInt64);
-  torch::Tensor leg_error =
-      (error6 * mask6).view({b, t, 48, 6}).index_select(2, leg_index);
-  torch::Tensor leg_mask = mask6.view({b, t, 48, 6}).index_select(2, leg_index);
-  torch::Tensor per_sample =
-      leg_error.sum({1, 2, 3}) / (leg_mask.sum({1, 2, 3}) + kMaskEps);
-  torch::Tensor is_leg = torch::zeros({b}, rot6d.options());
+  torch::Tensor is_leg = torch::zeros({b}, torch::kFloat32);
   {
     auto labels = targets.labels.accessor<int64_t, 1>();
     auto flag = is_leg.accessor<float, 1>();
@@ -66,7 +46,43 @@ LossTerms ShardLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
       }
     }
   }
-  out.leg = (per_sample * is_leg).sum() / g.samples;
+  if (w.reference_kinematics) {
+    torch::Tensor error3d = positions - targets.positions;
+    out.l3d = MaskedShare(error3d.slice(2, 0, 72), mask.slice(2, 0, 72),
+                          g.mask_person1) +
+              MaskedShare(error3d.slice(2, 72, 144), mask.slice(2, 72, 144),
+                          g.mask_person2);
+    torch::Tensor mask6 =
+        mask.unsqueeze(3).expand({b, t, 144, 2}).reshape({b, t, 288});
+    torch::Tensor error6 = (rot6d - targets.rot6d).abs();
+    out.l6d = (error6 * mask6).sum() /
+              (2.0 * (g.mask_person1 + g.mask_person2) + kMaskEps);
+    std::vector<int64_t> legs;
+    for (int p = 0; p < 2; ++p) {
+      for (int j : w.leg_joints) legs.push_back(p * kJoints + j);
+    }
+    torch::Tensor leg_index = torch::tensor(legs, torch::kInt64);
+    torch::Tensor leg_error =
+        (error6 * mask6).view({b, t, 48, 6}).index_select(2, leg_index);
+    torch::Tensor leg_mask =
+        mask6.view({b, t, 48, 6}).index_select(2, leg_index);
+    torch::Tensor per_sample =
+        leg_error.sum({1, 2, 3}) / (leg_mask.sum({1, 2, 3}) + kMaskEps);
+    out.leg =
+        (per_sample * is_leg.to(per_sample.scalar_type())).sum() / g.samples;
+  } else {
+    // The pose node takes its normalisers: the global batch's.
+    PoseLossNormalizers n;
+    n.mask_p1 = g.mask_person1;
+    n.mask_p2 = g.mask_person2;
+    n.batch = g.samples;
+    torch::Tensor terms =
+        PoseLossTerms(rot6d, positions, targets.rot6d, targets.positions, mask,
+                      is_leg, w.leg_joints, n);
+    out.l3d = terms[0];
+    out.l6d = terms[1];
+    out.leg = terms[2];
+  }
   out.root = MaskedShare(root - targets.root, mask.slice(2, 0, 6), g.mask_root);
   out.seq = (seq - targets.seq).abs().sum() / (g.samples * t * seq.size(2));
   out.kl = kl * (static_cast<double>(b) / g.samples);
