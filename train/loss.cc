@@ -15,11 +15,6 @@ namespace {
 constexpr double kMaskEps = 1e-7;  // the published 10e-8
 constexpr int kJoints = 24;
 
-torch::Tensor MaskedMean(const torch::Tensor& error, const torch::Tensor& m) {
-  return (error.abs() * m).sum() / (m.sum() + kMaskEps);
-}
-
-// MaskedMean's share of a global batch whose mask sums to `global_mask`.
 torch::Tensor MaskedShare(const torch::Tensor& error, const torch::Tensor& m,
                           double global_mask) {
   return (error.abs() * m).sum() / (global_mask + kMaskEps);
@@ -27,70 +22,6 @@ torch::Tensor MaskedShare(const torch::Tensor& error, const torch::Tensor& m,
 
 // The terms of one rank's shard of a global batch (LossDenominators); the
 // same formulas as MuglLoss below, with global denominators.
-LossTerms ShardLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
-                    const torch::Tensor& seq, const torch::Tensor& kl,
-                    const LossTargets& targets, const LossWeights& w,
-                    double kl_weight, const LossDenominators& g) {
-  const int64_t b = rot6d.size(0), t = rot6d.size(1);
-  LossTerms out;
-  const torch::Tensor& mask = targets.mask;
-  torch::Tensor positions =
-      PositionsFromRot6d(rot6d, targets.mean_pose, w.reference_kinematics);
-  torch::Tensor is_leg = torch::zeros({b}, torch::kFloat32);
-  {
-    auto labels = targets.labels.accessor<int64_t, 1>();
-    auto flag = is_leg.accessor<float, 1>();
-    for (int64_t i = 0; i < b; ++i) {
-      for (int c : w.leg_classes) {
-        if (labels[i] == c) flag[i] = 1.0f;
-      }
-    }
-  }
-  if (w.reference_kinematics) {
-    torch::Tensor error3d = positions - targets.positions;
-    out.l3d = MaskedShare(error3d.slice(2, 0, 72), mask.slice(2, 0, 72),
-                          g.mask_person1) +
-              MaskedShare(error3d.slice(2, 72, 144), mask.slice(2, 72, 144),
-                          g.mask_person2);
-    torch::Tensor mask6 =
-        mask.unsqueeze(3).expand({b, t, 144, 2}).reshape({b, t, 288});
-    torch::Tensor error6 = (rot6d - targets.rot6d).abs();
-    out.l6d = (error6 * mask6).sum() /
-              (2.0 * (g.mask_person1 + g.mask_person2) + kMaskEps);
-    std::vector<int64_t> legs;
-    for (int p = 0; p < 2; ++p) {
-      for (int j : w.leg_joints) legs.push_back(p * kJoints + j);
-    }
-    torch::Tensor leg_index = torch::tensor(legs, torch::kInt64);
-    torch::Tensor leg_error =
-        (error6 * mask6).view({b, t, 48, 6}).index_select(2, leg_index);
-    torch::Tensor leg_mask =
-        mask6.view({b, t, 48, 6}).index_select(2, leg_index);
-    torch::Tensor per_sample =
-        leg_error.sum({1, 2, 3}) / (leg_mask.sum({1, 2, 3}) + kMaskEps);
-    out.leg =
-        (per_sample * is_leg.to(per_sample.scalar_type())).sum() / g.samples;
-  } else {
-    // The pose node takes its normalisers: the global batch's.
-    PoseLossNormalizers n;
-    n.mask_p1 = g.mask_person1;
-    n.mask_p2 = g.mask_person2;
-    n.batch = g.samples;
-    torch::Tensor terms =
-        PoseLossTerms(rot6d, positions, targets.rot6d, targets.positions, mask,
-                      is_leg, w.leg_joints, n);
-    out.l3d = terms[0];
-    out.l6d = terms[1];
-    out.leg = terms[2];
-  }
-  out.root = MaskedShare(root - targets.root, mask.slice(2, 0, 6), g.mask_root);
-  out.seq = (seq - targets.seq).abs().sum() / (g.samples * t * seq.size(2));
-  out.kl = kl * (static_cast<double>(b) / g.samples);
-  out.total = w.local * (out.l3d + w.rot6d * out.l6d + w.leg * out.leg) +
-              kl_weight * out.kl + w.root * out.root + w.seq * out.seq;
-  return out;
-}
-
 }  // namespace
 
 LossDenominators LocalLossDenominators(const LossTargets& targets) {
@@ -167,10 +98,12 @@ LossTerms MuglLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
                    const torch::Tensor& seq, const torch::Tensor& kl,
                    const LossTargets& targets, const LossWeights& w,
                    double kl_weight, const LossDenominators* global) {
-  if (global != nullptr) {
-    return ShardLoss(rot6d, root, seq, kl, targets, w, kl_weight, *global);
-  }
   const int64_t b = rot6d.size(0), t = rot6d.size(1);
+  // Every mean as (this batch's sum) / (the whole batch's count): one
+  // process's batch is the whole batch; a rank's shard gets the global
+  // counts and returns its share.
+  const LossDenominators g =
+      global != nullptr ? *global : LocalLossDenominators(targets);
   LossTerms out;
   const torch::Tensor& mask = targets.mask;
   torch::Tensor positions =
@@ -188,13 +121,16 @@ LossTerms MuglLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
   if (w.reference_kinematics) {
     // The published code's tensor operations.
     torch::Tensor error3d = positions - targets.positions;
-    out.l3d = MaskedMean(error3d.slice(2, 0, 72), mask.slice(2, 0, 72)) +
-              MaskedMean(error3d.slice(2, 72, 144), mask.slice(2, 72, 144));
+    out.l3d = MaskedShare(error3d.slice(2, 0, 72), mask.slice(2, 0, 72),
+                          g.mask_person1) +
+              MaskedShare(error3d.slice(2, 72, 144), mask.slice(2, 72, 144),
+                          g.mask_person2);
     // Each position-mask entry covers two 6-D numbers, in order.
     torch::Tensor mask6 =
         mask.unsqueeze(3).expand({b, t, 144, 2}).reshape({b, t, 288});
     torch::Tensor error6 = (rot6d - targets.rot6d).abs();
-    out.l6d = (error6 * mask6).sum() / (mask6.sum() + kMaskEps);
+    out.l6d = (error6 * mask6).sum() /
+              (2.0 * (g.mask_person1 + g.mask_person2) + kMaskEps);
     std::vector<int64_t> legs;
     for (int p = 0; p < 2; ++p) {
       for (int j : w.leg_joints) legs.push_back(p * kJoints + j);
@@ -206,22 +142,27 @@ LossTerms MuglLoss(const torch::Tensor& rot6d, const torch::Tensor& root,
         mask6.view({b, t, 48, 6}).index_select(2, leg_index);
     torch::Tensor per_sample =
         leg_error.sum({1, 2, 3}) / (leg_mask.sum({1, 2, 3}) + kMaskEps);
-    out.leg = (per_sample * is_leg.to(per_sample.scalar_type())).mean();
+    out.leg =
+        (per_sample * is_leg.to(per_sample.scalar_type())).sum() / g.samples;
   } else {
     ScopedStageTimer timer("loss: pose terms");
+    PoseLossNormalizers n;
+    n.mask_p1 = g.mask_person1;
+    n.mask_p2 = g.mask_person2;
+    n.batch = g.samples;
     torch::Tensor terms =
         PoseLossTerms(rot6d, positions, targets.rot6d, targets.positions, mask,
-                      is_leg, w.leg_joints, PoseLossLocalNormalizers(mask));
+                      is_leg, w.leg_joints, n);
     out.l3d = terms[0];
     out.l6d = terms[1];
     out.leg = terms[2];
   }
-
-  out.root = MaskedMean(root - targets.root, mask.slice(2, 0, 6));
-  out.seq = (seq - targets.seq).abs().mean();
-  out.kl = kl;
+  out.root = MaskedShare(root - targets.root, mask.slice(2, 0, 6), g.mask_root);
+  out.seq = (seq - targets.seq).abs().sum() / (g.samples * t * seq.size(2));
+  // `kl` is the mean over this batch's b samples.
+  out.kl = global != nullptr ? kl * (static_cast<double>(b) / g.samples) : kl;
   out.total = w.local * (out.l3d + w.rot6d * out.l6d + w.leg * out.leg) +
-              kl_weight * kl + w.root * out.root + w.seq * out.seq;
+              kl_weight * out.kl + w.root * out.root + w.seq * out.seq;
   return out;
 }
 

@@ -193,16 +193,6 @@ class PoseLossFunction : public torch::autograd::Function<PoseLossFunction> {
 
 }  // namespace
 
-PoseLossNormalizers PoseLossLocalNormalizers(const torch::Tensor& mask) {
-  torch::NoGradGuard no_grad;
-  PoseLossNormalizers n;
-  const torch::Tensor m = mask.to(torch::kFloat64);
-  n.mask_p1 = m.slice(2, 0, kPersonPositions).sum().item<double>();
-  n.mask_p2 = m.slice(2, kPersonPositions, kPositions).sum().item<double>();
-  n.batch = static_cast<double>(mask.size(0));
-  return n;
-}
-
 torch::Tensor PoseLossTerms(const torch::Tensor& rot6d,
                             const torch::Tensor& positions,
                             const torch::Tensor& target_rot6d,

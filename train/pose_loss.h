@@ -9,8 +9,8 @@
 //
 // The normalisers (mask sums and the batch size) are parameters, so that a
 // data-parallel step can give every rank the whole batch's (its loss is
-// then its share of the global loss); PoseLossLocalNormalizers gives a
-// single process's.
+// then its share of the global loss); loss.h's LocalLossDenominators gives
+// a single process's.
 //
 // Who may call it: the loss, benchmarks and tests. Thread-safe; uses
 // LibTorch's intra-op threads over samples. Throws c10::Error on bad
@@ -29,10 +29,6 @@ struct PoseLossNormalizers {
   double mask_p2 = 0;  // sum of person 2's position mask
   double batch = 0;    // number of samples (L_leg is a mean over them)
 };
-
-// From this batch's mask (B, T, 144) (person 1's 72 entries, then person
-// 2's).
-PoseLossNormalizers PoseLossLocalNormalizers(const torch::Tensor& mask);
 
 // rot6d (B, T, 288) and positions (B, T, 144), differentiable; their
 // targets, mask (B, T, 144) (each entry covers one position and two 6-D

@@ -287,9 +287,12 @@ TEST(LossTest, FusedPoseTermsGiveNoGradientWhereThePredictionIsExact) {
   r.requires_grad_();
   torch::Tensor p = target_p.clone().requires_grad_();
   torch::Tensor mask = torch::ones({2, 3, 144}, kDouble);
+  PoseLossNormalizers normalizers;  // this batch's mask sums, 2 samples
+  normalizers.mask_p1 = normalizers.mask_p2 = 2 * 3 * 72;
+  normalizers.batch = 2;
   torch::Tensor terms =
       PoseLossTerms(r, p, target_r, target_p, mask, torch::zeros({2}, kDouble),
-                    {1, 2}, PoseLossLocalNormalizers(mask));
+                    {1, 2}, normalizers);
   EXPECT_NEAR(terms[0].item<double>(), 0.0, 1e-12);
   EXPECT_NEAR(terms[1].item<double>(), 0.5 * 864 / (2 * 864 + 1e-7), 1e-9);
   terms.sum().backward();
