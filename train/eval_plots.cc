@@ -10,33 +10,51 @@
 
 namespace mugl {
 
-absl::StatusOr<std::string> LossCurveSvg(const std::string& log_path) {
-  std::ifstream in(log_path);
-  if (!in) return absl::NotFoundError(absl::StrCat(log_path, ": cannot open"));
-  const char* const keys[] = {"loss", "l3d", "l6d", "leg", "kl", "root", "seq"};
-  std::vector<LineSeries> series;
-  for (const char* k : keys) {
-    LineSeries s;
-    s.name = k;
-    series.push_back(std::move(s));
-  }
+namespace {
+
+const char* const kLossKeys[] = {"loss", "l3d",  "l6d", "leg",
+                                 "kl",   "root", "seq"};
+
+// The epochs of a train.jsonl, one JSON object a line (empty lines skipped).
+absl::StatusOr<std::vector<nlohmann::json>> ReadLossLog(
+    const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
+  std::vector<nlohmann::json> epochs;
   std::string line;
   int number = 0;
-  double x = 0;
   while (std::getline(in, line)) {
     ++number;
     if (line.empty()) continue;
     nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
     if (j.is_discarded() || !j.is_object()) {
       return absl::InvalidArgumentError(
-          absl::StrCat(log_path, ":", number, ": not a JSON object"));
+          absl::StrCat(path, ":", number, ": not a JSON object"));
     }
+    epochs.push_back(std::move(j));
+  }
+  return epochs;
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> LossCurveSvg(const std::string& log_path) {
+  absl::StatusOr<std::vector<nlohmann::json>> epochs = ReadLossLog(log_path);
+  if (!epochs.ok()) return epochs.status();
+  std::vector<LineSeries> series;
+  for (const char* k : kLossKeys) {
+    LineSeries s;
+    s.name = k;
+    series.push_back(std::move(s));
+  }
+  double x = 0;
+  for (const nlohmann::json& j : *epochs) {
     // A resumed run appends; plot by epoch when present.
     x = j.contains("epoch") ? j["epoch"].get<double>() + 1 : x + 1;
     for (size_t k = 0; k < series.size(); ++k) {
-      if (j.contains(keys[k]) && j[keys[k]].is_number()) {
+      if (j.contains(kLossKeys[k]) && j[kLossKeys[k]].is_number()) {
         series[k].x.push_back(x);
-        series[k].y.push_back(j[keys[k]].get<double>());
+        series[k].y.push_back(j[kLossKeys[k]].get<double>());
       }
     }
   }
@@ -47,13 +65,6 @@ absl::StatusOr<std::string> LossCurveSvg(const std::string& log_path) {
   o.log_y = true;
   return LineChartSvg(series, o);
 }
-
-namespace {
-
-const char* const kLossKeys[] = {"loss", "l3d",  "l6d", "leg",
-                                 "kl",   "root", "seq"};
-
-}  // namespace
 
 absl::StatusOr<std::string> LossCurvesSvg(const std::vector<LossRun>& runs,
                                           const LossChartOptions& options) {
@@ -70,10 +81,9 @@ absl::StatusOr<std::string> LossCurvesSvg(const std::vector<LossRun>& runs,
                                         "1,3", "10,4", "4,4"};
   std::vector<LineSeries> series;
   for (size_t r = 0; r < runs.size(); ++r) {
-    std::ifstream in(runs[r].path);
-    if (!in) {
-      return absl::NotFoundError(absl::StrCat(runs[r].path, ": cannot open"));
-    }
+    absl::StatusOr<std::vector<nlohmann::json>> epochs =
+        ReadLossLog(runs[r].path);
+    if (!epochs.ok()) return epochs.status();
     const std::string name = runs[r].name.empty() ? runs[r].path : runs[r].name;
     const size_t first = series.size();
     for (size_t t = 0; t < terms.size(); ++t) {
@@ -83,17 +93,8 @@ absl::StatusOr<std::string> LossCurvesSvg(const std::vector<LossRun>& runs,
       s.dash = kDashes[t % 7];
       series.push_back(std::move(s));
     }
-    std::string line;
-    int number = 0;
     double x = 0, minutes = 0;
-    while (std::getline(in, line)) {
-      ++number;
-      if (line.empty()) continue;
-      nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-      if (j.is_discarded() || !j.is_object()) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(runs[r].path, ":", number, ": not a JSON object"));
-      }
+    for (const nlohmann::json& j : *epochs) {
       if (j.contains("seconds") && j["seconds"].is_number()) {
         minutes += j["seconds"].get<double>() / 60.0;
       }

@@ -169,6 +169,21 @@ TEST(TrainForwardTest, MatchesTheModulesInEvalMode) {
   ExpectClose(Objective(fast, in, true), Objective(ref, in, false), "eval");
 }
 
+// Both people's positions by the published tensor operations: rot6d (B, T,
+// 288), rest (B, 144) -> (B, T, 144).
+torch::Tensor ReferencePositions(const torch::Tensor& rot6d,
+                                 const torch::Tensor& rest) {
+  const int64_t b = rot6d.size(0), t = rot6d.size(1);
+  const std::vector<int> parents(kMuglParents, kMuglParents + 24);
+  return ForwardKinematicsTorch(
+             Rot6dToRotmatTorch(rot6d.reshape({b * t * 2, 24, 6})),
+             rest.reshape({b, 1, 2, 24, 3})
+                 .expand({b, t, 2, 24, 3})
+                 .reshape({b * t * 2, 24, 3}),
+             parents)
+      .reshape({b, t, 144});
+}
+
 TEST(TrainKinematicsTest, MatchesTheReferenceAndItsGradient) {
   // Both people of 5 samples x 10 frames, in double (the tolerance of this
   // file) and in float (what training runs), against the tensor operations.
@@ -179,13 +194,7 @@ TEST(TrainKinematicsTest, MatchesTheReferenceAndItsGradient) {
         torch::randn({5, 10, 288}, torch::dtype(dtype).requires_grad(true));
     torch::Tensor rest = torch::randn({5, 144}, dtype);
     torch::Tensor r2 = rot6d.detach().clone().requires_grad_();
-    torch::Tensor a =
-        ForwardKinematicsTorch(Rot6dToRotmatTorch(rot6d.reshape({100, 24, 6})),
-                               rest.reshape({5, 1, 2, 24, 3})
-                                   .expand({5, 10, 2, 24, 3})
-                                   .reshape({100, 24, 3}),
-                               parents)
-            .reshape({5, 10, 144});
+    torch::Tensor a = ReferencePositions(rot6d, rest);
     torch::Tensor b = Rot6dForwardKinematics(r2, rest, parents);
     const double tol = dtype == kDouble ? kTol : 1e-4;
     ExpectClose(b, a, "positions", tol);
@@ -214,13 +223,7 @@ TEST(TrainKinematicsTest, DegenerateColumnsFollowTheClampedGradient) {
     rot6d.requires_grad_();
     torch::Tensor r2 = rot6d.detach().clone().requires_grad_();
     torch::Tensor rest = torch::randn({2, 144}, dtype);
-    torch::Tensor a =
-        ForwardKinematicsTorch(Rot6dToRotmatTorch(rot6d.reshape({16, 24, 6})),
-                               rest.reshape({2, 1, 2, 24, 3})
-                                   .expand({2, 4, 2, 24, 3})
-                                   .reshape({16, 24, 3}),
-                               parents)
-            .reshape({2, 4, 144});
+    torch::Tensor a = ReferencePositions(rot6d, rest);
     torch::Tensor b = Rot6dForwardKinematics(r2, rest, parents);
     // Float gradients through a clamped norm are scaled by 1 / eps = 1e6.
     const double tol = dtype == kDouble ? kTol : 1e-4;
