@@ -45,5 +45,8 @@ target_link_libraries(mugl_train PUBLIC mugl_model mugl_body ${HDF5_C_LIBRARIES}
   absl::status absl::statusor absl::strings absl::str_format absl::span
   nlohmann_json::nlohmann_json ${MUGL_GLOO})
 # The kinematics' eight-frame kernels take square roots lane by lane; without
-# errno to set, GCC turns them into vector square roots.
-set_source_files_properties(train_kinematics.cc PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# errno to set, GCC turns them into vector square roots. Their 32-byte
+# vectors never cross a function boundary (everything is inlined), so GCC's
+# note that such arguments changed ABI long ago does not apply.
+set_source_files_properties(train_kinematics.cc PROPERTIES COMPILE_OPTIONS
+  "-fno-math-errno;$<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>")
