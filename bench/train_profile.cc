@@ -13,6 +13,7 @@
 #include <time.h>
 #include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -139,7 +140,13 @@ int Run(int steps, int batch, int threads, int blas_threads) {
 }  // namespace
 }  // namespace mugl
 
+// Like mugl-train: passive OpenMP waits unless the caller chose a policy
+// (libgomp reads it only at start-up, hence the re-exec).
 int main(int argc, char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
+    setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    execv("/proc/self/exe", argv);
+  }
   mugl::TuneAllocatorForTraining();  // as mugl-train
   int steps = 10, batch = 100, threads = 2, blas_threads = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
