@@ -124,6 +124,10 @@ int main(int argc, char** argv) {
   mugl::TuneAllocatorForTraining();  // as mugl-train
   if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
     setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    // OpenBLAS's workers likewise spin for 2^28 cycles after each product
+    // unless told to sleep sooner (4 = 2^4, its minimum): measured, a
+    // 2-thread step's CPU time 270 -> 150 ms, its wall time 135 -> 110 ms.
+    setenv("OPENBLAS_THREAD_TIMEOUT", "4", 0);
     execv("/proc/self/exe", argv);
   }
   benchmark::Initialize(&argc, argv);

@@ -145,6 +145,10 @@ int Run(int steps, int batch, int threads, int blas_threads) {
 int main(int argc, char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
     setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    // OpenBLAS's workers likewise spin for 2^28 cycles after each product
+    // unless told to sleep sooner (4 = 2^4, its minimum): measured, a
+    // 2-thread step's CPU time 270 -> 150 ms, its wall time 135 -> 110 ms.
+    setenv("OPENBLAS_THREAD_TIMEOUT", "4", 0);
     execv("/proc/self/exe", argv);
   }
   mugl::TuneAllocatorForTraining();  // as mugl-train

@@ -19,7 +19,8 @@
 // OpenMP threads that spin while waiting ruin throughput on a shared
 // machine (a descheduled thread keeps the others spinning), so unless
 // OMP_WAIT_POLICY is set the tool re-executes itself once with
-// OMP_WAIT_POLICY=PASSIVE (libgomp reads it only at start-up).
+// OMP_WAIT_POLICY=PASSIVE and (unless set) OPENBLAS_THREAD_TIMEOUT=4
+// (libgomp and OpenBLAS read them only at start-up).
 #include <sys/ioctl.h>
 #include <unistd.h>
 
@@ -74,6 +75,10 @@ int main(int argc, char** argv) {
   mugl::TuneAllocatorForTraining();
   if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
     setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    // OpenBLAS's workers likewise spin for 2^28 cycles after each product
+    // unless told to sleep sooner (4 = 2^4, its minimum): measured, a
+    // 2-thread step's CPU time 270 -> 150 ms, its wall time 135 -> 110 ms.
+    setenv("OPENBLAS_THREAD_TIMEOUT", "4", 0);
     execv("/proc/self/exe", argv);  // returns only on failure: go on
   }
   absl::StatusOr<mugl::DistributedEnv> env = mugl::ReadDistributedEnv();
