@@ -26,6 +26,7 @@
 #include "model/generator.h"
 #include "model/random_checkpoint.h"
 #include "model/state_dict.h"
+#include "tests/train/tiny_training_data.h"
 #include "train/dataset_distill.h"
 
 extern char** environ;
@@ -41,17 +42,8 @@ std::string Dir(const std::string& name) {
 }
 
 std::string MakeData(const std::string& name, uint64_t seed) {
-  Checkpoint teacher = *MakeRandomCheckpoint(SyntheticManifest("teacher"), 3);
-  GeneratorOptions g;
-  g.num_threads = 1;
-  std::unique_ptr<Generator> generator = *Generator::Create(teacher, g);
-  DistillOptions o;
-  o.per_class = 8;
-  o.seed = seed;
-  o.classes = {0, 19, 56};
-  DistilledData data = *DistillDataset(*generator, o);
   const std::string path = Dir(name);
-  EXPECT_TRUE(WriteMotionDataset(path, data.train).ok());
+  WriteTinyTrainingData(path, seed);
   return path;
 }
 

@@ -17,6 +17,7 @@
 #include "model/generator.h"
 #include "model/random_checkpoint.h"
 #include "motion/model_repository_layout.h"
+#include "tests/train/tiny_training_data.h"
 #include "train/dataset_distill.h"
 #include "train/trainer.h"
 
@@ -33,17 +34,8 @@ std::string Dir(const std::string& name) {
 // A small training file distilled from a random teacher, as trainer_test.
 const std::string& DataFile() {
   static const std::string* path = [] {
-    Checkpoint teacher = *MakeRandomCheckpoint(SyntheticManifest("teacher"), 3);
-    GeneratorOptions g;
-    g.num_threads = 1;
-    std::unique_ptr<Generator> generator = *Generator::Create(teacher, g);
-    DistillOptions o;
-    o.per_class = 8;
-    o.seed = 5;
-    o.classes = {0, 19, 56};
-    DistilledData data = *DistillDataset(*generator, o);
     auto* p = new std::string(Dir("data") + "/data.h5");
-    EXPECT_TRUE(WriteMotionDataset(*p, data.train).ok());
+    WriteTinyTrainingData(*p, 5);
     return p;
   }();
   return *path;

@@ -184,24 +184,30 @@ torch::Tensor ReferencePositions(const torch::Tensor& rot6d,
       .reshape({b, t, 144});
 }
 
+// Rot6dForwardKinematics against ReferencePositions: positions and the
+// gradient of a random projection, within 1e-5 (double) or 1e-4 (float).
+void ExpectKinematicsMatchTheReference(const torch::Tensor& rot6d_values,
+                                       const torch::Tensor& rest) {
+  const std::vector<int> parents(kMuglParents, kMuglParents + 24);
+  torch::Tensor r1 = rot6d_values.detach().clone().requires_grad_();
+  torch::Tensor r2 = rot6d_values.detach().clone().requires_grad_();
+  torch::Tensor a = ReferencePositions(r1, rest);
+  torch::Tensor b = Rot6dForwardKinematics(r2, rest, parents);
+  const double tol = rot6d_values.scalar_type() == kDouble ? kTol : 1e-4;
+  ExpectClose(b, a, "positions", tol);
+  torch::Tensor w = torch::randn_like(a);
+  (a * w).sum().backward();
+  (b * w).sum().backward();
+  ExpectClose(r2.grad(), r1.grad(), "gradient", tol);
+}
+
 TEST(TrainKinematicsTest, MatchesTheReferenceAndItsGradient) {
   // Both people of 5 samples x 10 frames, in double (the tolerance of this
   // file) and in float (what training runs), against the tensor operations.
   for (const auto dtype : {kDouble, torch::kFloat32}) {
     torch::manual_seed(4);
-    const std::vector<int> parents(kMuglParents, kMuglParents + 24);
-    torch::Tensor rot6d =
-        torch::randn({5, 10, 288}, torch::dtype(dtype).requires_grad(true));
-    torch::Tensor rest = torch::randn({5, 144}, dtype);
-    torch::Tensor r2 = rot6d.detach().clone().requires_grad_();
-    torch::Tensor a = ReferencePositions(rot6d, rest);
-    torch::Tensor b = Rot6dForwardKinematics(r2, rest, parents);
-    const double tol = dtype == kDouble ? kTol : 1e-4;
-    ExpectClose(b, a, "positions", tol);
-    torch::Tensor w = torch::randn_like(a);
-    (a * w).sum().backward();
-    (b * w).sum().backward();
-    ExpectClose(r2.grad(), rot6d.grad(), "gradient", tol);
+    ExpectKinematicsMatchTheReference(torch::randn({5, 10, 288}, dtype),
+                                      torch::randn({5, 144}, dtype));
   }
 }
 
@@ -211,7 +217,6 @@ TEST(TrainKinematicsTest, DegenerateColumnsFollowTheClampedGradient) {
   // by one) and float (eight frames at a time: 2 samples x 4 frames x 2
   // people), the degenerate joints in different lanes.
   for (const auto dtype : {kDouble, torch::kFloat32}) {
-    const std::vector<int> parents(kMuglParents, kMuglParents + 24);
     torch::manual_seed(5);
     torch::Tensor rot6d = torch::randn({2, 4, 288}, dtype);
     rot6d.index_put_({0, 0, torch::indexing::Slice(0, 6)},
@@ -220,18 +225,9 @@ TEST(TrainKinematicsTest, DegenerateColumnsFollowTheClampedGradient) {
                      torch::tensor({1.0, 2.0, 0.5, 1.0, 0.25, 0.5}, dtype));
     rot6d.index_put_({1, 3, torch::indexing::Slice(150, 156)},
                      torch::tensor({0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, dtype));
-    rot6d.requires_grad_();
-    torch::Tensor r2 = rot6d.detach().clone().requires_grad_();
-    torch::Tensor rest = torch::randn({2, 144}, dtype);
-    torch::Tensor a = ReferencePositions(rot6d, rest);
-    torch::Tensor b = Rot6dForwardKinematics(r2, rest, parents);
-    // Float gradients through a clamped norm are scaled by 1 / eps = 1e6.
-    const double tol = dtype == kDouble ? kTol : 1e-4;
-    ExpectClose(b, a, "positions", tol);
-    torch::Tensor w = torch::randn_like(a);
-    (a * w).sum().backward();
-    (b * w).sum().backward();
-    ExpectClose(r2.grad(), rot6d.grad(), "gradient", tol);
+    // Float gradients through a clamped norm are scaled by 1 / eps = 1e6:
+    // the same relative tolerance.
+    ExpectKinematicsMatchTheReference(rot6d, torch::randn({2, 144}, dtype));
   }
 }
 
