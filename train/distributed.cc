@@ -355,16 +355,21 @@ absl::StatusOr<std::vector<std::string>> ProcessGroup::AllGatherString(
     return absl::OkStatus();
   });
   if (!status.ok()) return status;
-  status = impl_->Run(what, [&]() {
-    std::vector<std::vector<torch::Tensor>> out = {lengths_out};
-    std::vector<torch::Tensor> in = {length};
-    c10d::AllgatherOptions o;
-    o.timeout = Millis(impl_->timeouts.collective_seconds);
-    auto work = impl_->gloo->allgather(out, in, o);
-    work->wait();
-    lengths_out = out[0];
-    return work;
-  });
+  // Every rank's `in` into `outs` (one tensor a rank, allocated).
+  auto allgather = [&](const torch::Tensor& in,
+                       std::vector<torch::Tensor>& outs) {
+    return impl_->Run(what, [&]() {
+      std::vector<std::vector<torch::Tensor>> out = {outs};
+      std::vector<torch::Tensor> inputs = {in};
+      c10d::AllgatherOptions o;
+      o.timeout = Millis(impl_->timeouts.collective_seconds);
+      auto work = impl_->gloo->allgather(out, inputs, o);
+      work->wait();
+      outs = out[0];
+      return work;
+    });
+  };
+  status = allgather(length, lengths_out);
   if (!status.ok()) return status;
   int64_t longest = 1;
   for (const torch::Tensor& l : lengths_out) {
@@ -376,16 +381,7 @@ absl::StatusOr<std::vector<std::string>> ProcessGroup::AllGatherString(
   std::vector<torch::Tensor> gathered;
   for (int r = 0; r < w; ++r)
     gathered.push_back(torch::empty({longest}, torch::kUInt8));
-  status = impl_->Run(what, [&]() {
-    std::vector<std::vector<torch::Tensor>> out = {gathered};
-    std::vector<torch::Tensor> in = {bytes};
-    c10d::AllgatherOptions o;
-    o.timeout = Millis(impl_->timeouts.collective_seconds);
-    auto work = impl_->gloo->allgather(out, in, o);
-    work->wait();
-    gathered = out[0];
-    return work;
-  });
+  status = allgather(bytes, gathered);
   if (!status.ok()) return status;
   std::vector<std::string> result;
   for (int r = 0; r < w; ++r) {
