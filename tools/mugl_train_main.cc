@@ -147,6 +147,12 @@ int main(int argc, char** argv) {
   app.add_option("--kl-ratio", o.kl_ratio,
                  "Fraction of each cycle over which the KL weight rises")
       ->capture_default_str();
+  app.add_option("--kl-early-epochs", o.kl_early_epochs,
+                 "Not published (0: off): the first N epochs' cyclical KL "
+                 "weight runs from --kl-early-start to --kl-early-max")
+      ->capture_default_str();
+  app.add_option("--kl-early-start", o.kl_early_start)->capture_default_str();
+  app.add_option("--kl-early-max", o.kl_early_max)->capture_default_str();
   app.add_option("--w-local", o.w_local, "Weight of (3d + w6d*6d + wleg*leg)")
       ->capture_default_str();
   app.add_option("--w-6d", o.w_6d)->capture_default_str();

@@ -44,6 +44,12 @@ struct TrainOptions {
   double kl_start = 0.0, kl_stop = 0.1;  // cyclical KL weight, per epoch
   int kl_cycles = 8;
   double kl_ratio = 0.6;
+  // Not in the published recipe (0 epochs: off): for the first
+  // kl_early_epochs epochs the same cyclical KL weight runs from
+  // kl_early_start to kl_early_max instead, so that z carries little while
+  // the decoders learn what the class alone decides (docs/training.md).
+  int kl_early_epochs = 0;
+  double kl_early_start = 0.2, kl_early_max = 1.0;
   double w_local = 10.0, w_6d = 10.0, w_leg = 30.0, w_root = 1.0, w_seq = 2.0;
   std::vector<int> leg_classes = {56, 57, 58, 59, 98, 99, 101};
   std::vector<int> leg_joints = {1, 2, 4, 5, 7, 8, 10, 11};

@@ -627,7 +627,9 @@ absl::StatusOr<TrainSummary> Trainer::Run(
   const TrainOptions& o = m.options;
   const Balance balance =
       o.balance == "none" ? Balance::kNone : Balance::kOversample;
-  KlSchedule kl_schedule{o.kl_start, o.kl_stop, o.kl_cycles, o.kl_ratio};
+  const KlSchedule kl_schedule{o.kl_start, o.kl_stop, o.kl_cycles, o.kl_ratio};
+  const KlSchedule kl_early_schedule{o.kl_early_start, o.kl_early_max,
+                                     o.kl_cycles, o.kl_ratio};
   LrSchedule lr_schedule{o.lr, o.lr_decay_after, o.lr_step, o.lr_gamma};
   const std::string log_path = absl::StrCat(o.out_dir, "/train.jsonl");
   std::ofstream log;  // rank 0's
@@ -668,8 +670,9 @@ absl::StatusOr<TrainSummary> Trainer::Run(
         EpochOrder(m.data.labels, balance, o.seed, m.epoch);
     const int64_t total = static_cast<int64_t>(order.size());
     const int64_t steps = (total + o.batch_size - 1) / o.batch_size;
-    const std::vector<double> kl_weights =
-        CyclicalKlWeights(static_cast<int>(steps), kl_schedule);
+    const std::vector<double> kl_weights = CyclicalKlWeights(
+        static_cast<int>(steps),
+        m.epoch < o.kl_early_epochs ? kl_early_schedule : kl_schedule);
     const double lr = LearningRate(m.epoch, lr_schedule);
     while (m.step < steps) {
       bool stop_now = local_stop();

@@ -131,6 +131,69 @@ TEST(TrainerTest, ResumeRepeatsAnUninterruptedRun) {
   for (int e = 0; e < 3; ++e) EXPECT_EQ(lx[e]["loss"], ly[e]["loss"]) << e;
 }
 
+// --kl-early-epochs N is a run with the early KL weight stopped after N
+// epochs and resumed with the ordinary one: bit for bit.
+TEST(TrainerTest, EarlyKlEpochsAreAStoppedRunResumedWithTheOrdinaryWeight) {
+  TrainOptions straight = Tiny(Dir("kl_early"));
+  straight.kl_early_epochs = 1;
+  straight.kl_early_start = 0.5;
+  straight.kl_early_max = 3.0;
+  auto a = Trainer::Create(straight);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE((*a)->Run(nullptr, {}).ok());
+
+  TrainOptions first = Tiny(Dir("kl_early_chain"));
+  first.kl_start = 0.5;
+  first.kl_stop = 3.0;
+  first.max_steps = 3;  // one epoch
+  auto b = Trainer::Create(first);
+  ASSERT_TRUE(b.ok());
+  absl::StatusOr<TrainSummary> stopped = (*b)->Run(nullptr, {});
+  ASSERT_TRUE(stopped.ok()) << stopped.status();
+  EXPECT_EQ(stopped->last_checkpoint,
+            first.out_dir + "/stopped-e0001-s000000.mugl");
+  b->reset();
+  absl::StatusOr<TrainOptions> resumed =
+      ReadResumeOptions(stopped->last_checkpoint);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  resumed->kl_start = TrainOptions().kl_start;
+  resumed->kl_stop = TrainOptions().kl_stop;
+  resumed->max_steps = -1;
+  auto c = Trainer::Create(*resumed);
+  ASSERT_TRUE(c.ok()) << c.status();
+  ASSERT_TRUE((*c)->Run(nullptr, {}).ok());
+
+  TrainOptions plain = Tiny(Dir("kl_early_off"));
+  auto d = Trainer::Create(plain);
+  ASSERT_TRUE(d.ok());
+  ASSERT_TRUE((*d)->Run(nullptr, {}).ok());
+
+  Checkpoint x = *ReadCheckpoint(straight.out_dir + "/final.mugl");
+  Checkpoint y = *ReadCheckpoint(first.out_dir + "/final.mugl");
+  Checkpoint z = *ReadCheckpoint(plain.out_dir + "/final.mugl");
+  ASSERT_EQ(x.weights.size(), y.weights.size());
+  bool differs_from_plain = false;
+  for (size_t i = 0; i < x.weights.size(); ++i) {
+    EXPECT_TRUE(torch::equal(x.weights[i].second, y.weights[i].second))
+        << x.weights[i].first;
+    differs_from_plain |=
+        !torch::equal(x.weights[i].second, z.weights[i].second);
+  }
+  EXPECT_TRUE(differs_from_plain);
+  std::vector<nlohmann::json> lx = ReadLog(straight.out_dir);
+  std::vector<nlohmann::json> ly = ReadLog(first.out_dir);
+  std::vector<nlohmann::json> lz = ReadLog(plain.out_dir);
+  ASSERT_EQ(lx.size(), 3u);
+  ASSERT_EQ(ly.size(), 3u);
+  for (int e = 0; e < 3; ++e) EXPECT_EQ(lx[e]["loss"], ly[e]["loss"]) << e;
+  EXPECT_NE(lx[0]["loss"], lz[0]["loss"]);
+
+  TrainOptions bad = Tiny(Dir("kl_early_bad"));
+  bad.kl_early_epochs = -1;
+  EXPECT_THAT(Trainer::Create(bad).status().message(),
+              ::testing::HasSubstr("kl-early-epochs"));
+}
+
 TEST(TrainerTest, FineTunesFromACheckpointAndRefusesBadInput) {
   const std::string dir = Dir("init");
   ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
