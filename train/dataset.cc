@@ -212,8 +212,14 @@ absl::Status WriteDataset(hid_t file, const char* name,
   H5Id space(
       H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
       H5Sclose);
+  // No object times in the file: the same data give the same bytes (and
+  // the same SHA-256, which resume and the ranks compare).
+  H5Id create(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (!create.ok() || H5Pset_obj_track_times(create.get(), false) < 0) {
+    return absl::InternalError("cannot make a dataset creation list");
+  }
   H5Id set(H5Dcreate2(file, name, file_type, space.get(), H5P_DEFAULT,
-                      H5P_DEFAULT, H5P_DEFAULT),
+                      create.get(), H5P_DEFAULT),
            H5Dclose);
   if (!space.ok() || !set.ok()) {
     return absl::InternalError(absl::StrCat("cannot create dataset ", name));

@@ -9,6 +9,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 #include <utility>
@@ -81,6 +83,23 @@ TEST(DatasetTest, RoundTrip) {
   EXPECT_EQ(back->mean_pose, d.mean_pose);
   EXPECT_EQ(back->lengths, d.lengths);
   EXPECT_EQ(*PeekMotionDatasetSize(path), 15);
+}
+
+// The same data written twice, seconds apart, are the same bytes: no object
+// times in the file, so a regenerated file resumes a run (its SHA-256).
+TEST(DatasetTest, TheSameDataAreTheSameBytes) {
+  MotionDataset d = Distil(0.0).train;
+  const std::string a = TempPath("same_a.h5"), b = TempPath("same_b.h5");
+  ASSERT_TRUE(WriteMotionDataset(a, d).ok());
+  sleep(2);
+  ASSERT_TRUE(WriteMotionDataset(b, d).ok());
+  auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string x = bytes(a);
+  EXPECT_GT(x.size(), 1000u);
+  EXPECT_TRUE(x == bytes(b));
 }
 
 TEST(DatasetTest, RefusesMissingAndForeignFiles) {
