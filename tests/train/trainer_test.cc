@@ -56,6 +56,31 @@ std::vector<nlohmann::json> ReadLog(const std::string& dir) {
   return lines;
 }
 
+// Trains `o` to its end.
+void Train(const TrainOptions& o) {
+  auto trainer = Trainer::Create(o);
+  ASSERT_TRUE(trainer.ok()) << trainer.status();
+  absl::StatusOr<TrainSummary> summary = (*trainer)->Run(nullptr, {});
+  ASSERT_TRUE(summary.ok()) << summary.status();
+}
+
+// Two 3-epoch runs in these folders ended bit for bit alike: every weight of
+// final.mugl and every epoch's loss.
+void ExpectSameRun(const std::string& dir_a, const std::string& dir_b) {
+  Checkpoint x = *ReadCheckpoint(dir_a + "/final.mugl");
+  Checkpoint y = *ReadCheckpoint(dir_b + "/final.mugl");
+  ASSERT_EQ(x.weights.size(), y.weights.size());
+  for (size_t i = 0; i < x.weights.size(); ++i) {
+    EXPECT_TRUE(torch::equal(x.weights[i].second, y.weights[i].second))
+        << x.weights[i].first;
+  }
+  std::vector<nlohmann::json> lx = ReadLog(dir_a);
+  std::vector<nlohmann::json> ly = ReadLog(dir_b);
+  ASSERT_EQ(lx.size(), 3u);
+  ASSERT_EQ(ly.size(), 3u);
+  for (int e = 0; e < 3; ++e) EXPECT_EQ(lx[e]["loss"], ly[e]["loss"]) << e;
+}
+
 TEST(TrainerTest, LossFallsAndTheCheckpointLoads) {
   TrainOptions o = Tiny(Dir("falls"));
   o.epochs = 6;
@@ -93,9 +118,7 @@ TEST(TrainerTest, LossFallsAndTheCheckpointLoads) {
 
 TEST(TrainerTest, ResumeRepeatsAnUninterruptedRun) {
   TrainOptions straight = Tiny(Dir("straight"));
-  auto a = Trainer::Create(straight);
-  ASSERT_TRUE(a.ok()) << a.status();
-  ASSERT_TRUE((*a)->Run(nullptr, {}).ok());
+  ASSERT_NO_FATAL_FAILURE(Train(straight));
 
   TrainOptions first = Tiny(Dir("stopped"));
   first.max_steps = 4;  // stops inside epoch 2
@@ -112,23 +135,12 @@ TEST(TrainerTest, ResumeRepeatsAnUninterruptedRun) {
       ReadResumeOptions(stopped->last_checkpoint);
   ASSERT_TRUE(resumed.ok()) << resumed.status();
   EXPECT_EQ(resumed->batch_size, 8);
-  auto c = Trainer::Create(*resumed);
-  ASSERT_TRUE(c.ok()) << c.status();
-  ASSERT_TRUE((*c)->Run(nullptr, {}).ok());
+  ASSERT_NO_FATAL_FAILURE(Train(*resumed));
 
-  Checkpoint x = *ReadCheckpoint(straight.out_dir + "/final.mugl");
-  Checkpoint y = *ReadCheckpoint(first.out_dir + "/final.mugl");
-  EXPECT_EQ(x.manifest.model_version, y.manifest.model_version);
-  ASSERT_EQ(x.weights.size(), y.weights.size());
-  for (size_t i = 0; i < x.weights.size(); ++i) {
-    EXPECT_TRUE(torch::equal(x.weights[i].second, y.weights[i].second))
-        << x.weights[i].first;
-  }
-  std::vector<nlohmann::json> lx = ReadLog(straight.out_dir);
-  std::vector<nlohmann::json> ly = ReadLog(first.out_dir);
-  ASSERT_EQ(lx.size(), 3u);
-  ASSERT_EQ(ly.size(), 3u);
-  for (int e = 0; e < 3; ++e) EXPECT_EQ(lx[e]["loss"], ly[e]["loss"]) << e;
+  EXPECT_EQ(
+      ReadCheckpoint(straight.out_dir + "/final.mugl")->manifest.model_version,
+      ReadCheckpoint(first.out_dir + "/final.mugl")->manifest.model_version);
+  ExpectSameRun(straight.out_dir, first.out_dir);
 }
 
 // --kl-early-epochs N is a run with the early KL weight stopped after N
@@ -138,9 +150,7 @@ TEST(TrainerTest, EarlyKlEpochsAreAStoppedRunResumedWithTheOrdinaryWeight) {
   straight.kl_early_epochs = 1;
   straight.kl_early_start = 0.5;
   straight.kl_early_max = 3.0;
-  auto a = Trainer::Create(straight);
-  ASSERT_TRUE(a.ok()) << a.status();
-  ASSERT_TRUE((*a)->Run(nullptr, {}).ok());
+  ASSERT_NO_FATAL_FAILURE(Train(straight));
 
   TrainOptions first = Tiny(Dir("kl_early_chain"));
   first.kl_start = 0.5;
@@ -159,34 +169,22 @@ TEST(TrainerTest, EarlyKlEpochsAreAStoppedRunResumedWithTheOrdinaryWeight) {
   resumed->kl_start = TrainOptions().kl_start;
   resumed->kl_stop = TrainOptions().kl_stop;
   resumed->max_steps = -1;
-  auto c = Trainer::Create(*resumed);
-  ASSERT_TRUE(c.ok()) << c.status();
-  ASSERT_TRUE((*c)->Run(nullptr, {}).ok());
+  ASSERT_NO_FATAL_FAILURE(Train(*resumed));
+  ExpectSameRun(straight.out_dir, first.out_dir);
 
+  // And the flag does something: without it the run differs.
   TrainOptions plain = Tiny(Dir("kl_early_off"));
-  auto d = Trainer::Create(plain);
-  ASSERT_TRUE(d.ok());
-  ASSERT_TRUE((*d)->Run(nullptr, {}).ok());
-
+  ASSERT_NO_FATAL_FAILURE(Train(plain));
   Checkpoint x = *ReadCheckpoint(straight.out_dir + "/final.mugl");
-  Checkpoint y = *ReadCheckpoint(first.out_dir + "/final.mugl");
   Checkpoint z = *ReadCheckpoint(plain.out_dir + "/final.mugl");
-  ASSERT_EQ(x.weights.size(), y.weights.size());
   bool differs_from_plain = false;
   for (size_t i = 0; i < x.weights.size(); ++i) {
-    EXPECT_TRUE(torch::equal(x.weights[i].second, y.weights[i].second))
-        << x.weights[i].first;
     differs_from_plain |=
         !torch::equal(x.weights[i].second, z.weights[i].second);
   }
   EXPECT_TRUE(differs_from_plain);
-  std::vector<nlohmann::json> lx = ReadLog(straight.out_dir);
-  std::vector<nlohmann::json> ly = ReadLog(first.out_dir);
-  std::vector<nlohmann::json> lz = ReadLog(plain.out_dir);
-  ASSERT_EQ(lx.size(), 3u);
-  ASSERT_EQ(ly.size(), 3u);
-  for (int e = 0; e < 3; ++e) EXPECT_EQ(lx[e]["loss"], ly[e]["loss"]) << e;
-  EXPECT_NE(lx[0]["loss"], lz[0]["loss"]);
+  EXPECT_NE(ReadLog(straight.out_dir)[0]["loss"],
+            ReadLog(plain.out_dir)[0]["loss"]);
 
   TrainOptions bad = Tiny(Dir("kl_early_bad"));
   bad.kl_early_epochs = -1;
