@@ -139,6 +139,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--lr-gamma", o.lr_gamma, "Decay factor")
       ->capture_default_str();
+  app.add_option("--lr-warmup-steps", o.lr_warmup_steps,
+                 "Not published (0: off): the learning rate rises linearly "
+                 "over the run's first N steps")
+      ->capture_default_str();
   app.add_option("--kl-start", o.kl_start)->capture_default_str();
   app.add_option("--kl-max", o.kl_stop, "Cyclical KL weight's top")
       ->capture_default_str();

@@ -41,6 +41,10 @@ struct TrainOptions {
   int lr_decay_after = 20;  // StepLR stepped after each epoch e > this
   int lr_step = 10;
   double lr_gamma = 0.5;
+  // Not in the published recipe (0: off): the learning rate rises linearly
+  // over the first lr_warmup_steps steps of the run (global step g gets
+  // (g + 1) / lr_warmup_steps of the schedule's rate).
+  int lr_warmup_steps = 0;
   double kl_start = 0.0, kl_stop = 0.1;  // cyclical KL weight, per epoch
   int kl_cycles = 8;
   double kl_ratio = 0.6;

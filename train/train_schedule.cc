@@ -29,4 +29,9 @@ double LearningRate(int epoch, const LrSchedule& s) {
   return s.base * std::pow(s.gamma, halvings);
 }
 
+double WarmupFactor(long long global_step, int warmup_steps) {
+  if (warmup_steps <= 0 || global_step + 1 >= warmup_steps) return 1.0;
+  return static_cast<double>(global_step + 1) / warmup_steps;
+}
+
 }  // namespace mugl

@@ -35,6 +35,10 @@ struct LrSchedule {
 // step_size), s = max(0, epoch - decay_after - 1) scheduler steps so far.
 double LearningRate(int epoch, const LrSchedule& schedule);
 
+// The linear warm-up's factor for (0-based) global step `global_step`:
+// min(1, (global_step + 1) / warmup_steps); 1 when warmup_steps <= 0.
+double WarmupFactor(long long global_step, int warmup_steps);
+
 }  // namespace mugl
 
 #endif  // MUGL_TRAIN_TRAIN_SCHEDULE_H_

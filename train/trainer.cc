@@ -700,7 +700,10 @@ absl::StatusOr<TrainSummary> Trainer::Run(
       MUGL_ASSIGN_OR_RETURN(
           LossValues values,
           RunTorchGuarded("training step", [&]() -> absl::StatusOr<LossValues> {
-            return m.TrainStep(order, begin, count, lr, kl_weights[m.step]);
+            return m.TrainStep(
+                order, begin, count,
+                lr * WarmupFactor(m.global_step, o.lr_warmup_steps),
+                kl_weights[m.step]);
           }));
       if (m.group != nullptr) {
         // The global batch's losses (the sum of the ranks' shares) and
@@ -741,7 +744,7 @@ absl::StatusOr<TrainSummary> Trainer::Run(
         r.step = m.step;
         r.steps_per_epoch = steps;
         r.global_step = m.global_step;
-        r.lr = lr;
+        r.lr = lr * WarmupFactor(m.global_step - 1, o.lr_warmup_steps);
         r.kl_weight = kl_weights[m.step - 1];
         r.loss = values;
         r.samples_per_second = samples_this_run / std::max(1e-9, elapsed);

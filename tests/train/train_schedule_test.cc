@@ -42,6 +42,15 @@ TEST(LrScheduleTest, HalvesEveryTenEpochsAfterEpochTwenty) {
   EXPECT_DOUBLE_EQ(LearningRate(199, s), 0.015 * std::pow(0.5, 17));
 }
 
+TEST(LrScheduleTest, WarmupRisesLinearlyThenHolds) {
+  EXPECT_DOUBLE_EQ(WarmupFactor(0, 0), 1.0);
+  EXPECT_DOUBLE_EQ(WarmupFactor(7, -3), 1.0);
+  EXPECT_DOUBLE_EQ(WarmupFactor(0, 4), 0.25);
+  EXPECT_DOUBLE_EQ(WarmupFactor(2, 4), 0.75);
+  EXPECT_DOUBLE_EQ(WarmupFactor(3, 4), 1.0);
+  EXPECT_DOUBLE_EQ(WarmupFactor(1000000, 4), 1.0);
+}
+
 TEST(SamplerTest, OversamplesEveryClassToTheLargest) {
   std::vector<int> labels = {0, 0, 0, 0, 0, 1, 1, 2};
   std::vector<int64_t> order = EpochOrder(labels, Balance::kOversample, 1, 0);

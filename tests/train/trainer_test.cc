@@ -8,6 +8,7 @@
 #include <torch/torch.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "model/checkpoint.h"
@@ -190,6 +191,48 @@ TEST(TrainerTest, EarlyKlEpochsAreAStoppedRunResumedWithTheOrdinaryWeight) {
   bad.kl_early_epochs = -1;
   EXPECT_THAT(Trainer::Create(bad).status().message(),
               ::testing::HasSubstr("kl-early-epochs"));
+}
+
+// --lr-warmup-steps K: the steps' learning rate rises as (g + 1) / K of the
+// schedule's over the run's first K global steps, and a run stopped inside
+// the warm-up and resumed is the uninterrupted one, bit for bit.
+TEST(TrainerTest, LrWarmupRisesOverTheFirstStepsAndSurvivesAResume) {
+  TrainOptions straight = Tiny(Dir("warmup"));
+  straight.lr_warmup_steps = 5;  // 3 steps an epoch: ends inside epoch 1
+  std::vector<double> rates;
+  {
+    auto trainer = Trainer::Create(straight);
+    ASSERT_TRUE(trainer.ok()) << trainer.status();
+    ASSERT_TRUE(
+        (*trainer)
+            ->Run(nullptr, [&](const StepReport& r) { rates.push_back(r.lr); })
+            .ok());
+  }
+  ASSERT_EQ(rates.size(), 9u);
+  for (int g = 0; g < 9; ++g) {
+    EXPECT_DOUBLE_EQ(rates[g], straight.lr * std::min(1.0, (g + 1) / 5.0)) << g;
+  }
+
+  TrainOptions first = Tiny(Dir("warmup_chain"));
+  first.lr_warmup_steps = 5;
+  first.max_steps = 2;  // inside the warm-up
+  auto b = Trainer::Create(first);
+  ASSERT_TRUE(b.ok());
+  absl::StatusOr<TrainSummary> stopped = (*b)->Run(nullptr, {});
+  ASSERT_TRUE(stopped.ok()) << stopped.status();
+  b->reset();
+  absl::StatusOr<TrainOptions> resumed =
+      ReadResumeOptions(stopped->last_checkpoint);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_EQ(resumed->lr_warmup_steps, 5);
+  resumed->max_steps = -1;
+  ASSERT_NO_FATAL_FAILURE(Train(*resumed));
+  ExpectSameRun(straight.out_dir, first.out_dir);
+
+  TrainOptions bad = Tiny(Dir("warmup_bad"));
+  bad.lr_warmup_steps = -1;
+  EXPECT_THAT(Trainer::Create(bad).status().message(),
+              ::testing::HasSubstr("lr-warmup-steps"));
 }
 
 TEST(TrainerTest, FineTunesFromACheckpointAndRefusesBadInput) {
