@@ -130,6 +130,8 @@ mugl_add_test(model/worker_pool_test mugl_model)
 mugl_add_test(train/dataset_test mugl_train)
 mugl_add_test(train/mmd_test mugl_train)
 mugl_add_test(train/eval_plots_test mugl_train)
+# Runs the built mugl-eval.
+mugl_add_test(train/eval_tool_test mugl_train)
 mugl_add_test(train/train_forward_test mugl_train)
 mugl_add_test(train/train_schedule_test mugl_train)
 mugl_add_test(train/trainer_test mugl_train)
@@ -146,6 +148,7 @@ mugl_add_test(train/smplx_round_trip_test mugl_train mugl_export
 add_dependencies(smplx_round_trip_test mugl-dataset)
 add_dependencies(repository_publish_test mugl-train)
 add_dependencies(distributed_train_test mugl-train)
+add_dependencies(eval_tool_test mugl-eval)
 
 # fuzz/: every kept crash input replayed through its parser.
 mugl_add_test(fuzz/regression_test mugl_train mugl_server)

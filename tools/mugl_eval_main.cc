@@ -1,6 +1,7 @@
 // mugl-eval: MMD-A and MMD-S (the published metric's definition and
 // bandwidth sweep) of one or more checkpoints against held-out data, per
-// class and overall, with length statistics; a table on stdout or --json;
+// class and overall, with length statistics; a table on stdout or --json
+// (--json-out FILE: the table on stdout and the JSON in FILE, one evaluation);
 // optional SVG charts (MMD per class, and a training run's loss curve).
 //
 //   mugl-eval --checkpoint runs/a/final.mugl --data d.heldout.h5
@@ -40,7 +41,8 @@ int main(int argc, char** argv) {
       "Evaluates MUGL checkpoints against held-out data: MMD-A, MMD-S and "
       "lengths per class (see docs/training.md)."};
   std::vector<std::string> checkpoints, names;
-  std::string data_path, svg_mmd, svg_mmd_s, svg_loss, loss_x = "epoch";
+  std::string data_path, svg_mmd, svg_mmd_s, svg_loss, json_out,
+      loss_x = "epoch";
   std::vector<std::string> loss_logs, loss_names, loss_terms;
   bool json = false;
   int threads = 2;
@@ -61,6 +63,9 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   app.add_option("--threads", threads, "Threads")->capture_default_str();
   app.add_flag("--json", json, "JSON on stdout instead of the table");
+  app.add_option("--json-out", json_out,
+                 "Also write the JSON of --json to this file (the table stays "
+                 "on stdout)");
   app.add_option("--svg-mmd", svg_mmd, "Write an MMD-A-per-class chart here");
   app.add_option("--svg-mmd-s", svg_mmd_s,
                  "Write an MMD-S-per-class chart here");
@@ -133,6 +138,10 @@ int main(int argc, char** argv) {
   absl::StatusOr<mugl::MotionDataset> data = mugl::ReadMotionDataset(data_path);
   if (!data.ok()) return Fail(data_path, data.status());
 
+  std::vector<std::string> display;
+  for (size_t k = 0; k < checkpoints.size(); ++k) {
+    display.push_back(k < names.size() ? names[k] : checkpoints[k]);
+  }
   std::vector<mugl::EvalReport> reports;
   nlohmann::json out = nlohmann::json::array();
   for (size_t k = 0; k < checkpoints.size(); ++k) {
@@ -143,31 +152,30 @@ int main(int argc, char** argv) {
     absl::StatusOr<mugl::EvalReport> report =
         mugl::Evaluate(**generator, *data, options);
     if (!report.ok()) return Fail(checkpoints[k], report.status());
-    const std::string name = k < names.size() ? names[k] : checkpoints[k];
-    if (json) {
+    const std::string& name = display[k];
+    if (json || !json_out.empty()) {
       nlohmann::json j = mugl::EvalReportToJson(*report);
       j["name"] = name;
       j["checkpoint"] = checkpoints[k];
       if (k > 0) j["ratio_to_first"] = mugl::EvalRatioJson(*report, reports[0]);
       out.push_back(j);
-    } else {
+    }
+    if (!json) {
       std::cout << "== " << name << " (" << report->model_version << ")\n"
                 << mugl::EvalReportTable(*report) << "\n";
     }
     reports.push_back(*std::move(report));
   }
+  const std::string json_text =
+      out.empty() ? ""
+                  : (checkpoints.size() == 1 ? out[0] : out).dump(2) + "\n";
   if (json) {
-    std::cout << (checkpoints.size() == 1 ? out[0] : out).dump(2) << "\n";
+    std::cout << json_text;
   } else if (reports.size() > 1) {
-    std::vector<std::string> display;
-    for (size_t k = 0; k < checkpoints.size(); ++k) {
-      display.push_back(k < names.size() ? names[k] : checkpoints[k]);
-    }
     std::cout << mugl::EvalComparisonTable(reports, display);
   }
-  std::vector<std::string> display;
-  for (size_t k = 0; k < checkpoints.size(); ++k) {
-    display.push_back(k < names.size() ? names[k] : checkpoints[k]);
+  if (!json_out.empty() && !WriteFile(json_out, json_text)) {
+    return Fail(json_out, absl::InternalError("cannot write"));
   }
   if (!svg_mmd.empty() &&
       !WriteFile(svg_mmd, mugl::MmdPerClassSvg(reports, display, false))) {
