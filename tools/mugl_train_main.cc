@@ -177,6 +177,9 @@ int main(int argc, char** argv) {
   app.add_option("--z-pre-scale", o.z_pre_scale,
                  "From scratch: z_pre = N(0, 1) * this")
       ->capture_default_str();
+  app.add_flag("--freeze-prior", o.freeze_prior,
+               "Not published (off): z_pre, the mixture prior, is not "
+               "trained and keeps its initial value");
   app.add_option("--forward", o.forward,
                  "fast (training-speed one-channel blocks) or modules")
       ->capture_default_str()

@@ -13,7 +13,7 @@ namespace mugl {
   X(lr_step) X(lr_gamma) X(lr_warmup_steps) X(kl_start) X(kl_stop) X(kl_cycles) X(kl_ratio)    \
   X(kl_early_epochs) X(kl_early_start) X(kl_early_max)                      \
   X(w_local) X(w_6d) X(w_leg) X(w_root) X(w_seq) X(leg_classes)             \
-  X(leg_joints) X(balance) X(z_pre_scale) X(forward) X(save_every)          \
+  X(leg_joints) X(balance) X(z_pre_scale) X(freeze_prior) X(forward) X(save_every)          \
   X(max_steps)
 // clang-format on
 

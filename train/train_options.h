@@ -61,6 +61,11 @@ struct TrainOptions {
   // z_pre of a from-scratch run is standard normal times this (the
   // published Model's 1 / sqrt(K * Z)).
   double z_pre_scale = 0.0048656184010095185;
+  // Not in the published recipe (false: the prior is trained): leave z_pre,
+  // the mixture prior's means and variances, out of the optimizer, so it
+  // keeps its initial value (docs/training.md: the published weights' prior
+  // is still at its initialisation).
+  bool freeze_prior = false;
 
   // Mechanics.
   std::string forward = "fast";  // "fast" (train_forward.h) or "modules"

@@ -583,6 +583,7 @@ absl::Status Trainer::Impl::Setup(const TrainOptions& o, ProcessGroup* g) {
     impl->net->train();
     std::vector<std::pair<std::string, torch::Tensor>> params;
     for (auto& item : impl->net->named_parameters(/*recurse=*/true)) {
+      if (options.freeze_prior && item.key() == "z_pre") continue;
       if (item.value().requires_grad()) {
         params.emplace_back(item.key(), item.value());
       }
