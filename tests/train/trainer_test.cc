@@ -235,6 +235,42 @@ TEST(TrainerTest, LrWarmupRisesOverTheFirstStepsAndSurvivesAResume) {
               ::testing::HasSubstr("lr-warmup-steps"));
 }
 
+// --freeze-prior: z_pre ends the run exactly as it was initialised, while
+// the network around it trains; without the flag z_pre moves.
+TEST(TrainerTest, FreezePriorKeepsTheInitialPrior) {
+  TrainOptions init = Tiny(Dir("prior_init"));
+  init.max_steps = 0;
+  auto t = Trainer::Create(init);
+  ASSERT_TRUE(t.ok()) << t.status();
+  absl::StatusOr<TrainSummary> initial = (*t)->Run(nullptr, {});
+  ASSERT_TRUE(initial.ok()) << initial.status();
+  t->reset();
+
+  TrainOptions frozen = Tiny(Dir("prior_frozen"));
+  frozen.freeze_prior = true;
+  ASSERT_NO_FATAL_FAILURE(Train(frozen));
+  TrainOptions trained = Tiny(Dir("prior_trained"));
+  ASSERT_NO_FATAL_FAILURE(Train(trained));
+
+  auto weight = [](const std::string& path, const std::string& name) {
+    Checkpoint c = *ReadCheckpoint(path);
+    for (auto& [key, value] : c.weights) {
+      if (key == name) return value;
+    }
+    ADD_FAILURE() << name << " not in " << path;
+    return torch::Tensor();
+  };
+  const std::string start = initial->last_checkpoint;
+  const std::string frozen_end = frozen.out_dir + "/final.mugl";
+  const std::string trained_end = trained.out_dir + "/final.mugl";
+  EXPECT_TRUE(
+      torch::equal(weight(start, "z_pre"), weight(frozen_end, "z_pre")));
+  EXPECT_FALSE(
+      torch::equal(weight(start, "z_pre"), weight(trained_end, "z_pre")));
+  EXPECT_FALSE(torch::equal(weight(start, "latent2hidden.weight"),
+                            weight(frozen_end, "latent2hidden.weight")));
+}
+
 TEST(TrainerTest, FineTunesFromACheckpointAndRefusesBadInput) {
   const std::string dir = Dir("init");
   ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
