@@ -5,8 +5,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -14,6 +12,7 @@
 #include "model/checkpoint.h"
 #include "model/random_checkpoint.h"
 #include "nlohmann/json.hpp"
+#include "tests/common/run_shell.h"
 #include "tests/train/tiny_training_data.h"
 
 namespace mugl {
@@ -24,19 +23,6 @@ std::string Dir(const std::string& name) {
                           std::to_string(getpid()) + "_" + name;
   mkdir(dir.c_str(), 0755);
   return dir;
-}
-
-// Runs `command` through the shell; its stdout in *output.
-int RunShell(const std::string& command, std::string* output) {
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return -1;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-    output->append(buffer.data(), n);
-  }
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 std::string ReadText(const std::string& path) {
@@ -62,11 +48,12 @@ TEST(EvalToolTest, JsonOutWritesTheJsonBesideTheTable) {
                              " --name first -c " + b + " --name second";
 
   std::string table, json_stdout;
-  ASSERT_EQ(RunShell(common + " --json-out " + dir + "/eval.json", &table), 0)
+  ASSERT_EQ(
+      RunShellStdout(common + " --json-out " + dir + "/eval.json", &table), 0)
       << table;
   EXPECT_NE(table.find("== first"), std::string::npos) << table;
   EXPECT_NE(table.find("summary"), std::string::npos) << table;
-  ASSERT_EQ(RunShell(common + " --json", &json_stdout), 0) << json_stdout;
+  ASSERT_EQ(RunShellStdout(common + " --json", &json_stdout), 0) << json_stdout;
   const std::string written = ReadText(dir + "/eval.json");
   EXPECT_EQ(written, json_stdout);
   nlohmann::json j = nlohmann::json::parse(written);
@@ -78,8 +65,7 @@ TEST(EvalToolTest, JsonOutWritesTheJsonBesideTheTable) {
 
   std::string refused;
   EXPECT_EQ(
-      RunShell(common + " --json-out " + dir + "/no/such/dir/e.json" + " 2>&1",
-               &refused),
+      RunShell(common + " --json-out " + dir + "/no/such/dir/e.json", &refused),
       1);
   EXPECT_NE(refused.find("no/such/dir/e.json: cannot write"), std::string::npos)
       << refused;

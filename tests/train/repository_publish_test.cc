@@ -8,8 +8,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -17,6 +15,7 @@
 #include "model/generator.h"
 #include "model/random_checkpoint.h"
 #include "motion/model_repository_layout.h"
+#include "tests/common/run_shell.h"
 #include "tests/train/tiny_training_data.h"
 #include "train/dataset_distill.h"
 #include "train/trainer.h"
@@ -110,19 +109,6 @@ TEST(RepositoryPublishTest, EachPublishIsTheNextWholeVersion) {
   EXPECT_FALSE(
       PublishCheckpointVersion(root + "/none.mugl", root, "mugl").ok());
   EXPECT_EQ((*ScanModelRepository(root))[0].versions.size(), 2u);
-}
-
-// Runs `command` through the shell; its stdout and stderr in *output.
-int RunShell(const std::string& command, std::string* output) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return -1;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-    output->append(buffer.data(), n);
-  }
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 TEST(RepositoryPublishTest, TheToolAddsItsFinalCheckpointAndSaysWhichVersion) {

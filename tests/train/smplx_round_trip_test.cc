@@ -32,6 +32,7 @@
 #include "motion/npy.h"
 #include "motion/npz_reader.h"
 #include "motion/rotation.h"
+#include "tests/common/run_shell.h"
 #include "tests/motion/body/synthetic_body_model.h"
 #include "train/dataset.h"
 #include "train/dataset_distill.h"
@@ -314,18 +315,6 @@ TEST(SmplxRoundTripTest, FilesOfAFittedBodyKeepTheMotionsRootJoints) {
                   1e-5);
     }
   }
-}
-
-int RunShell(const std::string& command, std::string* output) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return -1;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-    output->append(buffer.data(), n);
-  }
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 bool Exists(const std::string& path) {
