@@ -698,13 +698,13 @@ absl::StatusOr<TrainSummary> Trainer::Run(
       }
       const int64_t begin = m.step * o.batch_size;
       const int64_t count = std::min<int64_t>(o.batch_size, total - begin);
+      const double step_lr =
+          lr * WarmupFactor(m.global_step, o.lr_warmup_steps);
       MUGL_ASSIGN_OR_RETURN(
           LossValues values,
           RunTorchGuarded("training step", [&]() -> absl::StatusOr<LossValues> {
-            return m.TrainStep(
-                order, begin, count,
-                lr * WarmupFactor(m.global_step, o.lr_warmup_steps),
-                kl_weights[m.step]);
+            return m.TrainStep(order, begin, count, step_lr,
+                               kl_weights[m.step]);
           }));
       if (m.group != nullptr) {
         // The global batch's losses (the sum of the ranks' shares) and
@@ -745,7 +745,7 @@ absl::StatusOr<TrainSummary> Trainer::Run(
         r.step = m.step;
         r.steps_per_epoch = steps;
         r.global_step = m.global_step;
-        r.lr = lr * WarmupFactor(m.global_step - 1, o.lr_warmup_steps);
+        r.lr = step_lr;
         r.kl_weight = kl_weights[m.step - 1];
         r.loss = values;
         r.samples_per_second = samples_this_run / std::max(1e-9, elapsed);

@@ -65,6 +65,15 @@ void Train(const TrainOptions& o) {
   ASSERT_TRUE(summary.ok()) << summary.status();
 }
 
+// Runs `o`, which stops early (max_steps), into *summary.
+void RunUntilStopped(const TrainOptions& o, TrainSummary* summary) {
+  auto trainer = Trainer::Create(o);
+  ASSERT_TRUE(trainer.ok()) << trainer.status();
+  absl::StatusOr<TrainSummary> s = (*trainer)->Run(nullptr, {});
+  ASSERT_TRUE(s.ok()) << s.status();
+  *summary = *std::move(s);
+}
+
 // Two 3-epoch runs in these folders ended bit for bit alike: every weight of
 // final.mugl and every epoch's loss.
 void ExpectSameRun(const std::string& dir_a, const std::string& dir_b) {
@@ -123,17 +132,14 @@ TEST(TrainerTest, ResumeRepeatsAnUninterruptedRun) {
 
   TrainOptions first = Tiny(Dir("stopped"));
   first.max_steps = 4;  // stops inside epoch 2
-  auto b = Trainer::Create(first);
-  ASSERT_TRUE(b.ok());
-  absl::StatusOr<TrainSummary> stopped = (*b)->Run(nullptr, {});
-  ASSERT_TRUE(stopped.ok()) << stopped.status();
-  EXPECT_TRUE(stopped->stopped_early);
-  EXPECT_EQ(stopped->last_checkpoint,
+  TrainSummary stopped;
+  ASSERT_NO_FATAL_FAILURE(RunUntilStopped(first, &stopped));
+  EXPECT_TRUE(stopped.stopped_early);
+  EXPECT_EQ(stopped.last_checkpoint,
             first.out_dir + "/stopped-e0001-s000001.mugl");
-  b->reset();
 
   absl::StatusOr<TrainOptions> resumed =
-      ReadResumeOptions(stopped->last_checkpoint);
+      ReadResumeOptions(stopped.last_checkpoint);
   ASSERT_TRUE(resumed.ok()) << resumed.status();
   EXPECT_EQ(resumed->batch_size, 8);
   ASSERT_NO_FATAL_FAILURE(Train(*resumed));
@@ -157,15 +163,12 @@ TEST(TrainerTest, EarlyKlEpochsAreAStoppedRunResumedWithTheOrdinaryWeight) {
   first.kl_start = 0.5;
   first.kl_stop = 3.0;
   first.max_steps = 3;  // one epoch
-  auto b = Trainer::Create(first);
-  ASSERT_TRUE(b.ok());
-  absl::StatusOr<TrainSummary> stopped = (*b)->Run(nullptr, {});
-  ASSERT_TRUE(stopped.ok()) << stopped.status();
-  EXPECT_EQ(stopped->last_checkpoint,
+  TrainSummary stopped;
+  ASSERT_NO_FATAL_FAILURE(RunUntilStopped(first, &stopped));
+  EXPECT_EQ(stopped.last_checkpoint,
             first.out_dir + "/stopped-e0001-s000000.mugl");
-  b->reset();
   absl::StatusOr<TrainOptions> resumed =
-      ReadResumeOptions(stopped->last_checkpoint);
+      ReadResumeOptions(stopped.last_checkpoint);
   ASSERT_TRUE(resumed.ok()) << resumed.status();
   resumed->kl_start = TrainOptions().kl_start;
   resumed->kl_stop = TrainOptions().kl_stop;
@@ -216,13 +219,10 @@ TEST(TrainerTest, LrWarmupRisesOverTheFirstStepsAndSurvivesAResume) {
   TrainOptions first = Tiny(Dir("warmup_chain"));
   first.lr_warmup_steps = 5;
   first.max_steps = 2;  // inside the warm-up
-  auto b = Trainer::Create(first);
-  ASSERT_TRUE(b.ok());
-  absl::StatusOr<TrainSummary> stopped = (*b)->Run(nullptr, {});
-  ASSERT_TRUE(stopped.ok()) << stopped.status();
-  b->reset();
+  TrainSummary stopped;
+  ASSERT_NO_FATAL_FAILURE(RunUntilStopped(first, &stopped));
   absl::StatusOr<TrainOptions> resumed =
-      ReadResumeOptions(stopped->last_checkpoint);
+      ReadResumeOptions(stopped.last_checkpoint);
   ASSERT_TRUE(resumed.ok()) << resumed.status();
   EXPECT_EQ(resumed->lr_warmup_steps, 5);
   resumed->max_steps = -1;
@@ -240,11 +240,8 @@ TEST(TrainerTest, LrWarmupRisesOverTheFirstStepsAndSurvivesAResume) {
 TEST(TrainerTest, FreezePriorKeepsTheInitialPrior) {
   TrainOptions init = Tiny(Dir("prior_init"));
   init.max_steps = 0;
-  auto t = Trainer::Create(init);
-  ASSERT_TRUE(t.ok()) << t.status();
-  absl::StatusOr<TrainSummary> initial = (*t)->Run(nullptr, {});
-  ASSERT_TRUE(initial.ok()) << initial.status();
-  t->reset();
+  TrainSummary initial;
+  ASSERT_NO_FATAL_FAILURE(RunUntilStopped(init, &initial));
 
   TrainOptions frozen = Tiny(Dir("prior_frozen"));
   frozen.freeze_prior = true;
@@ -260,7 +257,7 @@ TEST(TrainerTest, FreezePriorKeepsTheInitialPrior) {
     ADD_FAILURE() << name << " not in " << path;
     return torch::Tensor();
   };
-  const std::string start = initial->last_checkpoint;
+  const std::string start = initial.last_checkpoint;
   const std::string frozen_end = frozen.out_dir + "/final.mugl";
   const std::string trained_end = trained.out_dir + "/final.mugl";
   EXPECT_TRUE(
