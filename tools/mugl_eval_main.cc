@@ -10,13 +10,13 @@
 //   mugl-eval --loss-log runs/a/train.jsonl --svg-loss loss.svg
 //   mugl-eval --loss-log a/train.jsonl --loss-name a --loss-log b/train.jsonl
 //       --loss-name b --loss-x minutes --loss-terms loss,l3d --svg-loss c.svg
-#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "CLI/CLI.hpp"
 #include "model/generator.h"
+#include "motion/file_io.h"
 #include "train/dataset.h"
 #include "train/eval.h"
 #include "train/eval_plots.h"
@@ -28,10 +28,14 @@ int Fail(const std::string& what, const absl::Status& status) {
   return 1;
 }
 
-bool WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  return static_cast<bool>(out);
+// Writes a chart or the JSON through WriteFileAtomically, so that an
+// interrupted run leaves the previous file or none, never half of one.
+// Returns the exit code: 0, or 1 with "mugl-eval: cannot write PATH: why".
+int WriteOutput(const std::string& path, const std::string& text) {
+  const absl::Status written = mugl::WriteFileAtomically(path, text);
+  if (written.ok()) return 0;
+  std::cerr << "mugl-eval: " << written.message() << "\n";
+  return 1;
 }
 
 }  // namespace
@@ -121,9 +125,7 @@ int main(int argc, char** argv) {
                                           ? mugl::LossCurveSvg(runs[0].path)
                                           : mugl::LossCurvesSvg(runs, chart);
     if (!svg.ok()) return Fail("--svg-loss", svg.status());
-    if (!WriteFile(svg_loss, *svg)) {
-      return Fail(svg_loss, absl::InternalError("cannot write"));
-    }
+    if (WriteOutput(svg_loss, *svg) != 0) return 1;
     std::cerr << "mugl-eval: wrote " << svg_loss << "\n";
   }
   if (checkpoints.empty()) {
@@ -174,16 +176,16 @@ int main(int argc, char** argv) {
   } else if (reports.size() > 1) {
     std::cout << mugl::EvalComparisonTable(reports, display);
   }
-  if (!json_out.empty() && !WriteFile(json_out, json_text)) {
-    return Fail(json_out, absl::InternalError("cannot write"));
-  }
+  if (!json_out.empty() && WriteOutput(json_out, json_text) != 0) return 1;
   if (!svg_mmd.empty() &&
-      !WriteFile(svg_mmd, mugl::MmdPerClassSvg(reports, display, false))) {
-    return Fail(svg_mmd, absl::InternalError("cannot write"));
+      WriteOutput(svg_mmd, mugl::MmdPerClassSvg(reports, display, false)) !=
+          0) {
+    return 1;
   }
   if (!svg_mmd_s.empty() &&
-      !WriteFile(svg_mmd_s, mugl::MmdPerClassSvg(reports, display, true))) {
-    return Fail(svg_mmd_s, absl::InternalError("cannot write"));
+      WriteOutput(svg_mmd_s, mugl::MmdPerClassSvg(reports, display, true)) !=
+          0) {
+    return 1;
   }
   return 0;
 }

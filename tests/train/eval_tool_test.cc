@@ -67,7 +67,8 @@ TEST(EvalToolTest, JsonOutWritesTheJsonBesideTheTable) {
   EXPECT_EQ(
       RunShell(common + " --json-out " + dir + "/no/such/dir/e.json", &refused),
       1);
-  EXPECT_NE(refused.find("no/such/dir/e.json: cannot write"), std::string::npos)
+  EXPECT_NE(refused.find("cannot write " + dir + "/no/such/dir/e.json"),
+            std::string::npos)
       << refused;
 }
 
