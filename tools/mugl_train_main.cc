@@ -124,7 +124,10 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "Seed of init, order and noise")
       ->capture_default_str();
   app.add_option("--threads", o.threads, "CPU threads")->capture_default_str();
-  app.add_option("--epochs", o.epochs)->capture_default_str();
+  app.add_option("--epochs", o.epochs,
+                 "0: no step, only the run's end (--precise-bn-batches, "
+                 "final.mugl), e.g. on an --init-checkpoint")
+      ->capture_default_str();
   app.add_option("--batch-size", o.batch_size)->capture_default_str();
   app.add_option("--lr", o.lr, "Adam learning rate")->capture_default_str();
   app.add_option("--weight-decay", o.weight_decay, "Adam L2 weight decay")
@@ -180,6 +183,16 @@ int main(int argc, char** argv) {
   app.add_flag("--freeze-prior", o.freeze_prior,
                "Not published (off): z_pre, the mixture prior, is not "
                "trained and keeps its initial value");
+  app.add_option("--precise-bn-batches", o.precise_bn_batches,
+                 "Not published (0: off): before final.mugl, every "
+                 "BatchNorm's running statistics become their average over "
+                 "N training batches (no step)")
+      ->capture_default_str();
+  app.add_option("--precise-bn-source", o.precise_bn_source,
+                 "The latents of that pass: posterior (the encoder's) or "
+                 "prior (as generation draws them)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"posterior", "prior"}));
   app.add_option("--forward", o.forward,
                  "fast (training-speed one-channel blocks) or modules")
       ->capture_default_str()

@@ -6,6 +6,7 @@
 find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(mugl_train STATIC
   allocator_tuning.cc   # glibc malloc settings for training processes
+  batch_norm_statistics.cc # precise BatchNorm statistics at a run's end
   dataset.cc            # the published HDF5 training layout
   dataset_distill.cc    # data sets generated from a checkpoint
   distributed.cc        # torchrun's environment, the c10d process group

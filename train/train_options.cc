@@ -14,7 +14,7 @@ namespace mugl {
   X(kl_cycles) X(kl_ratio) X(kl_early_epochs) X(kl_early_start)             \
   X(kl_early_max) X(w_local) X(w_6d) X(w_leg) X(w_root) X(w_seq)            \
   X(leg_classes) X(leg_joints) X(balance) X(z_pre_scale) X(freeze_prior)    \
-  X(forward) X(save_every) X(max_steps)
+  X(precise_bn_batches) X(precise_bn_source) X(forward) X(save_every) X(max_steps)
 // clang-format on
 
 nlohmann::json TrainOptionsToJson(const TrainOptions& o) {
@@ -48,7 +48,7 @@ absl::Status ValidateTrainOptions(const TrainOptions& o) {
   };
   if (o.data_path.empty()) return bad("data", "required");
   if (o.threads < 1) return bad("threads", "must be at least 1");
-  if (o.epochs < 1) return bad("epochs", "must be at least 1");
+  if (o.epochs < 0) return bad("epochs", "must be >= 0");
   if (o.batch_size < 2) return bad("batch-size", "must be at least 2");
   if (!(o.lr > 0)) return bad("lr", "must be positive");
   if (o.weight_decay < 0) return bad("weight-decay", "must be >= 0");
@@ -59,6 +59,12 @@ absl::Status ValidateTrainOptions(const TrainOptions& o) {
   }
   if (o.kl_early_epochs < 0) return bad("kl-early-epochs", "must be >= 0");
   if (o.lr_warmup_steps < 0) return bad("lr-warmup-steps", "must be >= 0");
+  if (o.precise_bn_batches < 0) {
+    return bad("precise-bn-batches", "must be >= 0");
+  }
+  if (o.precise_bn_source != "posterior" && o.precise_bn_source != "prior") {
+    return bad("precise-bn-source", "posterior or prior");
+  }
   if (o.balance != "oversample" && o.balance != "none") {
     return bad("balance", "oversample or none");
   }

@@ -66,6 +66,16 @@ struct TrainOptions {
   // keeps its initial value (docs/training.md: the published weights' prior
   // is still at its initialisation).
   bool freeze_prior = false;
+  // Not in the published recipe (0: the running statistics as training left
+  // them): before final.mugl is written, every BatchNorm's running mean and
+  // variance become their plain average over this many batches of the
+  // training data, forward in training mode without a step
+  // (batch_norm_statistics.h); the weights are unchanged.
+  int precise_bn_batches = 0;
+  // The latents of that pass: "posterior" (the encoder's, as in training)
+  // or "prior" (drawn from the mixture prior, as the generator draws them:
+  // the decoder's statistics then are those of generation).
+  std::string precise_bn_source = "posterior";
 
   // Mechanics.
   std::string forward = "fast";  // "fast" (train_forward.h) or "modules"

@@ -19,6 +19,7 @@
 #include "model/torch_guard.h"
 #include "motion/sha256.h"
 #include "motion/status_macros.h"
+#include "train/batch_norm_statistics.h"
 #include "train/dataset.h"
 #include "train/distributed.h"
 #include "train/loss.h"
@@ -188,9 +189,26 @@ struct Trainer::Impl {
   // Error if the data file changed since it was read (size or mtime, then
   // the hash); agreed by all ranks.
   absl::Status CheckDataUnchanged();
+  // The forward pass of this rank's shard of the global batch [begin,
+  // begin + count) of `order`, with the reparameterisation noise of global
+  // step `noise_step`. Throws (c10::Error, a failed all-reduce).
+  struct BatchForward {
+    LossTargets targets;
+    torch::Tensor kl;
+    DecoderOutput dec;
+  };
+  // With prior_latent, z is drawn from the mixture prior (a uniform
+  // component, as the generator draws it) instead of the encoder's
+  // posterior; the targets and the encoder's forward are the same.
+  BatchForward ForwardBatch(const std::vector<int64_t>& order, int64_t begin,
+                            int64_t count, int64_t noise_step,
+                            bool prior_latent = false);
   absl::StatusOr<LossValues> TrainStep(const std::vector<int64_t>& order,
                                        int64_t begin, int64_t count, double lr,
                                        double kl_weight);
+  // --precise-bn-batches: the BatchNorm statistics from that many full
+  // batches of the epoch after the last (batch_norm_statistics.h).
+  absl::Status PreciseBatchNorm(Balance balance);
   // Data-parallel start: every rank's options and inputs agree, then rank
   // 0's parameters and buffers everywhere.
   absl::Status AgreeAtStart();
@@ -360,16 +378,17 @@ absl::StatusOr<std::string> Trainer::Impl::Save(const std::string& name) {
   return path;
 }
 
-absl::StatusOr<LossValues> Trainer::Impl::TrainStep(
-    const std::vector<int64_t>& order, int64_t begin, int64_t count, double lr,
-    double kl_weight) {
+Trainer::Impl::BatchForward Trainer::Impl::ForwardBatch(
+    const std::vector<int64_t>& order, int64_t begin, int64_t count,
+    int64_t noise_step, bool prior_latent) {
   // This rank's shard of the global batch [begin, begin + count).
   const int64_t lo = count * rank / world, hi = count * (rank + 1) / world;
   torch::Tensor index =
       torch::from_blob(const_cast<int64_t*>(order.data() + begin + lo),
                        {hi - lo}, torch::kInt64)
           .clone();
-  LossTargets t;
+  BatchForward f;
+  LossTargets& t = f.targets;
   t.rot6d = t_rot6d.index_select(0, index);
   t.mask = t_mask.index_select(0, index);
   t.labels = t_labels.index_select(0, index);
@@ -388,7 +407,7 @@ absl::StatusOr<LossValues> Trainer::Impl::TrainStep(
                           ? FastEncode(*net, t.rot6d, y, v, t.root, t.seq, sync)
                           : net->Encode(t.rot6d, y, v, t.root, t.seq);
   at::Generator generator = at::make_generator<at::CPUGeneratorImpl>(
-      MixSeed(options.seed, static_cast<uint64_t>(global_step)));
+      MixSeed(options.seed, static_cast<uint64_t>(noise_step)));
   // The global batch's noise; this rank's rows of it.
   torch::Tensor noise =
       group == nullptr
@@ -396,10 +415,27 @@ absl::StatusOr<LossValues> Trainer::Impl::TrainStep(
           : torch::randn({count, enc.mean.size(1)}, generator, torch::kFloat32)
                 .slice(0, lo, hi);
   torch::Tensor z = enc.mean + enc.variance.sqrt() * noise;
-  torch::Tensor kl = MixtureKl(z, enc.mean, enc.variance, net->PriorMeans(),
-                               net->PriorVariances());
-  DecoderOutput dec =
-      fast ? FastDecode(*net, z, y, v, sync) : net->Decode(z, y, v);
+  if (prior_latent) {
+    torch::Tensor means = net->PriorMeans(), variances = net->PriorVariances();
+    torch::Tensor component =
+        torch::randint(means.size(0), {count}, generator, torch::kInt64)
+            .slice(0, lo, hi);
+    z = means.index_select(0, component) +
+        variances.index_select(0, component).sqrt() * noise;
+  }
+  f.kl = MixtureKl(z, enc.mean, enc.variance, net->PriorMeans(),
+                   net->PriorVariances());
+  f.dec = fast ? FastDecode(*net, z, y, v, sync) : net->Decode(z, y, v);
+  return f;
+}
+
+absl::StatusOr<LossValues> Trainer::Impl::TrainStep(
+    const std::vector<int64_t>& order, int64_t begin, int64_t count, double lr,
+    double kl_weight) {
+  BatchForward f = ForwardBatch(order, begin, count, global_step);
+  const LossTargets& t = f.targets;
+  const DecoderOutput& dec = f.dec;
+  const torch::Tensor& kl = f.kl;
   LossTerms terms;
   if (group == nullptr) {
     terms = MuglLoss(dec.rot6d, dec.root, dec.seq, kl, t, weights, kl_weight);
@@ -432,6 +468,24 @@ absl::StatusOr<LossValues> Trainer::Impl::TrainStep(
   v_out.root = terms.root.item<double>();
   v_out.seq = terms.seq.item<double>();
   return v_out;
+}
+
+absl::Status Trainer::Impl::PreciseBatchNorm(Balance balance) {
+  const std::vector<int64_t> order =
+      EpochOrder(data.labels, balance, options.seed, options.epochs);
+  const int64_t total = static_cast<int64_t>(order.size());
+  const int64_t batch = std::min<int64_t>(options.batch_size, total);
+  const int batches = static_cast<int>(
+      std::min<int64_t>(options.precise_bn_batches, total / batch));
+  return RunTorchGuarded("the BatchNorm statistics", [&]() -> absl::Status {
+    net->train();
+    torch::NoGradGuard no_grad;
+    EstimateBatchNormStatistics(*net, batches, [&](int k) {
+      ForwardBatch(order, k * batch, batch, global_step + k,
+                   options.precise_bn_source == "prior");
+    });
+    return absl::OkStatus();
+  });
 }
 
 absl::Status Trainer::Impl::AllReduceGradients() {
@@ -789,6 +843,9 @@ absl::StatusOr<TrainSummary> Trainer::Run(
           summary.last_checkpoint,
           m.SaveChecked(absl::StrFormat("epoch-%04d.mugl", m.epoch)));
     }
+  }
+  if (o.precise_bn_batches > 0) {
+    MUGL_RETURN_IF_ERROR(m.PreciseBatchNorm(balance));
   }
   MUGL_ASSIGN_OR_RETURN(summary.last_checkpoint, m.SaveChecked("final.mugl"));
   summary.epochs_done = m.epoch;
