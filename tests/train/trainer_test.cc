@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <fstream>
 
+#include "absl/strings/match.h"
 #include "model/checkpoint.h"
 #include "model/generator.h"
 #include "model/random_checkpoint.h"
@@ -266,6 +267,75 @@ TEST(TrainerTest, FreezePriorKeepsTheInitialPrior) {
       torch::equal(weight(start, "z_pre"), weight(trained_end, "z_pre")));
   EXPECT_FALSE(torch::equal(weight(start, "latent2hidden.weight"),
                             weight(frozen_end, "latent2hidden.weight")));
+}
+
+// --precise-bn-batches N: the run trains exactly as without it, then only
+// the BatchNorm running statistics change (counted over the N batches); the
+// prior's latents give the decoder other statistics than the posterior's;
+// --epochs 0 on an --init-checkpoint does the same to an existing network.
+TEST(TrainerTest, PreciseBatchNormReplacesOnlyTheRunningStatistics) {
+  TrainOptions plain = Tiny(Dir("bn_plain"));
+  ASSERT_NO_FATAL_FAILURE(Train(plain));
+  TrainOptions posterior = Tiny(Dir("bn_posterior"));
+  posterior.precise_bn_batches = 2;
+  ASSERT_NO_FATAL_FAILURE(Train(posterior));
+  TrainOptions prior = Tiny(Dir("bn_prior"));
+  prior.precise_bn_batches = 2;
+  prior.precise_bn_source = "prior";
+  ASSERT_NO_FATAL_FAILURE(Train(prior));
+  TrainOptions again = Tiny(Dir("bn_again"));
+  again.init_checkpoint = plain.out_dir + "/final.mugl";
+  again.epochs = 0;
+  again.precise_bn_batches = 2;
+  ASSERT_NO_FATAL_FAILURE(Train(again));
+
+  Checkpoint a = *ReadCheckpoint(plain.out_dir + "/final.mugl");
+  Checkpoint b = *ReadCheckpoint(posterior.out_dir + "/final.mugl");
+  Checkpoint c = *ReadCheckpoint(prior.out_dir + "/final.mugl");
+  Checkpoint d = *ReadCheckpoint(again.out_dir + "/final.mugl");
+  ASSERT_EQ(a.weights.size(), b.weights.size());
+  int statistics = 0, moved = 0, decoder_moved_by_prior = 0;
+  for (size_t i = 0; i < a.weights.size(); ++i) {
+    const std::string& name = a.weights[i].first;
+    const torch::Tensor& x = a.weights[i].second;
+    if (absl::StrContains(name, "num_batches_tracked")) {
+      EXPECT_EQ(x.item<int64_t>(), 9) << name;  // 3 epochs of 3 steps
+      EXPECT_EQ(b.weights[i].second.item<int64_t>(), 2) << name;
+      EXPECT_EQ(d.weights[i].second.item<int64_t>(), 2) << name;
+    } else if (absl::StrContains(name, "running_")) {
+      ++statistics;
+      moved += !torch::equal(x, b.weights[i].second);
+      EXPECT_FALSE(torch::equal(x, d.weights[i].second)) << name;
+      if (absl::StartsWith(name, "decode_t")) {
+        decoder_moved_by_prior +=
+            !torch::equal(b.weights[i].second, c.weights[i].second);
+      } else if (absl::StartsWith(name, "encode")) {
+        // The encoder sees the same batches whichever the latents.
+        EXPECT_TRUE(torch::equal(b.weights[i].second, c.weights[i].second))
+            << name;
+      }
+    } else {
+      EXPECT_TRUE(torch::equal(x, b.weights[i].second)) << name;
+      EXPECT_TRUE(torch::equal(x, c.weights[i].second)) << name;
+      EXPECT_TRUE(torch::equal(x, d.weights[i].second)) << name;
+    }
+  }
+  EXPECT_GT(statistics, 0);
+  EXPECT_EQ(moved, statistics);
+  EXPECT_GT(decoder_moved_by_prior, 0);
+
+  TrainOptions bad = Tiny(Dir("bn_bad"));
+  bad.precise_bn_batches = -1;
+  EXPECT_THAT(Trainer::Create(bad).status().message(),
+              ::testing::HasSubstr("precise-bn-batches"));
+  bad = Tiny(Dir("bn_bad"));
+  bad.precise_bn_source = "maybe";
+  EXPECT_THAT(Trainer::Create(bad).status().message(),
+              ::testing::HasSubstr("precise-bn-source"));
+  bad = Tiny(Dir("bn_bad"));
+  bad.epochs = -1;
+  EXPECT_THAT(Trainer::Create(bad).status().message(),
+              ::testing::HasSubstr("epochs"));
 }
 
 TEST(TrainerTest, FineTunesFromACheckpointAndRefusesBadInput) {
