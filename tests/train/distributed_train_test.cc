@@ -291,6 +291,27 @@ TEST(DistributedTrainTest, TwoRanksWithHalfTheBatchEndWhereOneProcessDoes) {
   EXPECT_EQ(lines, 2);
 }
 
+// --precise-bn-batches with the prior's latents (--epochs 0: no step): the
+// ranks' synchronised BatchNorm gives one process's statistics, the global
+// batch's noise and components are one process's.
+TEST(DistributedTrainTest, TwoRanksEstimateOneProcesssBatchNormStatistics) {
+  auto [one, two] = OneAndTwo("precise_bn", {{"--epochs", "0"},
+                                             {"--precise-bn-batches", "3"},
+                                             {"--precise-bn-source", "prior"}});
+  Checkpoint a = *ReadCheckpoint(one + "/final.mugl");
+  Checkpoint b = *ReadCheckpoint(two + "/final.mugl");
+  auto [stats, stats_name] = Largest(a.weights, b.weights, ".running_");
+  std::cout << "precise BatchNorm statistics, largest difference 2 ranks vs "
+               "1: "
+            << stats << " (" << stats_name << ")\n";
+  EXPECT_LT(stats, 1e-5) << stats_name;
+  for (size_t i = 0; i < a.weights.size(); ++i) {
+    if (a.weights[i].first.find("num_batches_tracked") != std::string::npos) {
+      EXPECT_EQ(a.weights[i].second.item<int64_t>(), 3);
+    }
+  }
+}
+
 TEST(DistributedTrainTest, RanksThatDisagreeAllStopAndNameTheDifference) {
   const std::string out = Dir("disagree");
   Process p0, p1;
