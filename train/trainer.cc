@@ -474,6 +474,7 @@ absl::Status Trainer::Impl::PreciseBatchNorm(Balance balance) {
   const std::vector<int64_t> order =
       EpochOrder(data.labels, balance, options.seed, options.epochs);
   const int64_t total = static_cast<int64_t>(order.size());
+  if (total == 0) return absl::OkStatus();
   const int64_t batch = std::min<int64_t>(options.batch_size, total);
   const int batches = static_cast<int>(
       std::min<int64_t>(options.precise_bn_batches, total / batch));

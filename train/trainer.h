@@ -8,6 +8,8 @@
 // Checkpoints: out_dir/epoch-NNNN.mugl every save_every epochs (NNNN =
 // epochs done), out_dir/final.mugl at the end, and out_dir/
 // stopped-eNNNN-sSSSSSS.mugl when Run stops early (stop flag or max_steps).
+// With --precise-bn-batches the BatchNorm statistics of final.mugl are
+// re-estimated first (batch_norm_statistics.h); the weights are unchanged.
 // Provenance: kind "trained", source_file/source_sha256 = the data file,
 // details = {options, epoch, step, global_step, init checkpoint, ...}.
 //
