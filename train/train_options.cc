@@ -14,7 +14,8 @@ namespace mugl {
   X(kl_cycles) X(kl_ratio) X(kl_early_epochs) X(kl_early_start)             \
   X(kl_early_max) X(w_local) X(w_6d) X(w_leg) X(w_root) X(w_seq)            \
   X(leg_classes) X(leg_joints) X(balance) X(z_pre_scale) X(freeze_prior)    \
-  X(precise_bn_batches) X(precise_bn_source) X(forward) X(save_every) X(max_steps)
+  X(precise_bn_batches) X(precise_bn_source) X(forward) X(save_every)       \
+  X(max_steps)
 // clang-format on
 
 nlohmann::json TrainOptionsToJson(const TrainOptions& o) {
