@@ -193,6 +193,12 @@ int main(int argc, char** argv) {
                  "prior (as generation draws them)")
       ->capture_default_str()
       ->check(CLI::IsMember({"posterior", "prior"}));
+  app.add_option("--average-checkpoints", o.average_checkpoints,
+                 "Not published (none): with --init-checkpoint, start from "
+                 "the mean of its trained parameters and these checkpoints' "
+                 "(comma-separated; BatchNorm statistics stay the init "
+                 "checkpoint's: add --precise-bn-batches)")
+      ->delimiter(',');
   app.add_option("--forward", o.forward,
                  "fast (training-speed one-channel blocks) or modules")
       ->capture_default_str()

@@ -14,8 +14,8 @@ namespace mugl {
   X(kl_cycles) X(kl_ratio) X(kl_early_epochs) X(kl_early_start)             \
   X(kl_early_max) X(w_local) X(w_6d) X(w_leg) X(w_root) X(w_seq)            \
   X(leg_classes) X(leg_joints) X(balance) X(z_pre_scale) X(freeze_prior)    \
-  X(precise_bn_batches) X(precise_bn_source) X(forward) X(save_every)       \
-  X(max_steps)
+  X(precise_bn_batches) X(precise_bn_source) X(average_checkpoints)         \
+  X(forward) X(save_every) X(max_steps)
 // clang-format on
 
 nlohmann::json TrainOptionsToJson(const TrainOptions& o) {
@@ -62,6 +62,9 @@ absl::Status ValidateTrainOptions(const TrainOptions& o) {
   if (o.lr_warmup_steps < 0) return bad("lr-warmup-steps", "must be >= 0");
   if (o.precise_bn_batches < 0) {
     return bad("precise-bn-batches", "must be >= 0");
+  }
+  if (!o.average_checkpoints.empty() && o.init_checkpoint.empty()) {
+    return bad("average-checkpoints", "needs --init-checkpoint");
   }
   if (o.precise_bn_source != "posterior" && o.precise_bn_source != "prior") {
     return bad("precise-bn-source", "posterior or prior");

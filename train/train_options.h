@@ -76,6 +76,12 @@ struct TrainOptions {
   // or "prior" (drawn from the mixture prior, as the generator draws them:
   // the decoder's statistics then are those of generation).
   std::string precise_bn_source = "posterior";
+  // Not in the published recipe (empty: off): with init_checkpoint, the run
+  // starts from the mean of the init checkpoint's trained parameters and
+  // these checkpoints' (the same network; fairseq's average_checkpoints):
+  // the BatchNorm running statistics stay the init checkpoint's, so
+  // re-estimate them (precise_bn_batches) for the averaged weights.
+  std::vector<std::string> average_checkpoints;
 
   // Mechanics.
   std::string forward = "fast";  // "fast" (train_forward.h) or "modules"

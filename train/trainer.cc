@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -183,6 +184,10 @@ struct Trainer::Impl {
   absl::Status PrepareData();
   absl::Status Initialise();
   absl::Status RestoreFrom(const std::string& path);
+  // --average-checkpoints: every trained parameter becomes the mean of its
+  // value (the init checkpoint's) and the listed checkpoints'; returns
+  // their paths and checksums for the provenance.
+  absl::StatusOr<nlohmann::json> AverageCheckpoints();
   absl::StatusOr<std::string> Save(const std::string& name);
   // Checks the data file, then saves (rank 0 writes), agreed by all ranks.
   absl::StatusOr<std::string> SaveChecked(const std::string& name);
@@ -283,6 +288,9 @@ absl::Status Trainer::Impl::Initialise() {
                  {"init_checkpoint", options.init_checkpoint},
                  {"init_checkpoint_sha256", ContentChecksum(init)},
                  {"init_model_version", init.manifest.model_version}};
+    if (!options.average_checkpoints.empty()) {
+      MUGL_ASSIGN_OR_RETURN(init_info["averaged_with"], AverageCheckpoints());
+    }
   } else {
     if (options.manifest_from.empty()) {
       manifest = SyntheticManifest(options.model_version);
@@ -300,6 +308,41 @@ absl::Status Trainer::Impl::Initialise() {
     init_info = {{"init", "random"}, {"init_seed", options.seed}};
   }
   return absl::OkStatus();
+}
+
+absl::StatusOr<nlohmann::json> Trainer::Impl::AverageCheckpoints() {
+  nlohmann::json sources = nlohmann::json::array();
+  std::vector<Checkpoint> others;
+  for (const std::string& path : options.average_checkpoints) {
+    MUGL_ASSIGN_OR_RETURN(Checkpoint c, ReadCheckpoint(path));
+    sources.push_back({{"checkpoint", path},
+                       {"checkpoint_sha256", ContentChecksum(c)},
+                       {"model_version", c.manifest.model_version}});
+    others.push_back(std::move(c));
+  }
+  MUGL_RETURN_IF_ERROR(RunTorchGuarded("averaging checkpoints", [&]() {
+    torch::NoGradGuard no_grad;
+    for (auto& item : net->named_parameters()) {
+      torch::Tensor sum = item.value().to(torch::kFloat64);
+      for (size_t i = 0; i < others.size(); ++i) {
+        const auto it =
+            std::find_if(others[i].weights.begin(), others[i].weights.end(),
+                         [&](const auto& w) { return w.first == item.key(); });
+        if (it == others[i].weights.end() ||
+            it->second.sizes() != item.value().sizes()) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              "--average-checkpoints: ", options.average_checkpoints[i],
+              it == others[i].weights.end() ? " lacks parameter '"
+                                            : " has another shape of '",
+              item.key(), "'"));
+        }
+        sum += it->second.to(torch::kFloat64);
+      }
+      item.value().copy_(sum / static_cast<double>(others.size() + 1));
+    }
+    return absl::OkStatus();
+  }));
+  return sources;
 }
 
 absl::Status Trainer::Impl::RestoreFrom(const std::string& path) {

@@ -338,6 +338,66 @@ TEST(TrainerTest, PreciseBatchNormReplacesOnlyTheRunningStatistics) {
               ::testing::HasSubstr("epochs"));
 }
 
+// --average-checkpoints: the run starts from the mean of the init
+// checkpoint's trained parameters and the listed ones'; the BatchNorm
+// running statistics stay the init checkpoint's; the sources are in the
+// provenance; bad input is refused with the flag or file named.
+TEST(TrainerTest, AverageCheckpointsStartsFromTheParametersMean) {
+  const std::string dir = Dir("average");
+  ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
+  std::vector<std::string> paths;
+  std::vector<Checkpoint> sources;
+  for (uint64_t seed : {1, 2, 3}) {
+    paths.push_back(dir + "/source-" + std::to_string(seed) + ".mugl");
+    sources.push_back(*MakeRandomCheckpoint(SyntheticManifest("avg-v1"), seed));
+    // Distinct running statistics, so that whose are kept shows.
+    for (auto& [name, tensor] : sources.back().weights) {
+      if (absl::StrContains(name, "running_mean"))
+        tensor.fill_(static_cast<double>(seed));
+    }
+    ASSERT_TRUE(WriteCheckpoint(paths.back(), sources.back()).ok());
+  }
+  TrainOptions o = Tiny(dir + "/run");
+  o.init_checkpoint = paths[0];
+  o.average_checkpoints = {paths[1], paths[2]};
+  o.epochs = 0;
+  ASSERT_NO_FATAL_FAILURE(Train(o));
+  Checkpoint out = *ReadCheckpoint(o.out_dir + "/final.mugl");
+  ASSERT_EQ(out.weights.size(), sources[0].weights.size());
+  int averaged = 0;
+  for (size_t i = 0; i < out.weights.size(); ++i) {
+    const std::string& name = out.weights[i].first;
+    const torch::Tensor& got = out.weights[i].second;
+    ASSERT_EQ(name, sources[0].weights[i].first);
+    if (absl::StrContains(name, "running_") ||
+        absl::StrContains(name, "num_batches_tracked")) {
+      EXPECT_TRUE(torch::equal(got, sources[0].weights[i].second)) << name;
+      continue;
+    }
+    const torch::Tensor mean =
+        (sources[0].weights[i].second.to(torch::kDouble) +
+         sources[1].weights[i].second.to(torch::kDouble) +
+         sources[2].weights[i].second.to(torch::kDouble)) /
+        3.0;
+    EXPECT_TRUE(torch::allclose(got.to(torch::kDouble), mean, 0, 1e-6)) << name;
+    averaged += !torch::equal(got, sources[0].weights[i].second);
+  }
+  EXPECT_GT(averaged, 10);
+  const nlohmann::json& with = out.manifest.provenance.details["averaged_with"];
+  ASSERT_EQ(with.size(), 2u);
+  EXPECT_EQ(with[1]["checkpoint"], paths[2]);
+  EXPECT_EQ(with[1]["checkpoint_sha256"].get<std::string>().size(), 64u);
+
+  TrainOptions bad = o;
+  bad.init_checkpoint.clear();
+  EXPECT_THAT(Trainer::Create(bad).status().message(),
+              ::testing::HasSubstr("average-checkpoints"));
+  bad = o;
+  bad.average_checkpoints = {paths[1], dir + "/missing.mugl"};
+  EXPECT_THAT(Trainer::Create(bad).status().message(),
+              ::testing::HasSubstr("missing.mugl"));
+}
+
 TEST(TrainerTest, FineTunesFromACheckpointAndRefusesBadInput) {
   const std::string dir = Dir("init");
   ASSERT_EQ(system(("mkdir -p " + dir).c_str()), 0);
