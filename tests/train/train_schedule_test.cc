@@ -78,10 +78,13 @@ TEST(TrainOptionsTest, JsonRoundTripAndValidation) {
   o.seed = 42;
   o.leg_classes = {1, 2};
   o.kl_ratio = 0.5;
+  o.init_checkpoint = "start.mugl";
+  o.average_checkpoints = {"e60.mugl", "e70.mugl"};
   absl::StatusOr<TrainOptions> back =
       TrainOptionsFromJson(TrainOptionsToJson(o));
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(TrainOptionsToJson(*back), TrainOptionsToJson(o));
+  EXPECT_EQ(back->average_checkpoints, o.average_checkpoints);
   EXPECT_TRUE(ValidateTrainOptions(o).ok());
   o.balance = "sometimes";
   EXPECT_THAT(ValidateTrainOptions(o).message(),
