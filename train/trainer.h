@@ -10,6 +10,8 @@
 // stopped-eNNNN-sSSSSSS.mugl when Run stops early (stop flag or max_steps).
 // With --precise-bn-batches the BatchNorm statistics of final.mugl are
 // re-estimated first (batch_norm_statistics.h); the weights are unchanged.
+// With --average-checkpoints (and --init-checkpoint) the run starts from the
+// mean of those checkpoints' trained parameters and the init's.
 // Provenance: kind "trained", source_file/source_sha256 = the data file,
 // details = {options, epoch, step, global_step, init checkpoint, ...}.
 //
