@@ -43,7 +43,13 @@ bool GenerateReactor::StartWrite(const GenerateCall& call, const Motion& motion,
 }
 
 void GenerateReactor::Finish(const GenerateCall&, const absl::Status& status) {
-  ServerWriteReactor<v1::Motion>::Finish(ToGrpcStatus(status));
+  // gRPC runs OnDone, which frees the reactor (and may free the call), only
+  // after Finish: an ordering TSan cannot see, as with StartWrite.
+  const grpc::Status grpc_status = ToGrpcStatus(status);
+  MUGL_TSAN_RELEASE(this);
+  MUGL_TSAN_IGNORE_READS_BEGIN();
+  ServerWriteReactor<v1::Motion>::Finish(grpc_status);
+  MUGL_TSAN_IGNORE_READS_END();
 }
 
 void GenerateReactor::Cancel() { context_->TryCancel(); }
@@ -61,6 +67,7 @@ void GenerateReactor::OnCancel() {
 
 void GenerateReactor::OnDone() {
   MUGL_TSAN_ACQUIRE(&message_);
+  MUGL_TSAN_ACQUIRE(this);
   call_->Done();
   delete this;
 }

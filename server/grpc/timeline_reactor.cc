@@ -51,14 +51,23 @@ void TimelineReactor::WriteNext() {
 }
 
 void TimelineReactor::Finish(const TimelineCall&, const absl::Status& status) {
-  ServerWriteReactor<v1::TimelinePart>::Finish(ToGrpcStatus(status));
+  FinishWith(ToGrpcStatus(status));
+}
+
+void TimelineReactor::FinishWith(const grpc::Status& status) {
+  // gRPC runs OnDone, which frees the reactor, only after Finish: an
+  // ordering TSan cannot see (generate_reactor.cc).
+  MUGL_TSAN_RELEASE(this);
+  MUGL_TSAN_IGNORE_READS_BEGIN();
+  ServerWriteReactor<v1::TimelinePart>::Finish(status);
+  MUGL_TSAN_IGNORE_READS_END();
 }
 
 void TimelineReactor::OnWriteDone(bool ok) {
   // Only writes before the last report here (the last one finishes the
   // call); a failed one means the client is gone: gRPC cancels the call.
   if (!ok) {
-    ServerWriteReactor<v1::TimelinePart>::Finish(
+    FinishWith(
         grpc::Status(grpc::StatusCode::CANCELLED, "the client went away"));
     return;
   }
@@ -70,6 +79,7 @@ void TimelineReactor::OnCancel() {
 }
 
 void TimelineReactor::OnDone() {
+  MUGL_TSAN_ACQUIRE(this);
   {
     absl::MutexLock lock(&mu_);
     for (v1::TimelinePart& part : parts_) MUGL_TSAN_ACQUIRE(&part);

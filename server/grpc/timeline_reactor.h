@@ -47,6 +47,8 @@ class TimelineReactor final : public grpc::ServerWriteReactor<v1::TimelinePart>,
                   grpc::CallbackServerContext* context);
   // Starts writing parts_[next_]; the last one also finishes the call.
   void WriteNext() ABSL_LOCKS_EXCLUDED(mu_);
+  // Finishes the call with `status` (OnDone follows).
+  void FinishWith(const grpc::Status& status);
 
   grpc::CallbackServerContext* const context_;
   const std::shared_ptr<TimelineCall> call_;
