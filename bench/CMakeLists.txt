@@ -52,3 +52,7 @@ endforeach()
 # train_profile: one training step's time by stage and by backward node.
 add_executable(train_profile train_profile.cc)
 target_link_libraries(train_profile PRIVATE mugl_train)
+# latent_probe: where a trained checkpoint's MMD gap comes from: its training
+# data, its decoder on posterior latents, and generation (docs/training.md).
+add_executable(latent_probe latent_probe.cc)
+target_link_libraries(latent_probe PRIVATE mugl_train CLI11::CLI11)
