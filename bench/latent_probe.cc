@@ -44,15 +44,6 @@ struct GroupSums {
   int n[2] = {0, 0};
 };
 
-void PadMotion(const Motion& m, std::vector<float>* out) {
-  const size_t frame = static_cast<size_t>(m.num_people) * kJ * 3;
-  for (int t = 0; t < kT; ++t) {
-    const int src = std::min(t, m.num_frames - 1);
-    out->insert(out->end(), m.joints.begin() + src * frame,
-                m.joints.begin() + (src + 1) * frame);
-  }
-}
-
 int Run(int argc, char** argv) {
   std::string checkpoint_path, train_path, held_out_path;
   int per_class = 60, threads = 2;
@@ -158,7 +149,7 @@ int Run(int argc, char** argv) {
                      motions.status().ToString().c_str());
         return 1;
       }
-      for (const Motion& motion : *motions) PadMotion(motion, &sets[k]);
+      for (const Motion& motion : *motions) MotionPositions(motion, &sets[k]);
     }
     auto prior = (*generator)->GenerateRequest(c, 2024, n, 0, output);
     if (!prior.ok()) {
@@ -166,7 +157,7 @@ int Run(int argc, char** argv) {
                    prior.status().ToString().c_str());
       return 1;
     }
-    for (const Motion& motion : *prior) PadMotion(motion, &sets[3]);
+    for (const Motion& motion : *prior) MotionPositions(motion, &sets[3]);
 
     std::printf("class %3d (%d)", c, people);
     for (int k = 0; k < 4; ++k) {

@@ -41,17 +41,6 @@ nlohmann::json Ratio(double a, double b) {
   return a / b;
 }
 
-// A generated motion's joints (length x people x 24 x 3), padded to 64
-// frames by repeating the last one.
-void PadMotion(const Motion& m, std::vector<float>* out) {
-  const size_t frame = static_cast<size_t>(m.num_people) * kJ * 3;
-  for (int t = 0; t < kT; ++t) {
-    const int src = std::min(t, m.num_frames - 1);
-    out->insert(out->end(), m.joints.begin() + src * frame,
-                m.joints.begin() + (src + 1) * frame);
-  }
-}
-
 }  // namespace
 
 MmdSummary SummarizeClasses(const std::vector<ClassEval>& classes, int people) {
@@ -70,6 +59,15 @@ MmdSummary SummarizeClasses(const std::vector<ClassEval>& classes, int people) {
   FiniteMeanStd(au, &m.mmd_a_unbiased_mean, &m.mmd_a_unbiased_std);
   FiniteMeanStd(su, &m.mmd_s_unbiased_mean, &m.mmd_s_unbiased_std);
   return m;
+}
+
+void MotionPositions(const Motion& m, std::vector<float>* out) {
+  const size_t frame = static_cast<size_t>(m.num_people) * kJ * 3;
+  for (int t = 0; t < kT; ++t) {
+    const int src = std::min(t, m.num_frames - 1);
+    out->insert(out->end(), m.joints.begin() + src * frame,
+                m.joints.begin() + (src + 1) * frame);
+  }
 }
 
 LengthStats ComputeLengthStats(std::vector<int> lengths) {
@@ -170,7 +168,7 @@ absl::StatusOr<EvalReport> Evaluate(const Generator& generator,
     std::vector<float> generated;
     std::vector<int> generated_lengths;
     for (const Motion& m : motions) {
-      PadMotion(m, &generated);
+      MotionPositions(m, &generated);
       generated_lengths.push_back(m.num_frames);
     }
     MUGL_ASSIGN_OR_RETURN(MmdResult a,

@@ -80,6 +80,10 @@ absl::StatusOr<EvalReport> Evaluate(const Generator& generator,
                                     const MotionDataset& held_out,
                                     const EvalOptions& options);
 
+// A generated motion's joints, padded as described above (its last frame
+// repeated): 64 x num_people x 24 x 3 floats appended to *out.
+void MotionPositions(const Motion& m, std::vector<float>* out);
+
 // Global positions of data sample i, padded as described above:
 // 64 x people x 24 x 3 floats appended to *out.
 void DatasetPositions(const MotionDataset& data, int64_t i, int people,
